@@ -1,0 +1,25 @@
+"""mjgear: design of helicopter skid landing gears with MuJoCo.
+
+Design parameters → tube sections → moment–curvature curves (Cozzone and exact
+fibre integration) → elastic–plastic hinge laws → MuJoCo drops → metrics →
+surrogate-screened SQP optimization. SI units throughout.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from mjgear.materials import Material, get_material
+from mjgear.section import MomentCurvature, TubeSection, moment_curvature
+from mjgear.hinge import HingeLaw, HingeState
+
+__all__ = [
+    "__version__",
+    "Material",
+    "get_material",
+    "TubeSection",
+    "MomentCurvature",
+    "moment_curvature",
+    "HingeLaw",
+    "HingeState",
+]

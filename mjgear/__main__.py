@@ -1,0 +1,3 @@
+from mjgear.cli import main
+
+raise SystemExit(main())

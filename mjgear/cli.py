@@ -1,0 +1,145 @@
+"""Command-line interface ``mjgear``. The only module that uses argparse and print.
+
+It parses arguments, calls the API, converts units for display and writes
+results through :mod:`mjgear.io` and :mod:`mjgear.plots`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TextIO
+
+import numpy as np
+
+from mjgear import __version__
+from mjgear.materials import get_material, material_names
+from mjgear.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
+from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN, MM_PER_M
+
+# Outer-fibre strains at which `mjgear section` tabulates both methods [-].
+_SECTION_TABLE_STRAINS = (0.004, 0.008, 0.010, 0.015, 0.020, 0.030)
+
+
+def _table(rows: list[tuple[str, ...]], out: TextIO) -> None:
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    for k, row in enumerate(rows):
+        out.write("  ".join(cell.rjust(w) if i else cell.ljust(w) for i, (cell, w) in enumerate(zip(row, widths))) + "\n")
+        if k == 0:
+            out.write("  ".join("-" * w for w in widths) + "\n")
+
+
+def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear import io, plots
+
+    material = get_material(args.material)
+    if args.wall is not None and args.inner is not None:
+        raise ValueError("give --wall or --inner, not both.")
+    if args.inner is not None:
+        section = TubeSection(args.outer, args.inner, args.sleeve)
+    else:
+        section = TubeSection.from_wall(args.outer, args.wall if args.wall is not None else 0.00635, sleeve_thickness=args.sleeve)
+    fiber = moment_curvature(section, material, "fiber", n_points=args.points)
+    cozzone = moment_curvature(section, material, "cozzone", n_points=args.points)
+
+    out.write(f"mjgear {__version__} — tube section\n")
+    out.write(
+        f"tube {section.outer_diameter * MM_PER_M:.2f} × {section.wall_thickness * MM_PER_M:.2f} mm"
+        + (f" + sleeve {section.sleeve_thickness * MM_PER_M:.2f} mm" if section.sleeve_thickness else "")
+        + f", {material.name} ({material.basis}): E {material.youngs_modulus / 1e9:.1f} GPa, "
+        f"Fty {material.yield_stress / 1e6:.0f} MPa, Ftu {material.ultimate_stress / 1e6:.0f} MPa, "
+        f"n {material.ramberg_osgood_n:.1f}, failure strain {material.failure_strain * MICROSTRAIN_PER_STRAIN:.0f} µε\n\n"
+    )
+    props = [
+        ("property", "value", "unit"),
+        ("area A", f"{section.area * 1e6:.1f}", "mm²"),
+        ("second moment I", f"{section.second_moment * 1e12 / 1e4:.2f}", "10⁴ mm⁴"),
+        ("polar moment J", f"{section.polar_moment * 1e12 / 1e4:.2f}", "10⁴ mm⁴"),
+        ("half-section first moment Q", f"{section.first_moment_half * 1e9:.0f}", "mm³"),
+        ("elastic modulus S", f"{section.elastic_section_modulus * 1e9:.0f}", "mm³"),
+        ("plastic modulus Z", f"{section.plastic_section_modulus * 1e9:.0f}", "mm³"),
+        ("shape factor k = Z/S", f"{section.shape_factor:.4f}", "-"),
+        ("mass per length", f"{section.mass_per_length(material.density):.3f}", "kg/m"),
+        ("bending stiffness EI", f"{fiber.bending_stiffness / 1e3:.2f}", "kN·m²"),
+    ]
+    _table(props, out)
+    out.write("\n")
+
+    def diff(a: float, b: float) -> str:
+        return f"{100.0 * (a / b - 1.0):+.2f}"
+
+    moments = [
+        ("moment", "fiber [kN·m]", "cozzone [kN·m]", "cozzone−fiber [%]"),
+        ("yield (outer fibre at Fty)", f"{fiber.yield_moment * KNM_PER_NM:.3f}", f"{cozzone.yield_moment * KNM_PER_NM:.3f}", diff(cozzone.yield_moment, fiber.yield_moment)),
+        ("ultimate (at failure strain)", f"{fiber.ultimate_moment * KNM_PER_NM:.3f}", f"{cozzone.ultimate_moment * KNM_PER_NM:.3f}", diff(cozzone.ultimate_moment, fiber.ultimate_moment)),
+        ("fully plastic Z·Fty", f"{section.plastic_section_modulus * material.yield_stress * KNM_PER_NM:.3f}", "", ""),
+    ]
+    for strain in _SECTION_TABLE_STRAINS:
+        if strain < material.failure_strain:
+            kappa = strain / section.outer_radius
+            mf, mc = float(fiber.moment_at(kappa)), float(cozzone.moment_at(kappa))
+            moments.append((f"at {strain * MICROSTRAIN_PER_STRAIN:,.0f} µε", f"{mf * KNM_PER_NM:.3f}", f"{mc * KNM_PER_NM:.3f}", diff(mc, mf)))
+    _table(moments, out)
+
+    if args.output is not None:
+        directory = Path(args.output)
+        directory.mkdir(parents=True, exist_ok=True)
+        strain = fiber.outer_strain(fiber.curvature)
+        m_c = cozzone.moment_at(fiber.curvature)
+        rows = [
+            (float(k), float(e), float(mf), float(mc), float(mc / mf - 1.0) if mf > 0 else 0.0)
+            for k, e, mf, mc in zip(fiber.curvature, strain, fiber.moment, m_c)
+        ]
+        csv_path = io.write_csv(
+            directory / "moment_curvature.csv",
+            ("curvature_1_per_m", "outer_strain", "moment_fiber_Nm", "moment_cozzone_Nm", "relative_difference"),
+            rows,
+            comments=(
+                f"mjgear {__version__} moment-curvature, SI units",
+                f"tube outer_diameter={section.outer_diameter} m inner_diameter={section.inner_diameter} m "
+                f"sleeve_thickness={section.sleeve_thickness} m material={material.name}",
+            ),
+        )
+        plot_path = plots.plot_moment_curvature(
+            [fiber, cozzone],
+            directory / "moment_curvature.png",
+            title=f"{section.outer_diameter * MM_PER_M:.1f} × {section.wall_thickness * MM_PER_M:.2f} mm {material.name}",
+            max_outer_strain=min(0.04, material.failure_strain),
+        )
+        out.write(f"\nwrote {csv_path}\nwrote {plot_path}\n")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``mjgear``."""
+    parser = argparse.ArgumentParser(prog="mjgear", description="Helicopter skid landing-gear design with MuJoCo.")
+    parser.add_argument("--version", action="version", version=f"mjgear {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    section = commands.add_parser("section", help="tube section properties and moment–curvature curves")
+    section.add_argument("--outer", type=float, default=0.0762, help="outer diameter [m] (default 0.0762)")
+    section.add_argument("--wall", type=float, default=None, help="wall thickness [m] (default 0.00635)")
+    section.add_argument("--inner", type=float, default=None, help="inner diameter [m] (instead of --wall)")
+    section.add_argument("--sleeve", type=float, default=0.0, help="reinforcing sleeve thickness [m] (default 0)")
+    section.add_argument("--material", default="Al7075-T6", help=f"material name (known: {', '.join(material_names())})")
+    section.add_argument("--points", type=int, default=DEFAULT_N_POINTS, help="curvature samples")
+    section.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
+    section.set_defaults(handler=_cmd_section)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None) -> int:
+    """Entry point; returns the exit status (0 ok, 2 bad input)."""
+    out = out if out is not None else sys.stdout
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args, out))
+    except (ValueError, FileNotFoundError) as error:
+        sys.stderr.write(f"mjgear {args.command}: error: {error}\n")
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,373 @@
+"""Elastic–plastic hinge law for lumped tube segments, vectorized over hinges.
+
+A segment of length l carries a hinge whose rotation θ is the segment's unit
+rotation times l (θ = κ l). For every hinge (DESIGN.md §3):
+
+* the bending rotation is a 2-vector (two bending axes of a round tube);
+  yielding acts on its magnitude (radial return), torsion is elastic GJ/l;
+* monotonic loading follows the backbone B(θ) = M(θ/l) of the section's
+  moment–curvature curve exactly (the curve's own piecewise-linear table);
+* unloading and reloading are elastic with slope k_e = EI/l; the permanent
+  rotation θ_p stays;
+* reverse loading yields again by **isotropic hardening on the accumulated
+  plastic rotation** α = ∫|dθ_p|: the yield moment is H(α), the backbone moment
+  at which monotonic loading reaches plastic rotation α. After loading to
+  +M_max the hinge stays elastic for M in [−M_max, +M_max] and yields again at
+  −M_max (no Bauschinger effect).
+
+Return mapping. With θ_p, α the state and d = θ − θ_p, the equivalent monotonic
+rotation is θ* = |d| + α. Plastic flow from α to α' satisfies
+H(α') + k_e α' = k_e θ*, and since the backbone table gives, at each sample j,
+α_j = θ_j − B_j/k_e, hence H_j + k_e α_j = k_e θ_j: the new state is the
+backbone sample at rotation θ* itself, read from the table with one
+interpolation. No iteration, exact for any step size under proportional
+loading. Dissipation is ∫ H dα, exact on the table.
+
+Cost matters: this runs in MuJoCo's control callback at every step. The
+per-hinge tables share a uniform grid index (each curve spans 0 to its failure
+curvature in the same number of samples), so the lookup is a multiply, a floor
+and two gathers. :meth:`HingeLaw.update` runs a compiled loop
+(:mod:`mjgear._kernels`, ~1 µs for 60 hinges); :meth:`HingeLaw.update_numpy`
+is the same algorithm in vectorized numpy (~15 µs), kept as the reference.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from mjgear import _kernels
+from mjgear._validation import check_array
+from mjgear.section import MomentCurvature
+
+FloatArray = npt.NDArray[np.float64]
+
+_TINY_ROTATION = 1e-300
+
+
+@dataclass
+class HingeState:
+    """Mutable plastic state of all hinges (updated in place by :meth:`HingeLaw.update`).
+
+    Attributes
+    ----------
+    plastic_rotation : ndarray, shape (2, n_hinges)
+        Permanent bending rotation θ_p [rad].
+    accumulated_plastic_rotation : ndarray, shape (n_hinges,)
+        α = ∫ |dθ_p| [rad], the hardening variable.
+    equivalent_rotation : ndarray, shape (n_hinges,)
+        Largest θ* = |θ − θ_p| + α reached [rad]; the backbone rotation at which
+        monotonic loading would have produced α.
+    """
+
+    plastic_rotation: FloatArray
+    accumulated_plastic_rotation: FloatArray
+    equivalent_rotation: FloatArray
+
+    @classmethod
+    def zeros(cls, n_hinges: int) -> HingeState:
+        """The virgin state of ``n_hinges`` hinges."""
+        return cls(np.zeros((2, n_hinges)), np.zeros(n_hinges), np.zeros(n_hinges))
+
+    def copy(self) -> HingeState:
+        """An independent copy."""
+        return HingeState(
+            self.plastic_rotation.copy(),
+            self.accumulated_plastic_rotation.copy(),
+            self.equivalent_rotation.copy(),
+        )
+
+    def reset(self) -> None:
+        """Back to the virgin state, in place."""
+        self.plastic_rotation.fill(0.0)
+        self.accumulated_plastic_rotation.fill(0.0)
+        self.equivalent_rotation.fill(0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class HingeEnergy:
+    """Energy split of all hinges [J].
+
+    Attributes
+    ----------
+    elastic : float
+        Stored elastic energy, bending and torsion [J].
+    plastic : float
+        Plastic work dissipated so far [J] (never negative).
+    plastic_per_hinge : ndarray, shape (n_hinges,)
+        Dissipated work per hinge [J].
+    """
+
+    elastic: float
+    plastic: float
+    plastic_per_hinge: FloatArray = field(repr=False)
+
+
+@dataclass(frozen=True, eq=False)
+class HingeLaw:
+    """Elastic–plastic laws of ``n_hinges`` hinges, evaluated together.
+
+    Build with :meth:`from_curves`. Attributes are per hinge (shape
+    ``(n_hinges,)``) or per hinge and table sample (``(n_hinges, n_points)``).
+
+    Attributes
+    ----------
+    lengths : ndarray
+        Segment length l [m] that each hinge lumps.
+    bending_stiffness : ndarray
+        Elastic rotational stiffness k_e = EI/l [N·m/rad].
+    torsional_stiffness : ndarray
+        GJ/l [N·m/rad]; 0 where torsion is carried elsewhere.
+    rotation_step : ndarray
+        Uniform spacing of each hinge's backbone table [rad].
+    moment_table, plastic_table, work_table : ndarray, shape (n_hinges, n_points)
+        Backbone moment B_j [N·m], plastic rotation α_j = θ_j − B_j/k_e [rad] and
+        dissipated work W_j = ∫_0^{α_j} H dα [J] at rotations θ_j = j·rotation_step.
+    outer_radius : ndarray
+        Outer fibre distance [m] (for strains ε = κ d).
+    """
+
+    lengths: FloatArray = field(repr=False)
+    bending_stiffness: FloatArray = field(repr=False)
+    torsional_stiffness: FloatArray = field(repr=False)
+    rotation_step: FloatArray = field(repr=False)
+    moment_table: FloatArray = field(repr=False)
+    plastic_table: FloatArray = field(repr=False)
+    work_table: FloatArray = field(repr=False)
+    outer_radius: FloatArray = field(repr=False)
+    _scratch: dict[str, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
+
+    # ------------------------------------------------------------------ build
+    @classmethod
+    def from_curves(
+        cls,
+        curves: Sequence[MomentCurvature],
+        lengths: npt.ArrayLike,
+        *,
+        torsional_rigidity: npt.ArrayLike | None = None,
+    ) -> HingeLaw:
+        """Hinge laws from one moment–curvature curve per hinge.
+
+        Parameters
+        ----------
+        curves : sequence of MomentCurvature
+            One per hinge, all with the same number of samples (as made by
+            :func:`mjgear.section.moment_curvature` with the same ``n_points``).
+        lengths : array_like, shape (n_hinges,)
+            Segment length l of each hinge [m].
+        torsional_rigidity : array_like, shape (n_hinges,), optional
+            GJ of each hinge's section [N·m²]; default 0 (no torsion law).
+        """
+        n_hinges = len(curves)
+        if n_hinges == 0:
+            raise ValueError("curves must hold at least one MomentCurvature; got none.")
+        lengths_array = check_array(lengths=lengths, low=0.0, low_inclusive=False, high=100.0, unit="m", ndim=1)
+        if lengths_array.size != n_hinges:
+            raise ValueError(f"lengths must have one entry per curve ({n_hinges}); got {lengths_array.size}.")
+        n_points = curves[0].curvature.size
+        for i, curve in enumerate(curves):
+            if curve.curvature.size != n_points:
+                raise ValueError(
+                    f"curves[{i}] has {curve.curvature.size} samples; all curves must have {n_points} "
+                    "(build them with the same n_points)."
+                )
+            step = np.diff(curve.curvature)
+            if not np.allclose(step, step[0], rtol=1e-9, atol=0.0):
+                raise ValueError(f"curves[{i}] is not on a uniform curvature grid (use moment_curvature()).")
+        if torsional_rigidity is None:
+            gj = np.zeros(n_hinges)
+        else:
+            gj = check_array(torsional_rigidity=torsional_rigidity, low=0.0, high=1e12, unit="N·m²", ndim=1)
+            if gj.size != n_hinges:
+                raise ValueError(f"torsional_rigidity must have {n_hinges} entries; got {gj.size}.")
+
+        moment = np.array([c.moment for c in curves])
+        ei = np.array([c.bending_stiffness for c in curves])
+        k_e = ei / lengths_array
+        rotation = np.array([c.curvature for c in curves]) * lengths_array[:, None]
+        plastic = rotation - moment / k_e[:, None]
+        # The exact backbone never stiffens beyond EI, so α is non-decreasing; clip the
+        # round-off (~1e-16 rad) that would otherwise give negative dissipation.
+        plastic = np.maximum.accumulate(np.maximum(plastic, 0.0), axis=1)
+        work = np.zeros_like(moment)
+        work[:, 1:] = np.cumsum(0.5 * (moment[:, 1:] + moment[:, :-1]) * np.diff(plastic, axis=1), axis=1)
+        return cls(
+            lengths=lengths_array,
+            bending_stiffness=k_e,
+            torsional_stiffness=gj / lengths_array,
+            rotation_step=rotation[:, 1] - rotation[:, 0],
+            moment_table=moment,
+            plastic_table=plastic,
+            work_table=work,
+            outer_radius=np.array([c.outer_radius for c in curves]),
+        )
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def n_hinges(self) -> int:
+        """Number of hinges."""
+        return int(self.lengths.size)
+
+    @property
+    def n_points(self) -> int:
+        """Samples per backbone table."""
+        return int(self.moment_table.shape[1])
+
+    @property
+    def failure_rotation(self) -> FloatArray:
+        """Rotation at the failure curvature, θ_f = κ_f l [rad]."""
+        return self.rotation_step * (self.n_points - 1)
+
+    def initial_state(self) -> HingeState:
+        """A virgin state for these hinges."""
+        return HingeState.zeros(self.n_hinges)
+
+    # ------------------------------------------------------------------ hot path
+    def _buffers(self) -> dict[str, np.ndarray]:
+        if not self._scratch:
+            n = self.n_hinges
+            s = self._scratch
+            s["d"] = np.empty((2, n))
+            s["moment"] = np.empty((2, n))
+            for name in ("r", "theta", "u", "frac", "alpha", "a1", "excess"):
+                s[name] = np.empty(n)
+            s["index"] = np.empty(n, dtype=np.intp)
+            s["row_offset"] = np.arange(n, dtype=np.intp) * self.n_points
+            s["inv_step"] = 1.0 / self.rotation_step
+            s["plastic_table"] = np.ascontiguousarray(self.plastic_table)
+            s["flat_plastic"] = s["plastic_table"].ravel()
+            s["theta_fail"] = self.failure_rotation.copy()
+        return self._scratch
+
+    def update(self, bending_rotation: FloatArray, state: HingeState) -> FloatArray:
+        """Bending moments for the current rotations; advances ``state`` in place.
+
+        Parameters
+        ----------
+        bending_rotation : ndarray, shape (2, n_hinges)
+            Total bending rotation θ of every hinge about its two bending axes [rad],
+            C-contiguous float64.
+        state : HingeState
+            Plastic state, updated in place.
+
+        Returns
+        -------
+        ndarray, shape (2, n_hinges)
+            Bending moments M = k_e (θ − θ_p) [N·m]. The array is a buffer owned by
+            the law and overwritten by the next call: copy it to keep it.
+        """
+        s = self._scratch or self._buffers()
+        moment = s["moment"]
+        _kernels.hinge_update(
+            bending_rotation,
+            state.plastic_rotation,
+            state.accumulated_plastic_rotation,
+            state.equivalent_rotation,
+            s["inv_step"],
+            s["theta_fail"],
+            s["plastic_table"],
+            self.bending_stiffness,
+            moment,
+        )
+        return moment
+
+    def update_numpy(self, bending_rotation: FloatArray, state: HingeState) -> FloatArray:
+        """The same update as :meth:`update` in vectorized numpy (the reference).
+
+        Parameters
+        ----------
+        bending_rotation : ndarray, shape (2, n_hinges)
+            Total bending rotation θ of every hinge about its two bending axes [rad].
+        state : HingeState
+            Plastic state, updated in place.
+
+        Returns
+        -------
+        ndarray, shape (2, n_hinges)
+            Bending moments M = k_e (θ − θ_p) [N·m]. The array is a buffer owned by
+            the law and overwritten by the next call: copy it to keep it.
+        """
+        s = self._scratch or self._buffers()
+        d, r, theta, u, frac, alpha, a1, excess, index = (
+            s["d"], s["r"], s["theta"], s["u"], s["frac"], s["alpha"], s["a1"], s["excess"], s["index"],
+        )
+        theta_p = state.plastic_rotation
+        np.subtract(bending_rotation, theta_p, out=d)
+        np.hypot(d[0], d[1], out=r)
+        np.add(r, state.accumulated_plastic_rotation, out=theta)
+        np.maximum(theta, state.equivalent_rotation, out=theta)  # θ* never decreases
+        # Table position: clamp to the last segment; beyond failure M stays at M_u,
+        # so α grows one-for-one with θ* (the excess).
+        np.subtract(theta, s["theta_fail"], out=excess)
+        np.maximum(excess, 0.0, out=excess)
+        np.subtract(theta, excess, out=u)
+        np.multiply(u, s["inv_step"], out=u)
+        np.minimum(u, self.n_points - 1.0, out=u)
+        np.floor(u, out=frac)
+        np.minimum(frac, self.n_points - 2.0, out=frac)  # stay in the last segment
+        index[:] = frac
+        np.subtract(u, frac, out=frac)
+        index += s["row_offset"]
+        flat = s["flat_plastic"]
+        np.take(flat, index, out=alpha)
+        index += 1
+        np.take(flat, index, out=a1)
+        np.subtract(a1, alpha, out=a1)
+        np.multiply(a1, frac, out=a1)
+        np.add(alpha, a1, out=alpha)
+        np.add(alpha, excess, out=alpha)
+        # Δα along the current direction d/|d| (radial return); Δα = 0 where elastic.
+        np.subtract(alpha, state.accumulated_plastic_rotation, out=a1)
+        np.maximum(r, _TINY_ROTATION, out=r)
+        np.divide(a1, r, out=a1)
+        d *= a1
+        theta_p += d
+        state.accumulated_plastic_rotation[:] = alpha
+        state.equivalent_rotation[:] = theta
+        moment = s["moment"]
+        np.subtract(bending_rotation, theta_p, out=moment)
+        moment *= self.bending_stiffness
+        return moment
+
+    def torsion_moment(self, torsion_rotation: FloatArray) -> FloatArray:
+        """Elastic torsion moments GJ/l · φ [N·m] for rotations φ [rad], shape (n_hinges,)."""
+        return self.torsional_stiffness * torsion_rotation
+
+    # ------------------------------------------------------------------ post-processing
+    def backbone_moment(self, rotation: npt.ArrayLike) -> FloatArray:
+        """Backbone moment B(θ) [N·m] of every hinge at rotation magnitude θ [rad], shape (n_hinges,)."""
+        theta = np.broadcast_to(np.abs(np.asarray(rotation, dtype=float)), (self.n_hinges,))
+        u = np.minimum(theta / self.rotation_step, self.n_points - 1.0)
+        j = np.minimum(np.floor(u).astype(np.intp), self.n_points - 2)
+        f = u - j
+        rows = np.arange(self.n_hinges)
+        m0 = self.moment_table[rows, j]
+        return m0 + f * (self.moment_table[rows, j + 1] - m0)
+
+    def energy(self, state: HingeState, bending_rotation: FloatArray, torsion_rotation: FloatArray | None = None) -> HingeEnergy:
+        """Stored elastic and dissipated plastic energy of all hinges [J].
+
+        The plastic work is W(θ*) = ∫_0^α H dα read exactly from the
+        piecewise-linear table (trapezoid in α within a segment), plus M_u times
+        any plastic rotation beyond failure.
+        """
+        elastic_rotation = np.asarray(bending_rotation, dtype=float) - state.plastic_rotation
+        elastic = 0.5 * np.sum(self.bending_stiffness * np.sum(elastic_rotation**2, axis=0))
+        if torsion_rotation is not None:
+            elastic += 0.5 * np.sum(self.torsional_stiffness * np.asarray(torsion_rotation) ** 2)
+        theta = state.equivalent_rotation
+        theta_fail = self.failure_rotation
+        u = np.minimum(theta, theta_fail) / self.rotation_step
+        j = np.minimum(np.floor(u).astype(np.intp), self.n_points - 2)
+        rows = np.arange(self.n_hinges)
+        f = u - j
+        alpha_j = self.plastic_table[rows, j]
+        alpha = alpha_j + f * (self.plastic_table[rows, j + 1] - alpha_j)
+        m_j = self.moment_table[rows, j]
+        m = m_j + f * (self.moment_table[rows, j + 1] - m_j)
+        plastic = self.work_table[rows, j] + 0.5 * (alpha - alpha_j) * (m_j + m)
+        plastic += self.moment_table[:, -1] * np.maximum(theta - theta_fail, 0.0)
+        return HingeEnergy(elastic=float(elastic), plastic=float(plastic.sum()), plastic_per_hinge=plastic)

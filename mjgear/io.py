@@ -1,0 +1,141 @@
+"""File I/O at the edges: resource paths, TOML/JSON/CSV, atomic writes.
+
+``templates/`` and ``data/`` live at the top of the repository. In a source
+checkout (or an editable install) they are read from there; in a wheel they are
+shipped as the resource packages ``mjgear._templates`` and ``mjgear._data``.
+:func:`resource_path` is the one place that resolves them.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import json
+import os
+import tempfile
+import tomllib
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO, Any
+
+from mjgear.materials import Material
+
+_RESOURCE_PACKAGES = {"data": "mjgear._data", "templates": "mjgear._templates"}
+
+
+def resource_path(kind: str, *parts: str) -> Path:
+    """Path of a shipped resource: ``resource_path("data", "materials.toml")``.
+
+    Parameters
+    ----------
+    kind : {"data", "templates"}
+        Which resource folder.
+    *parts : str
+        Path components inside that folder.
+    """
+    if kind not in _RESOURCE_PACKAGES:
+        raise ValueError(f"kind must be one of {sorted(_RESOURCE_PACKAGES)}; got {kind!r}.")
+    package_dir = Path(__file__).resolve().parent
+    checkout = package_dir.parent / kind
+    if (checkout / ".mjgear-resource").is_file():
+        base = checkout
+    else:  # installed wheel: mjgear._data / mjgear._templates next to this file
+        base = package_dir / _RESOURCE_PACKAGES[kind].split(".")[-1]
+    path = base.joinpath(*parts)
+    if not path.exists():
+        raise FileNotFoundError(f"mjgear resource {kind}/{'/'.join(parts)} not found (looked in {base}).")
+    return path
+
+
+def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Parse a TOML file; the error names the file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{path}: invalid TOML: {error}") from error
+
+
+@functools.lru_cache(maxsize=4)
+def _material_library(path: str) -> dict[str, Material]:
+    raw = read_toml(path)
+    library: dict[str, Material] = {}
+    for name, entry in raw.items():
+        allowed = {
+            "youngs_modulus",
+            "poisson_ratio",
+            "density",
+            "yield_stress",
+            "ultimate_stress",
+            "ramberg_osgood_n",
+            "failure_strain",
+            "basis",
+            "source",
+        }
+        unknown = sorted(set(entry) - allowed)
+        if unknown:
+            raise ValueError(f"{path}: material {name!r} has unknown keys {unknown}; valid keys: {sorted(allowed)}.")
+        library[name] = Material.ramberg_osgood(name, **entry)
+    return library
+
+
+def load_material_library(path: str | os.PathLike[str] | None = None) -> dict[str, Material]:
+    """All materials of a library file (default: the shipped ``data/materials.toml``)."""
+    if path is None:
+        path = resource_path("data", "materials.toml")
+    return dict(_material_library(str(Path(path).resolve())))
+
+
+@contextmanager
+def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
+    """Write ``path`` atomically: to a temporary file in the same folder, then rename.
+
+    A crash mid-write leaves the previous file (or none), never a partial one.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(descriptor)
+    try:
+        with open(temporary, mode, **kwargs) as handle:
+            yield handle
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: str | os.PathLike[str], data: Any) -> Path:
+    """Write JSON atomically (indented, UTF-8)."""
+    with atomic_open(path, "w", encoding="utf-8") as handle:
+        json.dump(data, handle, indent=2, sort_keys=False)
+        handle.write("\n")
+    return Path(path)
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Read a JSON file."""
+    with Path(path).open(encoding="utf-8") as handle:
+        return json.load(handle)
+
+
+def write_csv(
+    path: str | os.PathLike[str],
+    header: Sequence[str],
+    rows: Sequence[Sequence[float]],
+    *,
+    comments: Sequence[str] = (),
+) -> Path:
+    """Write a CSV atomically, with ``# `` comment lines (provenance, units) first."""
+    with atomic_open(path, "w", encoding="utf-8", newline="") as handle:
+        for line in comments:
+            handle.write(f"# {line}\n")
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([f"{value:.10g}" if isinstance(value, float) else value for value in row])
+    return Path(path)

@@ -1,0 +1,45 @@
+"""Shared fixtures and the deterministic hypothesis profile."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+from mjgear.materials import Material, get_material
+from mjgear.section import TubeSection
+
+# Deterministic property tests (as scipy's conftest): same examples on every run.
+settings.register_profile(
+    "mjgear",
+    derandomize=True,
+    max_examples=40,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile(os.environ.get("MJGEAR_HYPOTHESIS_PROFILE", "mjgear"))
+
+
+@pytest.fixture(scope="session")
+def al7075() -> Material:
+    """Al 7075-T6 from the shipped library."""
+    return get_material("Al7075-T6")
+
+
+@pytest.fixture(scope="session")
+def reference_tube() -> TubeSection:
+    """The paper-scale cross-member tube, 76.2 × 6.35 mm."""
+    return TubeSection.from_wall(0.0762, 0.00635)
+
+
+def elastic_perfectly_plastic(yield_stress: float = 500e6, youngs_modulus: float = 70e9) -> Material:
+    """A tabulated elastic–perfectly-plastic material (no hardening)."""
+    yield_strain = yield_stress / youngs_modulus
+    return Material.from_table(
+        "EPP",
+        [0.0, yield_strain, 0.5],
+        [0.0, yield_stress, yield_stress],
+        poisson_ratio=0.3,
+        density=2800.0,
+    )

@@ -1,0 +1,35 @@
+"""The command-line tool, called in-process through cli.main."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from mjgear.cli import main
+
+
+def test_section_command_prints_both_methods_and_writes_files(tmp_path):
+    out = io.StringIO()
+    status = main(["section", "--outer", "0.0762", "--wall", "0.00635", "--material", "Al7075-T6", "-o", str(tmp_path)], out=out)
+    text = out.getvalue()
+    assert status == 0
+    assert "shape factor k = Z/S" in text and "1.3814" in text
+    assert "yield (outer fibre at Fty)" in text and "cozzone−fiber [%]" in text
+    png = tmp_path / "moment_curvature.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with (tmp_path / "moment_curvature.csv").open() as handle:
+        rows = [r for r in csv.reader(line for line in handle if not line.startswith("#"))]
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    assert header[:3] == ["curvature_1_per_m", "outer_strain", "moment_fiber_Nm"]
+    # Elastic start: M = EI κ in the first samples (E I = 60.84 kN·m² for this tube).
+    assert data[1, 2] / data[1, 0] == pytest.approx(71e9 * 8.5686e-7, rel=1e-3)
+
+
+def test_section_command_rejects_bad_input(capsys):
+    assert main(["section", "--material", "Unobtainium"], out=io.StringIO()) == 2
+    assert "unknown material 'Unobtainium'" in capsys.readouterr().err
+    assert main(["section", "--outer", "0.05", "--wall", "0.03"], out=io.StringIO()) == 2
+    assert "wall_thickness must be in (0, 0.025] m; got 0.03." in capsys.readouterr().err
