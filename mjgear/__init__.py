@@ -12,6 +12,7 @@ __version__ = "0.1.0"
 from mjgear.materials import Material, get_material
 from mjgear.section import MomentCurvature, TubeSection, moment_curvature
 from mjgear.hinge import HingeLaw, HingeState
+from mjgear.design import GearDesign
 
 __all__ = [
     "__version__",
@@ -22,4 +23,5 @@ __all__ = [
     "moment_curvature",
     "HingeLaw",
     "HingeState",
+    "GearDesign",
 ]

@@ -112,6 +112,90 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
+def _load_design(path: str | None):
+    from mjgear.design import GearDesign
+
+    return GearDesign.reference() if path is None else GearDesign.from_toml(path)
+
+
+def _cmd_template(args: argparse.Namespace, out: TextIO) -> int:
+    import time
+
+    from mjgear import io
+    from mjgear.mjcf import SCENES, gear_model
+
+    if args.list:
+        for name, text in SCENES.items():
+            out.write(f"{name:10s} {text}\n")
+        return 0
+    design = _load_design(args.design)
+    start = time.perf_counter()
+    generated = gear_model(design, scene=args.scene)
+    generation = time.perf_counter() - start
+    start = time.perf_counter()
+    model = generated.compile()
+    compile_time = time.perf_counter() - start
+    if args.output:
+        with io.atomic_open(args.output, "w", encoding="utf-8") as handle:
+            handle.write(generated.xml)
+        out.write(f"wrote {args.output}\n")
+    else:
+        out.write(generated.xml)
+    sys.stderr.write(
+        f"{design.name}, scene {args.scene}: {model.nbody} bodies, {model.njnt} joints, {model.nv} dofs, "
+        f"{generated.hinges.n_hinges} plastic hinges, time step {generated.timestep * 1e6:.1f} µs; "
+        f"generated in {generation * 1e3:.0f} ms, compiled in {compile_time * 1e3:.0f} ms\n"
+    )
+    return 0
+
+
+def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear import io, plots
+    from mjgear.static import pushover
+
+    design = _load_design(args.design)
+    curve = pushover(design, args.max_deflection, member=args.member, friction=args.friction)
+    rows = [
+        ("quantity", "value", "unit"),
+        ("max load R_V", f"{curve.max_force / 1e3:.2f}", "kN"),
+        ("first yield δ_Y", f"{curve.yield_deflection * 1e3:.1f}", "mm"),
+        ("failure δ_U", "not reached" if not np.isfinite(curve.failure_deflection) else f"{curve.failure_deflection * 1e3:.1f}", "mm"),
+        ("residual δ_res", f"{curve.residual_deflection * 1e3:.1f}", "mm"),
+        ("efficiency η", f"{curve.efficiency:.3f}", "-"),
+        ("max strain", f"{curve.max_strain.max() * 1e6:,.0f}", "µε"),
+        ("wall time", f"{curve.wall_time:.1f}", "s"),
+    ]
+    out.write(f"mjgear {__version__} — pushover of {args.member} ({design.name}, friction {args.friction})\n")
+    _table(rows, out)
+    if args.output:
+        directory = Path(args.output)
+        csv_path = io.write_csv(
+            directory / f"curve_{args.member}.csv",
+            ("deflection_m", "force_N", "horizontal_m", "max_strain", "loading"),
+            [(float(a), float(b), float(c), float(e), int(g)) for a, b, c, e, g in zip(
+                curve.displacement, curve.force, curve.horizontal_displacement, curve.max_strain, curve.loading)],
+            comments=(f"mjgear {__version__} pushover, member {args.member}, design {design.name}, SI units",),
+        )
+        plot_path = plots.plot_static_curve(curve, directory / f"curve_{args.member}.png",
+                                            title=f"{design.name}: {args.member} (η = {curve.efficiency:.2f})")
+        out.write(f"\nwrote {csv_path}\nwrote {plot_path}\n")
+    return 0
+
+
+def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear.verification import run_verification
+
+    rows = run_verification(tuple(args.case) if args.case else ("1", "2", "3"))
+    table = [("case", "quantity", "mjgear", "reference", "error", "tolerance", "pass")]
+    for r in rows:
+        table.append((r.case, r.quantity, f"{r.value:.6g}", f"{r.reference:.6g}", f"{100 * r.error:+.3f} %",
+                      f"{100 * r.tolerance:.1f} %", "pass" if r.passed else "FAIL"))
+    _table(table, out)
+    failed = sum(not r.passed for r in rows)
+    out.write(f"\n{len(rows) - failed} passed, {failed} failed\n")
+    return 0 if failed == 0 else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mjgear``."""
     parser = argparse.ArgumentParser(prog="mjgear", description="Helicopter skid landing-gear design with MuJoCo.")
@@ -127,6 +211,25 @@ def build_parser() -> argparse.ArgumentParser:
     section.add_argument("--points", type=int, default=DEFAULT_N_POINTS, help="curvature samples")
     section.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
     section.set_defaults(handler=_cmd_section)
+
+    template = commands.add_parser("template", help="write the MJCF of a gear for a scene")
+    template.add_argument("--design", default=None, help="design TOML (default: the reference prototype)")
+    template.add_argument("--scene", default="drop", choices=("drop", "pushover"))
+    template.add_argument("-o", "--output", default=None, help="MJCF file to write (default: stdout)")
+    template.add_argument("--list", action="store_true", help="list the scenes")
+    template.set_defaults(handler=_cmd_template)
+
+    curve = commands.add_parser("curve", help="static pushover curve of a member or the gear (Fig. 8)")
+    curve.add_argument("--design", default=None, help="design TOML (default: the reference prototype)")
+    curve.add_argument("--member", default="forward", choices=("forward", "rear", "gear"))
+    curve.add_argument("--max-deflection", type=float, default=0.15, help="deflection at the end of loading [m]")
+    curve.add_argument("--friction", type=float, default=0.35, help="ground friction coefficient (0: frictionless)")
+    curve.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
+    curve.set_defaults(handler=_cmd_curve)
+
+    verify = commands.add_parser("verify", help="run the verification suite")
+    verify.add_argument("--case", action="append", choices=("1", "2", "3"), help="run only this case (repeatable)")
+    verify.set_defaults(handler=_cmd_verify)
     return parser
 
 

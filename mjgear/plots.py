@@ -13,6 +13,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from mjgear.io import atomic_open  # noqa: E402
 from mjgear.section import MomentCurvature  # noqa: E402
@@ -70,4 +71,38 @@ def plot_moment_curvature(
     bottom.grid(True, alpha=0.3)
     if len(curves) > 1:
         bottom.legend()
+    return _save(figure, path)
+
+
+def plot_static_curve(curve, path: str | os.PathLike[str], *, title: str = "") -> Path:
+    """Load–deflection curve of a pushover (the paper's Fig. 8): loading, unloading and the
+    equal-energy bilinear idealization, with δ_Y, δ_U and δ_res marked."""
+    from mjgear.units import KN_PER_N, MM_PER_M
+
+    figure, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.6), width_ratios=(3, 2))
+    d = curve.displacement * MM_PER_M
+    f = curve.force * KN_PER_N
+    left.plot(d[curve.loading], f[curve.loading], label="loading")
+    if (~curve.loading).any():
+        left.plot(d[~curve.loading], f[~curve.loading], label="unloading")
+    k0, knee_d, knee_f, end_d = curve.bilinear()
+    end_f = f[curve.loading][-1]
+    left.plot([0, knee_d * MM_PER_M, end_d * MM_PER_M], [0, knee_f * KN_PER_N, end_f], "k--", lw=1, label="bilinear (equal energy)")
+    for value, label, style in (
+        (curve.yield_deflection, "δ_Y", ":"),
+        (curve.failure_deflection, "δ_U", "-."),
+        (curve.residual_deflection, "δ_res", "--"),
+    ):
+        if np.isfinite(value):
+            left.axvline(value * MM_PER_M, ls=style, color="0.4", lw=0.8)
+            left.text(value * MM_PER_M, 0.02 * max(f.max(), 1e-9), f" {label}", rotation=90, va="bottom", fontsize=8)
+    left.set_xlabel("deflection δ [mm]")
+    left.set_ylabel("vertical load R_V [kN]")
+    left.set_title(title or f"pushover (η = {curve.efficiency:.2f})")
+    left.grid(True, alpha=0.3)
+    left.legend(loc="lower right")
+    right.plot(d, curve.horizontal_displacement * MM_PER_M, color="C2")
+    right.set_xlabel("deflection δ [mm]")
+    right.set_ylabel("skid-end outward travel [mm]")
+    right.grid(True, alpha=0.3)
     return _save(figure, path)

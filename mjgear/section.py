@@ -173,6 +173,11 @@ class MomentCurvature:
         Moment [N·m] and curvature [1/m] with the outer fibre at the failure strain.
     outer_radius : float
         Outer fibre distance d [m]: the outer strain is κ d.
+    flexibility_factor : float
+        Bend flexibility factor k >= 1 the curve includes (1: a straight tube). With
+        k > 1 the curvature axis is the *effective* curvature κ + (k − 1) M/EI: the
+        elastic part is k times more flexible, the plastic part unchanged
+        (see :meth:`with_flexibility`).
     """
 
     method: str
@@ -184,6 +189,7 @@ class MomentCurvature:
     ultimate_moment: float
     failure_curvature: float
     outer_radius: float
+    flexibility_factor: float = 1.0
 
     def moment_at(self, curvature: npt.ArrayLike) -> FloatArray:
         """M(κ) [N·m], linear between samples, odd in κ [1/m], flat at the ultimate
@@ -192,8 +198,63 @@ class MomentCurvature:
         return np.copysign(np.interp(np.abs(kappa), self.curvature, self.moment), kappa)
 
     def outer_strain(self, curvature: npt.ArrayLike) -> FloatArray:
-        """Outer-fibre strain κ d [-]."""
-        return np.asarray(curvature, dtype=float) * self.outer_radius
+        """Outer-fibre strain [-] at a curvature of this curve's axis [1/m].
+
+        For a curve with a flexibility factor k the axis is the effective curvature;
+        the material curvature is κ − (k − 1) M/EI (EI of the straight tube, which is
+        k times ``bending_stiffness``), and the strain is that times d.
+        """
+        kappa = np.asarray(curvature, dtype=float)
+        if self.flexibility_factor != 1.0:
+            extra = (self.flexibility_factor - 1.0) * self.moment_at(kappa) / (self.flexibility_factor * self.bending_stiffness)
+            kappa = kappa - extra
+        return kappa * self.outer_radius
+
+    def with_flexibility(self, flexibility_factor: float) -> MomentCurvature:
+        """The curve of a bend whose elastic bending flexibility is k times a straight tube's.
+
+        Curved tubes ovalize under bending (von Kármán); pipe-stress practice
+        (ASME B31.3) multiplies the elastic flexibility by k = 1.65/h. Here only the
+        elastic part is scaled: κ_eff = κ + (k − 1) M/EI, the initial slope becomes
+        EI/k, and the plastic part of the curve is unchanged (plastic ovalization
+        is not modelled). The result is resampled on a uniform grid of κ_eff with
+        the same number of points (as the hinge law requires).
+        """
+        k = check_range(flexibility_factor=flexibility_factor, low=1.0, high=100.0)
+        if self.flexibility_factor != 1.0:
+            raise ValueError("with_flexibility() applies to a straight-tube curve (flexibility_factor = 1).")
+        if k == 1.0:
+            return self
+        ei = self.bending_stiffness
+        effective = self.curvature + (k - 1.0) * self.moment / ei
+        grid = np.linspace(0.0, effective[-1], self.curvature.size)
+        moment = np.interp(grid, effective, self.moment)
+        return MomentCurvature(
+            method=self.method,
+            curvature=grid,
+            moment=moment,
+            bending_stiffness=ei / k,
+            yield_moment=self.yield_moment,
+            yield_curvature=self.yield_curvature + (k - 1.0) * self.yield_moment / ei,
+            ultimate_moment=float(moment[-1]),
+            failure_curvature=float(grid[-1]),
+            outer_radius=self.outer_radius,
+            flexibility_factor=k,
+        )
+
+
+def bend_flexibility_factor(section: TubeSection, bend_radius: float) -> float:
+    """ASME B31.3 flexibility factor of a bend, k = 1.65/h ≥ 1 [-].
+
+    h = t R_b / r_m², t the wall thickness, R_b the bend radius of the axis, r_m
+    the mean radius of the tube (DESIGN.md §3): 76.2 × 6.35 mm at R_b = 150 mm
+    gives k ≈ 2.1.
+    """
+    radius = check_range(bend_radius=bend_radius, low=0.0, low_inclusive=False, high=1e3, unit="m")
+    t = section.wall_thickness
+    mean_radius = section.outer_radius - 0.5 * t
+    h = t * radius / mean_radius**2
+    return max(1.0, 1.65 / h)
 
 
 # ------------------------------------------------------------------ material tables

@@ -33,3 +33,45 @@ def test_section_command_rejects_bad_input(capsys):
     assert "unknown material 'Unobtainium'" in capsys.readouterr().err
     assert main(["section", "--outer", "0.05", "--wall", "0.03"], out=io.StringIO()) == 2
     assert "wall_thickness must be in (0, 0.025] m; got 0.03." in capsys.readouterr().err
+
+
+def test_template_command(tmp_path, capsys):
+    import mujoco
+
+    out = io.StringIO()
+    assert main(["template", "--list"], out=out) == 0
+    assert "drop" in out.getvalue() and "pushover" in out.getvalue()
+    path = tmp_path / "model.xml"
+    assert main(["template", "--scene", "drop", "-o", str(path)], out=io.StringIO()) == 0
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.body("fuselage").mass[0] == pytest.approx(2700.0)
+    assert "compiled in" in capsys.readouterr().err
+
+
+def test_template_command_with_a_design_file(tmp_path):
+    import dataclasses
+
+    from mjgear.design import GearDesign
+
+    design = dataclasses.replace(GearDesign(), mass=2025.0, name="light")
+    design_path = tmp_path / "light.toml"
+    design.to_toml(design_path)
+    out = io.StringIO()
+    assert main(["template", "--design", str(design_path)], out=out) == 0
+    assert 'model name="light-drop"' in out.getvalue() or "light-drop" in out.getvalue()
+
+
+def test_curve_command(tmp_path):
+    out = io.StringIO()
+    assert main(["curve", "--member", "rear", "--max-deflection", "0.06", "-o", str(tmp_path)], out=out) == 0
+    text = out.getvalue()
+    assert "max load R_V" in text and "efficiency" in text
+    assert (tmp_path / "curve_rear.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "curve_rear.csv").exists()
+
+
+@pytest.mark.slow
+def test_verify_command():
+    out = io.StringIO()
+    assert main(["verify", "--case", "1"], out=out) == 0
+    assert "2 passed, 0 failed" in out.getvalue()

@@ -1,0 +1,768 @@
+"""Tube members and their discretization into lumped segments and hinges.
+
+A :class:`TubeMember` is a planar axis (straights and arcs, or any polyline),
+an outer diameter along the arc length, an inner diameter, optional sleeves and
+a material. The same builder makes the cross members, the skids and any
+standalone member used in tests (a cantilever, an arch).
+
+Discretization (physics-references.md, "Hinge-chain beams"): the member is cut
+into N elements; each element's bending flexibility is lumped in a hinge at its
+midpoint with stiffness EI/l from the section there, and rigid bodies span from
+hinge to hinge (half elements at the ends). The tip deflection of a cantilever
+then errs by −1/(4N²). Each body carries the mass and the rotational inertia of
+its piece of hollow tube, computed here and given to MuJoCo explicitly.
+
+This module is pure geometry and physics: no MuJoCo, no files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import brentq
+
+from mjgear._validation import check_array, check_range
+from mjgear.materials import Material
+from mjgear.section import TubeSection, bend_flexibility_factor
+
+if TYPE_CHECKING:
+    from mjgear.design import GearDesign
+
+FloatArray = npt.NDArray[np.float64]
+
+DEFAULT_ELEMENT_LENGTH = 0.12
+"""Target element length of cross members and standalone members [m]: 7 elements on a
+0.8 m cantilever (elastic tip error −1/(4N²) = −0.5 %), ~11 on a gear's half member. The
+cost of MuJoCo's Newton solver grows with the cube of the degrees of freedom."""
+DEFAULT_SKID_ELEMENT_LENGTH = 0.40
+"""Target element length of the skids [m]: they bend little and mostly elastically."""
+
+_ARC_SAMPLE_ANGLE = math.radians(2.0)  # polyline resolution of arcs
+_BODY_QUADRATURE = 24  # samples per body for mass and inertia
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """How a design becomes a model (numerical choices, not design parameters).
+
+    Parameters
+    ----------
+    element_length : float
+        Target element length [m]; elements are shortened to fit between features.
+    skid_element_length : float
+        Target element length of the skid tubes [m].
+    bend_flexibility : bool
+        Apply the ASME B31.3 flexibility factor to the elastic stiffness of hinges in
+        bends (DESIGN.md §3); False gives plain beam theory.
+    moment_curvature_method : {"fiber", "cozzone"}
+        How hinge backbones are computed.
+    n_curve_points : int
+        Samples per moment–curvature curve.
+    refine_factor : int
+        Elements next to a step change of section (sleeve ends) are this many times
+        shorter.
+    """
+
+    element_length: float = DEFAULT_ELEMENT_LENGTH
+    skid_element_length: float = DEFAULT_SKID_ELEMENT_LENGTH
+    bend_flexibility: bool = True
+    moment_curvature_method: str = "fiber"
+    n_curve_points: int = 401
+    refine_factor: int = 2
+
+    def __post_init__(self) -> None:
+        check_range(element_length=self.element_length, low=0.002, high=1.0, unit="m")
+        check_range(skid_element_length=self.skid_element_length, low=0.002, high=2.0, unit="m")
+        check_range(n_curve_points=self.n_curve_points, low=11, high=20001)
+        check_range(refine_factor=self.refine_factor, low=1, high=8)
+        if self.moment_curvature_method not in ("fiber", "cozzone"):
+            raise ValueError(
+                f"moment_curvature_method must be one of 'fiber', 'cozzone'; got {self.moment_curvature_method!r}."
+            )
+
+
+# --------------------------------------------------------------------------- axes
+@dataclass(frozen=True)
+class PlanarPath:
+    """A planar curve of straights and arcs, sampled as a polyline.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, 2)
+        (u, v) coordinates in the member plane [m].
+    arc_length : ndarray, shape (n,)
+        Arc length at each point [m].
+    bends : tuple of (s_start, s_end, radius)
+        Arcs [m].
+    corners : tuple of float
+        Arc lengths where straights and arcs meet [m].
+    """
+
+    points: FloatArray = field(repr=False)
+    arc_length: FloatArray = field(repr=False)
+    bends: tuple[tuple[float, float, float], ...] = ()
+    corners: tuple[float, ...] = ()
+
+
+def planar_path(start: Sequence[float], heading: float, pieces: Sequence[tuple[str, float, float]]) -> PlanarPath:
+    """Build a path from ``("straight", length, 0)`` and ``("arc", radius, turn)`` pieces.
+
+    Parameters
+    ----------
+    start : (u, v)
+        Start point [m].
+    heading : float
+        Start direction, angle from +u [rad].
+    pieces : sequence
+        ``("straight", length [m], 0)`` or ``("arc", radius [m], turn [rad])``; a
+        positive turn is counter-clockwise.
+    """
+    u, v = float(start[0]), float(start[1])
+    psi = float(heading)
+    points = [(u, v)]
+    lengths = [0.0]
+    bends = []
+    corners = []
+    s = 0.0
+    for kind, a, b in pieces:
+        if kind == "straight":
+            if a <= 0.0:
+                continue
+            u, v = u + a * math.cos(psi), v + a * math.sin(psi)
+            s += a
+            points.append((u, v))
+            lengths.append(s)
+        elif kind == "arc":
+            radius, turn = a, b
+            if radius <= 0.0 or turn == 0.0:
+                continue
+            n = max(2, int(math.ceil(abs(turn) / _ARC_SAMPLE_ANGLE)))
+            sign = math.copysign(1.0, turn)
+            # centre of curvature, left of the heading for a counter-clockwise turn
+            cu = u - sign * radius * math.sin(psi)
+            cv = v + sign * radius * math.cos(psi)
+            s0 = s
+            for k in range(1, n + 1):
+                angle = psi + turn * k / n
+                points.append((cu + sign * radius * math.sin(angle), cv - sign * radius * math.cos(angle)))
+                lengths.append(s0 + radius * abs(turn) * k / n)
+            psi += turn
+            s = s0 + radius * abs(turn)
+            u, v = points[-1]
+            bends.append((s0, s, radius))
+        else:
+            raise ValueError(f"path piece kind must be 'straight' or 'arc'; got {kind!r}.")
+        corners.append(s)
+    return PlanarPath(np.array(points), np.array(lengths), tuple(bends), tuple(corners[:-1]))
+
+
+def cross_member_axis(
+    *,
+    prefix: str,
+    center_half_length: float,
+    bend_radius: float,
+    lower_bend_radius: float,
+    tread: float,
+    height: float,
+) -> tuple[PlanarPath, float]:
+    """Half axis of a cross member in its plane, centre (0, height) to skid (tread/2, 0).
+
+    Central straight, upper bend, straight leg splayed by φ from vertical, lower
+    bend ending vertical on the skid axis. φ closes the geometry: it is solved
+    here, and combinations that cannot close raise ValueError naming the
+    parameters (``prefix`` is "fwd" or "rear").
+
+    Returns
+    -------
+    path : PlanarPath
+        (u, v) = (outboard distance from the centre plane, height above the skid axis).
+    leg_angle : float
+        φ [rad].
+    """
+    a, r1, r2 = center_half_length, bend_radius, lower_bend_radius
+    half_tread = 0.5 * tread
+    names = f"{prefix}_center_half_length, {prefix}_bend_radius, {prefix}_lower_bend_radius, tread, height"
+
+    def leg_length(phi: float) -> float:
+        return (height - r1 * (1.0 - math.sin(phi)) - r2 * math.sin(phi)) / math.cos(phi)
+
+    def reach(phi: float) -> float:
+        return a + r1 * math.cos(phi) + leg_length(phi) * math.sin(phi) + r2 * (1.0 - math.cos(phi)) - half_tread
+
+    if a + r1 >= half_tread:
+        raise ValueError(
+            f"{prefix}_center_half_length + {prefix}_bend_radius = {a + r1:.4g} m reach beyond tread/2 = "
+            f"{half_tread:.4g} m: the leg cannot come back to the skid ({names})."
+        )
+    if height <= r1:
+        raise ValueError(
+            f"height = {height:.4g} m must exceed {prefix}_bend_radius = {r1:.4g} m for the upper bend to fit ({names})."
+        )
+    max_leg_angle = math.radians(80.0)
+    # the leg must keep a non-negative length: find where it vanishes, if before 80°
+    phi_high = max_leg_angle
+    if leg_length(phi_high) < 0.0:
+        phi_high = brentq(leg_length, 0.0, phi_high, xtol=1e-12)
+    if reach(phi_high) < 0.0:
+        raise ValueError(
+            f"the bends are too large for tread and height: with {prefix}_bend_radius = {r1:.4g} m and "
+            f"{prefix}_lower_bend_radius = {r2:.4g} m the leg cannot splay enough to reach tread/2 = "
+            f"{half_tread:.4g} m within height = {height:.4g} m ({names})."
+        )
+    phi = brentq(reach, 0.0, phi_high, xtol=1e-13)
+    pieces = [
+        ("straight", a, 0.0),
+        ("arc", r1, -(0.5 * math.pi - phi)),
+        ("straight", leg_length(phi), 0.0),
+        ("arc", r2, -phi),
+    ]
+    path = planar_path((0.0, height), 0.0, pieces)
+    return path, phi
+
+
+# --------------------------------------------------------------------------- members
+@dataclass(frozen=True, eq=False)
+class TubeMember:
+    """A tube along a planar axis.
+
+    Attributes
+    ----------
+    name : str
+        Used to name bodies and joints.
+    points : ndarray, shape (n, 3)
+        Axis polyline in the world frame [m].
+    arc_length : ndarray, shape (n,)
+        Arc length at each point [m], from 0.
+    plane_normal : ndarray, shape (3,)
+        Unit normal of the member plane: the axis of in-plane bending.
+    diameter_arc_length, diameter_values : ndarray
+        Knots of the piecewise-linear outer diameter D(s) [m].
+    inner_diameter : float
+        Inner diameter [m].
+    material : Material
+    sleeves : tuple of (s_start, s_end, thickness)
+        Bonded reinforcing sleeves [m].
+    bends : tuple of (s_start, s_end, radius)
+        Bent portions with their axis radius [m] (for the flexibility factor).
+    features : tuple of float
+        Arc lengths where element edges must fall (section knots, sleeve ends,
+        bend ends, attachment points) [m].
+    """
+
+    name: str
+    points: FloatArray = field(repr=False)
+    arc_length: FloatArray = field(repr=False)
+    plane_normal: FloatArray = field(repr=False)
+    diameter_arc_length: FloatArray = field(repr=False)
+    diameter_values: FloatArray = field(repr=False)
+    inner_diameter: float
+    material: Material = field(repr=False)
+    sleeves: tuple[tuple[float, float, float], ...] = ()
+    bends: tuple[tuple[float, float, float], ...] = ()
+    features: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        points = np.asarray(self.points, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < 2:
+            raise ValueError(f"points must have shape (n >= 2, 3); got {points.shape}.")
+        if np.any(np.diff(self.arc_length) <= 0.0):
+            raise ValueError("the member axis has repeated points (zero-length pieces).")
+        smallest = float(np.min(self.diameter_values))
+        check_range(inner_diameter=self.inner_diameter, low=0.0, high=smallest, high_inclusive=False, unit="m")
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def straight(
+        cls,
+        length: float,
+        outer_diameter: float,
+        inner_diameter: float,
+        material: Material,
+        *,
+        name: str = "member",
+        start: Sequence[float] = (0.0, 0.0, 0.0),
+        direction: Sequence[float] = (1.0, 0.0, 0.0),
+        plane_normal: Sequence[float] = (0.0, 1.0, 0.0),
+    ) -> TubeMember:
+        """A straight tube of constant section [m], by default along +x in the x–z plane."""
+        length = check_range(length=length, low=0.0, low_inclusive=False, high=100.0, unit="m")
+        check_range(outer_diameter=outer_diameter, low=0.0, low_inclusive=False, high=1.0, unit="m")
+        d = _unit(direction, "direction")
+        n = _unit(plane_normal, "plane_normal")
+        if abs(float(d @ n)) > 1e-9:
+            raise ValueError("plane_normal must be perpendicular to direction.")
+        p0 = np.asarray(start, dtype=float)
+        return cls(
+            name=name,
+            points=np.array([p0, p0 + length * d]),
+            arc_length=np.array([0.0, length]),
+            plane_normal=n,
+            diameter_arc_length=np.array([0.0, length]),
+            diameter_values=np.array([outer_diameter, outer_diameter], dtype=float),
+            inner_diameter=float(inner_diameter),
+            material=material,
+        )
+
+    @classmethod
+    def from_points(
+        cls,
+        points: npt.ArrayLike,
+        outer_diameters: float | npt.ArrayLike,
+        inner_diameter: float,
+        material: Material,
+        *,
+        name: str = "member",
+        bends: Sequence[tuple[float, float, float]] = (),
+        sleeves: Sequence[tuple[float, float, float]] = (),
+        features: Sequence[float] = (),
+    ) -> TubeMember:
+        """A tube along any planar polyline.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2) or (n, 3)
+            Axis points [m]. 2-D points (u, v) are placed in the x–z plane (x = u, z = v).
+        outer_diameters : float or array_like, shape (n,)
+            Outer diameter, constant or at each point (linear between) [m].
+        inner_diameter : float
+            Inner diameter [m].
+        material : Material
+        bends, sleeves : sequences of (s_start, s_end, radius or thickness)
+            Optional bent portions (flexibility factor) and sleeves [m].
+        """
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] not in (2, 3) or pts.shape[0] < 2:
+            raise ValueError(f"points must have shape (n >= 2, 2 or 3); got {pts.shape}.")
+        if pts.shape[1] == 2:
+            pts = np.column_stack([pts[:, 0], np.zeros(len(pts)), pts[:, 1]])
+        check_array(points=pts, low=-100.0, high=100.0, unit="m")
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        normal = _plane_normal(pts)
+        diameters = np.broadcast_to(np.asarray(outer_diameters, dtype=float), (len(pts),)).copy()
+        check_array(outer_diameters=diameters, low=0.0, low_inclusive=False, high=1.0, unit="m")
+        return cls(
+            name=name,
+            points=pts,
+            arc_length=s,
+            plane_normal=normal,
+            diameter_arc_length=s,
+            diameter_values=diameters,
+            inner_diameter=float(inner_diameter),
+            material=material,
+            sleeves=tuple(sleeves),
+            bends=tuple(bends),
+            features=tuple(features),
+        )
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def length(self) -> float:
+        """Arc length of the axis [m]."""
+        return float(self.arc_length[-1])
+
+    def point_at(self, s: npt.ArrayLike) -> FloatArray:
+        """Axis points at arc lengths s [m], shape (..., 3)."""
+        s = np.asarray(s, dtype=float)
+        return np.stack([np.interp(s, self.arc_length, self.points[:, k]) for k in range(3)], axis=-1)
+
+    def tangent_at(self, s: npt.ArrayLike) -> FloatArray:
+        """Unit tangents at arc lengths s, shape (..., 3) (of the polyline piece there)."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        index = np.clip(np.searchsorted(self.arc_length, s, side="right") - 1, 0, len(self.arc_length) - 2)
+        piece = self.points[index + 1] - self.points[index]
+        return piece / np.linalg.norm(piece, axis=-1, keepdims=True)
+
+    def outer_diameter_at(self, s: npt.ArrayLike) -> FloatArray:
+        """Outer diameter of the tube itself (no sleeve) at s [m]."""
+        return np.interp(s, self.diameter_arc_length, self.diameter_values)
+
+    def sleeve_thickness_at(self, s: float) -> float:
+        """Sleeve thickness at s [m] (0 outside sleeves)."""
+        return float(sum(t for a, b, t in self.sleeves if a <= s <= b))
+
+    def section_at(self, s: float) -> TubeSection:
+        """The tube section at arc length s [m]."""
+        return TubeSection(float(self.outer_diameter_at(s)), self.inner_diameter, self.sleeve_thickness_at(s))
+
+    def bend_radius_at(self, s: float) -> float | None:
+        """Axis radius of the bend that contains s [m], or None on a straight."""
+        for a, b, radius in self.bends:
+            if a <= s <= b:
+                return radius
+        return None
+
+
+def _unit(vector: Sequence[float], name: str) -> FloatArray:
+    v = np.asarray(vector, dtype=float)
+    norm = float(np.linalg.norm(v))
+    if v.shape != (3,) or not math.isfinite(norm) or norm == 0.0:
+        raise ValueError(f"{name} must be a non-zero 3-vector; got {vector!r}.")
+    return v / norm
+
+
+def _plane_normal(points: FloatArray) -> FloatArray:
+    """Unit normal of the plane of a polyline (y for a straight line in x–z)."""
+    centred = points - points.mean(axis=0)
+    _, singular, vt = np.linalg.svd(centred)
+    if singular.size < 2 or singular[1] <= 1e-9 * max(singular[0], 1e-300):
+        direction = centred[-1] - centred[0]
+        direction /= np.linalg.norm(direction)
+        guess = np.array([0.0, 1.0, 0.0]) if abs(direction[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
+        normal = guess - (guess @ direction) * direction
+        return normal / np.linalg.norm(normal)
+    if singular.size > 2 and singular[2] > 1e-6 * singular[0]:
+        raise ValueError("points must lie in one plane.")
+    normal = vt[2]
+    # a deterministic orientation: the largest component positive
+    return normal * math.copysign(1.0, normal[np.argmax(np.abs(normal))])
+
+
+# --------------------------------------------------------------------------- discretization
+@dataclass(frozen=True, eq=False)
+class MemberDiscretization:
+    """A member cut into N elements (N hinges) and N + 1 rigid bodies.
+
+    Element k spans ``[element_edges[k], element_edges[k+1]]``; its hinge sits at
+    its midpoint ``hinge_arc_length[k]``. Body j spans ``[cuts[j], cuts[j+1]]``
+    with ``cuts = [0, hinge_arc_length..., L]``: hinge k joins bodies k and k+1.
+
+    Attributes
+    ----------
+    member : TubeMember
+    element_edges : ndarray, shape (N + 1,)
+    hinge_arc_length, element_length : ndarray, shape (N,)
+        [m]
+    hinge_points, hinge_tangents : ndarray, shape (N, 3)
+        Hinge positions [m] and unit axis tangents there.
+    hinge_sections : tuple of TubeSection
+    flexibility_factor : ndarray, shape (N,)
+        k >= 1 (1 outside bends or when bend flexibility is off).
+    cuts : ndarray, shape (N + 2,)
+        Body boundaries [m].
+    body_mass : ndarray, shape (N + 1,)
+        [kg]
+    body_com : ndarray, shape (N + 1, 3)
+        Centre of mass [m].
+    body_inertia : ndarray, shape (N + 1, 3, 3)
+        Inertia tensor about the centre of mass, world axes [kg·m²].
+    """
+
+    member: TubeMember = field(repr=False)
+    element_edges: FloatArray = field(repr=False)
+    hinge_arc_length: FloatArray = field(repr=False)
+    element_length: FloatArray = field(repr=False)
+    hinge_points: FloatArray = field(repr=False)
+    hinge_tangents: FloatArray = field(repr=False)
+    hinge_sections: tuple[TubeSection, ...] = field(repr=False)
+    flexibility_factor: FloatArray = field(repr=False)
+    cuts: FloatArray = field(repr=False)
+    body_mass: FloatArray = field(repr=False)
+    body_com: FloatArray = field(repr=False)
+    body_inertia: FloatArray = field(repr=False)
+
+    @property
+    def n_hinges(self) -> int:
+        """Number of hinges N."""
+        return int(self.hinge_arc_length.size)
+
+    @property
+    def n_bodies(self) -> int:
+        """Number of bodies N + 1."""
+        return int(self.body_mass.size)
+
+    def body_index_at(self, s: float) -> int:
+        """Index of the body that contains arc length s."""
+        return int(np.clip(np.searchsorted(self.cuts, s, side="right") - 1, 0, self.n_bodies - 1))
+
+    def bending_stiffness(self) -> FloatArray:
+        """Elastic hinge stiffness EI/(k l) [N·m/rad], shape (N,)."""
+        e = self.member.material.youngs_modulus
+        return np.array([e * sec.second_moment for sec in self.hinge_sections]) / (self.flexibility_factor * self.element_length)
+
+    def torsional_stiffness(self) -> FloatArray:
+        """Elastic torsion stiffness GJ/l [N·m/rad], shape (N,)."""
+        g = self.member.material.shear_modulus
+        return np.array([g * sec.polar_moment for sec in self.hinge_sections]) / self.element_length
+
+
+def element_edges(member: TubeMember, element_length: float, *, refine_factor: int = 2) -> FloatArray:
+    """Element boundaries along the member [m].
+
+    Sleeve ends (steps of section) and the member's ``features`` (attachment
+    points) are always edges; taper knots and bend ends are edges unless they fall
+    within 0.4 element lengths of another edge (no sliver elements). Pieces between
+    edges are split uniformly at most ``element_length`` long, ``refine_factor``
+    times finer next to a step of section.
+    """
+    length = member.length
+    snap = 0.4 * element_length
+    steps = sorted({float(e) for a, b, _ in member.sleeves for e in (a, b) if 0.0 < e < length})
+    hard = sorted(set(steps) | {float(x) for x in member.features if 0.0 < x < length})
+    soft = [float(x) for a, b, _ in member.bends for x in (a, b)]
+    if member.diameter_arc_length.size <= 8:  # explicit taper knots; a per-point polyline diameter adds none
+        soft += [float(x) for x in member.diameter_arc_length]
+    marks = [0.0, length] + hard
+    for x in sorted(soft):
+        if 0.0 < x < length and min(abs(x - m) for m in marks) > snap:
+            marks.append(x)
+    marks = sorted(set(marks))
+    edges = [0.0]
+    for a, b in zip(marks[:-1], marks[1:]):
+        target = element_length
+        if any(abs(a - x) < 1e-12 or abs(b - x) < 1e-12 for x in steps):
+            target = element_length / refine_factor
+        n = max(1, int(math.ceil((b - a) / target - 1e-9)))
+        edges.extend(np.linspace(a, b, n + 1)[1:])
+    return np.array(edges)
+
+
+def discretize(
+    member: TubeMember, settings: ModelSettings | None = None, *, element_length: float | None = None
+) -> MemberDiscretization:
+    """Cut a member into elements, hinges and bodies (see :class:`MemberDiscretization`).
+
+    ``element_length`` [m] overrides ``settings.element_length`` (used for skids).
+    """
+    settings = settings or ModelSettings()
+    target = settings.element_length if element_length is None else element_length
+    edges = element_edges(member, target, refine_factor=settings.refine_factor)
+    hinge_s = 0.5 * (edges[:-1] + edges[1:])
+    lengths = np.diff(edges)
+    sections = tuple(member.section_at(s) for s in hinge_s)
+    flex = np.ones(hinge_s.size)
+    if settings.bend_flexibility:
+        for k, s in enumerate(hinge_s):
+            radius = member.bend_radius_at(float(s))
+            if radius is not None:
+                flex[k] = bend_flexibility_factor(sections[k], radius)
+    cuts = np.concatenate([[0.0], hinge_s, [member.length]])
+    mass, com, inertia = _body_mass_properties(member, cuts)
+    tangents = _centred_tangents(member, hinge_s)
+    return MemberDiscretization(
+        member=member,
+        element_edges=edges,
+        hinge_arc_length=hinge_s,
+        element_length=lengths,
+        hinge_points=member.point_at(hinge_s),
+        hinge_tangents=tangents,
+        hinge_sections=sections,
+        flexibility_factor=flex,
+        cuts=cuts,
+        body_mass=mass,
+        body_com=com,
+        body_inertia=inertia,
+    )
+
+
+def _centred_tangents(member: TubeMember, s: FloatArray) -> FloatArray:
+    h = 1e-4 * max(member.length, 1e-3)
+    lo = np.clip(s - h, 0.0, member.length)
+    hi = np.clip(s + h, 0.0, member.length)
+    t = member.point_at(hi) - member.point_at(lo)
+    return t / np.linalg.norm(t, axis=1, keepdims=True)
+
+
+def _body_mass_properties(member: TubeMember, cuts: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Mass [kg], centre of mass [m] and inertia about it [kg·m²] of the tube between cuts.
+
+    Each body is integrated as short straight tube pieces (Gauss points along the
+    axis): a piece of mass dm with outer/inner radii R, r has axial inertia
+    dm (R² + r²)/2 and transverse dm (R² + r²)/4 about its centre; the parallel
+    axis theorem moves the pieces to the body's centre of mass.
+    """
+    nodes, weights = np.polynomial.legendre.leggauss(_BODY_QUADRATURE)
+    n_bodies = cuts.size - 1
+    mass = np.empty(n_bodies)
+    com = np.empty((n_bodies, 3))
+    inertia = np.empty((n_bodies, 3, 3))
+    rho = member.material.density
+    eye = np.eye(3)
+    for j in range(n_bodies):
+        a, b = cuts[j], cuts[j + 1]
+        s = 0.5 * (b - a) * (nodes + 1.0) + a
+        ds = 0.5 * (b - a) * weights
+        outer = member.outer_diameter_at(s) + 2.0 * np.array([member.sleeve_thickness_at(x) for x in s])
+        r2 = 0.25 * (outer**2 + member.inner_diameter**2)
+        area = 0.25 * np.pi * (outer**2 - member.inner_diameter**2)
+        dm = rho * area * ds
+        x = member.point_at(s)
+        t = _centred_tangents(member, s)
+        m = float(dm.sum())
+        c = (dm[:, None] * x).sum(axis=0) / m
+        d = x - c
+        tensor = np.zeros((3, 3))
+        for k in range(s.size):
+            tt = np.outer(t[k], t[k])
+            local = dm[k] * (0.5 * r2[k] * tt + 0.25 * r2[k] * (eye - tt))
+            tensor += local + dm[k] * (d[k] @ d[k] * eye - np.outer(d[k], d[k]))
+        # (the point-mass sum also integrates the length term m L²/12 of the body)
+        mass[j], com[j], inertia[j] = m, c, tensor
+    return mass, com, inertia
+
+
+# --------------------------------------------------------------------------- the gear
+@dataclass(frozen=True, eq=False)
+class GearGeometry:
+    """A design turned into members and points, in the world frame at touchdown.
+
+    The skids rest on the ground (skid axes at z = skid radius); the cross-member
+    attachment axis is at ``attachment_height`` = skid radius + height.
+
+    Attributes
+    ----------
+    design : GearDesign
+    members : dict of str -> TubeMember
+        ``fwd_L``, ``fwd_R``, ``rear_L``, ``rear_R`` (half members, s = 0 at the
+        centre plane y = 0, s = L at the skid) and ``skid_L``, ``skid_R``
+        (s = 0 at the tail).
+    leg_angle : dict of str -> float
+        Leg splay of each member from vertical [rad].
+    attachment_height : float
+        z of the cross-member attachment axis [m].
+    fwd_attachment_arc_length, damper_arc_length : float
+        Arc length of the forward attachments and of the damper points on the half
+        members [m].
+    cg : ndarray, shape (3,)
+        Centre of gravity [m].
+    damper_top : dict of str -> ndarray
+        Fuselage end of each damper [m] (``L``, ``R``).
+    belly_points : ndarray, shape (4, 3)
+        Fuselage reference points for the clearance [m].
+    """
+
+    design: GearDesign = field(repr=False)
+    members: dict[str, TubeMember] = field(repr=False)
+    leg_angle: dict[str, float]
+    attachment_height: float
+    fwd_attachment_arc_length: float
+    damper_arc_length: float
+    cg: FloatArray = field(repr=False)
+    damper_top: dict[str, FloatArray] = field(repr=False)
+    belly_points: FloatArray = field(repr=False)
+
+    def member_mass(self) -> float:
+        """Mass of all tubes [kg] (the gear's structural mass)."""
+        total = 0.0
+        for member in self.members.values():
+            s = np.linspace(0.0, member.length, 2001)
+            outer = member.outer_diameter_at(s) + 2 * np.array([member.sleeve_thickness_at(x) for x in s])
+            area = 0.25 * np.pi * (outer**2 - member.inner_diameter**2)
+            total += member.material.density * float(np.trapezoid(area, s))
+        return total
+
+
+def gear_geometry(design: GearDesign) -> GearGeometry:
+    """Members and reference points of a :class:`~mjgear.design.GearDesign`.
+
+    Raises
+    ------
+    ValueError
+        Geometry that cannot close (bends too large for tread and height), naming
+        the parameters involved.
+    """
+    from mjgear.materials import get_material  # the library is read through mjgear.io
+
+    material = get_material(design.material)
+    skid_material = get_material(design.skid_material)
+    skid_radius = 0.5 * design.skid_outer_diameter
+    z_att = skid_radius + design.height
+    members: dict[str, TubeMember] = {}
+    leg_angle: dict[str, float] = {}
+    for prefix, x_plane, inclination in (
+        ("fwd", design.fwd_x, design.fwd_inclination),
+        ("rear", design.rear_x, design.rear_inclination),
+    ):
+        path, phi = cross_member_axis(
+            prefix=prefix,
+            center_half_length=getattr(design, f"{prefix}_center_half_length"),
+            bend_radius=getattr(design, f"{prefix}_bend_radius"),
+            lower_bend_radius=getattr(design, f"{prefix}_lower_bend_radius"),
+            tread=design.tread,
+            height=design.height,
+        )
+        leg_angle[prefix] = phi
+        half = path.arc_length[-1]
+        knots_s = half * np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
+        knots_d = np.array([getattr(design, f"{prefix}_diameter_{k}") for k in range(1, 5)])
+        sleeves: tuple[tuple[float, float, float], ...] = ()
+        if prefix == "rear" and design.rear_sleeve_length > 0.0 and design.rear_sleeve_thickness > 0.0:
+            end = min(0.5 * design.rear_sleeve_length, half)
+            sleeves = ((0.0, end, design.rear_sleeve_thickness),)
+        special = design.fwd_attachment_half_span if prefix == "fwd" else design.damper_half_span
+        features = tuple(path.corners) + (special,)
+        for side, sign in (("L", 1.0), ("R", -1.0)):
+            u, v = path.points[:, 0], path.points[:, 1]  # outboard, height above the skid axis
+            below = design.height - v  # depth below the attachment axis
+            points = np.column_stack([
+                x_plane + below * math.sin(inclination),
+                sign * u,
+                z_att - below * math.cos(inclination),
+            ])
+            normal = np.array([math.cos(inclination), 0.0, math.sin(inclination)])
+            members[f"{prefix}_{side}"] = TubeMember(
+                name=f"{prefix}_{side}",
+                points=points,
+                arc_length=path.arc_length.copy(),
+                plane_normal=normal,
+                diameter_arc_length=knots_s,
+                diameter_values=knots_d,
+                inner_diameter=design.inner_diameter,
+                material=material,
+                sleeves=sleeves,
+                bends=path.bends,
+                features=features,
+            )
+    # skids: along +x at y = ±tread/2, from the tail; element edges at the saddles
+    tail = design.skid_x - 0.5 * design.skid_length
+    saddles = []
+    for prefix in ("fwd", "rear"):
+        end = members[f"{prefix}_L"].points[-1]
+        saddles.append(float(end[0]) - tail)
+    for name, value in zip(("fwd_x", "rear_x"), saddles):
+        if not 0.0 < value < design.skid_length:
+            raise ValueError(
+                f"the {name.split('_')[0]} member meets the skid plane at x = {value + tail:.4g} m, off the skid "
+                f"(skid_x ± skid_length/2 = [{tail:.4g}, {tail + design.skid_length:.4g}] m): check {name}, "
+                f"{name.split('_')[0]}_inclination, skid_x and skid_length."
+            )
+    for side, sign in (("L", 1.0), ("R", -1.0)):
+        start = np.array([tail, sign * 0.5 * design.tread, skid_radius])
+        skid = TubeMember.straight(
+            design.skid_length,
+            design.skid_outer_diameter,
+            design.skid_inner_diameter,
+            skid_material,
+            name=f"skid_{side}",
+            start=start,
+            direction=(1.0, 0.0, 0.0),
+            plane_normal=(0.0, 1.0, 0.0),
+        )
+        members[f"skid_{side}"] = dataclasses.replace(skid, features=tuple(saddles))
+    cg = np.array([design.cg_x, 0.0, z_att + design.cg_height])
+    damper_top = {}
+    for side, sign in (("L", 1.0), ("R", -1.0)):
+        base = members[f"rear_{side}"].point_at(design.damper_half_span)
+        damper_top[side] = base + np.array([0.0, 0.0, design.damper_length])
+    z_belly = z_att - design.belly_offset
+    belly = np.array([
+        [design.cg_x + dx, dy, z_belly]
+        for dx in (design.belly_half_length, -design.belly_half_length)
+        for dy in (design.belly_half_width, -design.belly_half_width)
+    ])
+    return GearGeometry(
+        design=design,
+        members=members,
+        leg_angle=leg_angle,
+        attachment_height=z_att,
+        fwd_attachment_arc_length=design.fwd_attachment_half_span,
+        damper_arc_length=design.damper_half_span,
+        cg=cg,
+        damper_top=damper_top,
+        belly_points=belly,
+    )

@@ -1,0 +1,798 @@
+"""MJCF generation: geometry → a plain MuJoCo model from the templates in ``templates/``.
+
+Each tube is a chain of small rigid bodies (their hollow-tube mass and inertia
+given explicitly) joined, at every hinge, by three hinge joints: in-plane bending
+(about the member-plane normal), out-of-plane bending and torsion. The joints
+carry the *elastic* hinge stiffness and stiffness-proportional damping natively,
+so the generated file is an elastic gear in MuJoCo's own viewer; the plastic
+part is added at run time by the control callback of :mod:`mjgear.simulate`.
+
+Loops (the forward member's two fuselage attachments, the rear saddles on the
+skids) are closed by nearly hard weld equality constraints. Every body, joint and site is
+named so results can be read by name: ``{member}_b{j}`` bodies,
+``{member}_j{k}_in|out|tw`` joints, ``{member}_h{k}`` hinge sites.
+"""
+
+from __future__ import annotations
+
+import math
+import string
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from mjgear.design import GearDesign
+from mjgear.geometry import GearGeometry, MemberDiscretization, ModelSettings, TubeMember, discretize, gear_geometry
+from mjgear.section import MomentCurvature, moment_curvature
+from mjgear.units import STANDARD_GRAVITY
+
+FloatArray = npt.NDArray[np.float64]
+
+SCENES: dict[str, str] = {
+    "drop": "ground, fuselage as a free rigid body at the CG, the gear, rear dampers (tendons with motors)",
+    "pushover": "quasi-static pushover: a driver body slides the support(s) down, leg ends or skids on the ground",
+}
+MAX_TIMESTEP = 5.0e-5
+"""Upper bound of the default time step [s] (physics-references.md: 40–60 µs within 0.4 % of 5 µs)."""
+CONTACT_SOLREF = (0.004, 1.0)
+"""Ground contact time constant [s] and damping ratio."""
+CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+"""Ground contact impedance. MuJoCo's static penetration grows like (1 − d)/d · τ² / m_eff;
+with an elliptic cone and light skid segments the usual (0.9, 0.95) let a leg end sink
+by centimetres. This pair keeps it at the millimetre level."""
+ARMATURE_FACTOR = 10.0
+"""Joint armature as a multiple of the segment's own rotational inertia about the hinge.
+
+Light tube segments make the loop-closing welds (and the zero-stiffness attachment
+pins) poorly conditioned: without armature a weld between two segments drifts by
+mm under load. Armature adds rotor-like inertia to the hinge degrees of freedom
+only; it changes no static result and, at 10×, shifts only the higher modes by a
+few % (physics-references.md) while raising the stable step."""
+WELD_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
+"""Impedance of loop-closing welds: nearly hard (see _weld)."""
+NOSLIP_ITERATIONS = 10
+IMPRATIO = 10.0
+"""Friction: MuJoCo's friction is a soft velocity constraint that creeps at a rate
+∝ force/effective mass; under a slow pushover a light leg end slid through it with
+half the Coulomb force. An elliptic cone with frictional impedance IMPRATIO times the
+normal one, plus NOSLIP_ITERATIONS of the noslip post-processing, give Coulomb
+sliding: an arch pushed with friction 0.35 matches the linear frame solution with
+sliding friction to 2 % (mjgear.verification)."""
+WELD_TIMECONST_STEPS = 2.0
+"""Weld solref time constant in time steps (MuJoCo's safe minimum)."""
+DRIVER_MASS = 20.0  # pushover driver body [kg]
+DRIVER_STIFFNESS = 2.0e7  # pushover position servo [N/m]
+ANCHOR_DISTANCE = 50.0  # dead-load tendon anchor distance [m]
+TENDON_SERVO_BETA = 2.0e-4  # tendon servo damping over stiffness [s]
+
+
+def _v(vector: Sequence[float]) -> str:
+    return " ".join(f"{float(x):.9g}" for x in vector)
+
+
+@dataclass(frozen=True, eq=False)
+class HingeTable:
+    """Every plastic hinge of a model, in the order the controller uses.
+
+    Attributes
+    ----------
+    joint_names : list of (str, str, str)
+        In-plane bending, out-of-plane bending and torsion joint of each hinge.
+    member : list of str
+        Member each hinge belongs to.
+    arc_length, element_length : ndarray, shape (n_hinges,)
+        Position along the member and lumped length l [m].
+    curves : list of MomentCurvature
+        Backbone of each hinge (bend flexibility included).
+    torsional_rigidity : ndarray
+        GJ [N·m²].
+    """
+
+    joint_names: list[tuple[str, str, str]] = field(repr=False)
+    member: list[str] = field(repr=False)
+    arc_length: FloatArray = field(repr=False)
+    element_length: FloatArray = field(repr=False)
+    curves: list[MomentCurvature] = field(repr=False)
+    torsional_rigidity: FloatArray = field(repr=False)
+
+    @property
+    def n_hinges(self) -> int:
+        return len(self.joint_names)
+
+    def indices(self, member: str) -> FloatArray:
+        """Hinge indices of one member, in arc-length order."""
+        return np.array([i for i, m in enumerate(self.member) if m == member], dtype=int)
+
+
+@dataclass(frozen=True, eq=False)
+class PushoverDrive:
+    """How a pushover scene is driven and measured.
+
+    Attributes
+    ----------
+    actuator : str
+        Position servo; its target is the deflection (``joint``) or the tendon
+        length (``tendon``).
+    kind : {"joint", "tendon"}
+        A slide joint along the load, or a long tendon pulling the load point.
+    rest_length : float
+        Tendon length at zero deflection [m] (tendon drive).
+    ground_sites : tuple of str
+        Sites on the ground whose sinkage into the (soft) contact is subtracted
+        from the drive travel.
+    lateral_site : str
+        Site whose travel along ``lateral_direction`` is reported.
+    lateral_direction : ndarray, shape (3,)
+    """
+
+    actuator: str
+    kind: str
+    rest_length: float = 0.0
+    ground_sites: tuple[str, ...] = ()
+    lateral_site: str = ""
+    lateral_direction: FloatArray = field(default_factory=lambda: np.zeros(3), repr=False)
+
+
+@dataclass(frozen=True, eq=False)
+class GeneratedModel:
+    """A generated MJCF with what the simulation needs to know about it.
+
+    Attributes
+    ----------
+    xml : str
+        The MJCF text.
+    scene : str
+        Template used.
+    hinges : HingeTable
+    timestep : float
+        Default time step [s].
+    damping_coefficient : float
+        β of the stiffness-proportional structural damping (joint damping = β k) [s].
+    discretizations : dict of str -> MemberDiscretization
+    geometry : GearGeometry or None
+    """
+
+    xml: str = field(repr=False)
+    scene: str
+    hinges: HingeTable = field(repr=False)
+    timestep: float
+    damping_coefficient: float
+    discretizations: dict[str, MemberDiscretization] = field(repr=False)
+    geometry: GearGeometry | None = field(default=None, repr=False)
+    drive: PushoverDrive | None = field(default=None, repr=False)
+
+    def compile(self):
+        """``mujoco.MjModel`` of this MJCF."""
+        import mujoco
+
+        return mujoco.MjModel.from_xml_string(self.xml)
+
+
+def template_text(scene: str) -> str:
+    """Raw text of ``templates/{scene}.xml``."""
+    from mjgear.io import resource_path
+
+    if scene not in SCENES:
+        raise ValueError(f"scene must be one of {', '.join(repr(s) for s in SCENES)}; got {scene!r}.")
+    return resource_path("templates", f"{scene}.xml").read_text(encoding="utf-8")
+
+
+def _fill(scene: str, fields: dict[str, str]) -> str:
+    return string.Template(template_text(scene)).substitute(fields)
+
+
+# --------------------------------------------------------------------------- damping, step
+def first_mode_frequency(disc: MemberDiscretization) -> float:
+    """First bending frequency of the member as a clamped cantilever [rad/s]:
+    3.516 √(EI/(m L⁴)) with the average EI and mass per length of its hinges."""
+    e = disc.member.material.youngs_modulus
+    ei = float(np.mean([e * s.second_moment for s in disc.hinge_sections]))
+    mass_per_length = float(disc.body_mass.sum() / disc.member.length)
+    return 3.516 * math.sqrt(ei / (mass_per_length * disc.member.length**4))
+
+
+def damping_coefficient(damping_ratio: float, omega: float) -> float:
+    """β = 2ζ/ω: stiffness-proportional damping with ratio ζ at ω [s]."""
+    return 2.0 * damping_ratio / omega
+
+
+def default_timestep(beta: float, max_timestep: float = MAX_TIMESTEP) -> float:
+    """Time step from the model [s]: half the ≈2β stability limit of stiffness-proportional
+    damping under implicitfast (physics-references.md), at most ``max_timestep``."""
+    if beta <= 0.0:
+        return 1.0e-5
+    return min(max_timestep, 0.5 * beta)
+
+
+# --------------------------------------------------------------------------- chains
+@dataclass
+class _Emitter:
+    """Collects hinge rows while member chains are written."""
+
+    beta: float
+    settings: ModelSettings
+    curve_cache: dict = field(default_factory=dict)
+    joint_names: list = field(default_factory=list)
+    member: list = field(default_factory=list)
+    arc_length: list = field(default_factory=list)
+    element_length: list = field(default_factory=list)
+    curves: list = field(default_factory=list)
+    torsion: list = field(default_factory=list)
+
+    def curve(self, disc: MemberDiscretization, k: int) -> MomentCurvature:
+        section = disc.hinge_sections[k]
+        key = (section, disc.member.material, float(disc.flexibility_factor[k]))
+        if key not in self.curve_cache:
+            base = moment_curvature(
+                section, disc.member.material, self.settings.moment_curvature_method, n_points=self.settings.n_curve_points
+            )
+            self.curve_cache[key] = base.with_flexibility(key[2])
+        return self.curve_cache[key]
+
+    def hinge_joints(self, disc: MemberDiscretization, prefix: str, k: int, indent: str) -> str:
+        n = disc.member.plane_normal
+        t = disc.hinge_tangents[k]
+        b = np.cross(t, n)
+        b /= np.linalg.norm(b)
+        k_bend = float(disc.bending_stiffness()[k])
+        k_twist = float(disc.torsional_stiffness()[k])
+        names = (f"{prefix}_j{k:02d}_in", f"{prefix}_j{k:02d}_out", f"{prefix}_j{k:02d}_tw")
+        self.joint_names.append(names)
+        self.member.append(prefix)
+        self.arc_length.append(float(disc.hinge_arc_length[k]))
+        self.element_length.append(float(disc.element_length[k]))
+        self.curves.append(self.curve(disc, k))
+        section = disc.hinge_sections[k]
+        self.torsion.append(disc.member.material.shear_modulus * section.polar_moment)
+        # segment inertia about the hinge: bending m l²/3, torsion m (R² + r²)/2 (the
+        # element's own mass and length)
+        mass = float(disc.member.material.density * section.area * disc.element_length[k])
+        bend_inertia = mass * float(disc.element_length[k]) ** 2 / 3.0
+        twist_inertia = mass * 0.25 * (section.effective_outer_diameter**2 + section.inner_diameter**2) / 2.0
+        lines = []
+        for name, axis, stiffness, inertia in zip(
+            names, (n, b, t), (k_bend, k_bend, k_twist), (bend_inertia, bend_inertia, twist_inertia)
+        ):
+            lines.append(
+                f'{indent}<joint name="{name}" axis="{_v(axis)}" stiffness="{stiffness:.9g}" '
+                f'damping="{self.beta * stiffness:.9g}" armature="{ARMATURE_FACTOR * inertia:.6g}"/>'
+            )
+        lines.append(f'{indent}<site name="{prefix}_h{k:02d}" size="0.006"/>')
+        return "\n".join(lines)
+
+
+def _body_block(disc: MemberDiscretization, j: int, origin: FloatArray, indent: str, *, rgba: str, contact: str) -> str:
+    """Inertial, capsule and (on request) contact of body j, in a frame at ``origin``."""
+    member = disc.member
+    mass = float(disc.body_mass[j])
+    com = disc.body_com[j] - origin
+    inertia = disc.body_inertia[j]
+    full = (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2])
+    a = member.point_at(disc.cuts[j]) - origin
+    b = member.point_at(disc.cuts[j + 1]) - origin
+    radius = 0.5 * float(member.outer_diameter_at(0.5 * (disc.cuts[j] + disc.cuts[j + 1])))
+    lines = [f'{indent}<inertial pos="{_v(com)}" mass="{mass:.9g}" fullinertia="{_v(full)}"/>']
+    if np.linalg.norm(b - a) > 1e-9:
+        lines.append(
+            f'{indent}<geom name="{member.name}_g{j:02d}" type="capsule" fromto="{_v(a)} {_v(b)}" '
+            f'size="{radius:.6g}" mass="0" rgba="{rgba}"{contact}/>'
+        )
+    return "\n".join(lines)
+
+
+def _chain_xml(
+    emitter: _Emitter,
+    disc: MemberDiscretization,
+    prefix: str,
+    bodies: list[int],
+    parent_origin: FloatArray,
+    indent: str,
+    *,
+    outward: bool,
+    rgba: str,
+    contact: str,
+    extra: dict[int, str] | None = None,
+) -> str:
+    """Nested bodies ``bodies`` (each the child of the previous), starting under a parent
+    whose frame origin is ``parent_origin``; ``outward`` says whether s grows along them."""
+    if not bodies:
+        return ""
+    j = bodies[0]
+    k = j - 1 if outward else j  # hinge joining body j to its parent
+    origin = disc.hinge_points[k]
+    inner = indent + "  "
+    parts = [f'{indent}<body name="{prefix}_b{j:02d}" pos="{_v(origin - parent_origin)}">']
+    parts.append(emitter.hinge_joints(disc, prefix, k, inner))
+    parts.append(_body_block(disc, j, origin, inner, rgba=rgba, contact=contact))
+    if extra and j in extra:
+        parts.append(extra[j].replace("{origin}", _v(origin)).format(indent=inner, origin=origin))
+    child = _chain_xml(emitter, disc, prefix, bodies[1:], origin, inner, outward=outward, rgba=rgba, contact=contact, extra=extra)
+    if child:
+        parts.append(child)
+    parts.append(f"{indent}</body>")
+    return "\n".join(parts)
+
+
+def _root_xml(
+    emitter: _Emitter,
+    disc: MemberDiscretization,
+    prefix: str,
+    root: int,
+    root_origin: FloatArray,
+    parent_origin: FloatArray,
+    indent: str,
+    *,
+    root_joint: str = "",
+    rgba: str = "0.75 0.75 0.8 1",
+    contact: str = "",
+    extra: dict[int, str] | None = None,
+    inward: bool = True,
+    outward: bool = True,
+    name: str | None = None,
+    merge_mirror: MemberDiscretization | None = None,
+) -> str:
+    """A member's root body (containing arc length of ``root``) with its inward and outward chains."""
+    inner = indent + "  "
+    body_name = name or f"{prefix}_b{root:02d}"
+    parts = [f'{indent}<body name="{body_name}" pos="{_v(root_origin - parent_origin)}">']
+    if root_joint:
+        parts.append(root_joint.format(indent=inner))
+    if merge_mirror is None:
+        parts.append(_body_block(disc, root, root_origin, inner, rgba=rgba, contact=contact))
+    else:  # the rear centre body: body 0 of both halves as one rigid body
+        parts.append(_merged_block(disc, merge_mirror, root_origin, inner, rgba=rgba))
+    if extra and root in extra:
+        parts.append(extra[root].format(indent=inner))
+    if inward and root > 0:
+        parts.append(_chain_xml(emitter, disc, prefix, list(range(root - 1, -1, -1)), root_origin, inner,
+                                outward=False, rgba=rgba, contact=contact, extra=extra))
+    if outward and root < disc.n_bodies - 1:
+        parts.append(_chain_xml(emitter, disc, prefix, list(range(root + 1, disc.n_bodies)), root_origin, inner,
+                                outward=True, rgba=rgba, contact=contact, extra=extra))
+    parts.append(f"{indent}</body>")
+    return "\n".join(p for p in parts if p)
+
+
+def _merged_block(a: MemberDiscretization, b: MemberDiscretization, origin: FloatArray, indent: str, *, rgba: str) -> str:
+    m = float(a.body_mass[0] + b.body_mass[0])
+    com = (a.body_mass[0] * a.body_com[0] + b.body_mass[0] * b.body_com[0]) / m
+    tensor = np.zeros((3, 3))
+    for disc in (a, b):
+        d = disc.body_com[0] - com
+        tensor += disc.body_inertia[0] + disc.body_mass[0] * (d @ d * np.eye(3) - np.outer(d, d))
+    full = (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2])
+    pa = a.member.point_at(a.cuts[1]) - origin
+    pb = b.member.point_at(b.cuts[1]) - origin
+    radius = 0.5 * float(a.member.outer_diameter_at(0.0)) + a.member.sleeve_thickness_at(0.0)
+    return (
+        f'{indent}<inertial pos="{_v(com - origin)}" mass="{m:.9g}" fullinertia="{_v(full)}"/>\n'
+        f'{indent}<geom name="{a.member.name.split("_")[0]}_center_g" type="capsule" fromto="{_v(pa)} {_v(pb)}" '
+        f'size="{radius:.6g}" mass="0" rgba="{rgba}"/>'
+    )
+
+
+def _hinge_table(emitter: _Emitter) -> HingeTable:
+    return HingeTable(
+        joint_names=list(emitter.joint_names),
+        member=list(emitter.member),
+        arc_length=np.array(emitter.arc_length),
+        element_length=np.array(emitter.element_length),
+        curves=list(emitter.curves),
+        torsional_rigidity=np.array(emitter.torsion),
+    )
+
+
+def _pinned_joint(name: str, axis: FloatArray, armature: float = 0.01) -> str:
+    return '{indent}' + f'<joint name="{name}" axis="{_v(axis)}" stiffness="0" damping="0" armature="{armature:.6g}"/>'
+
+
+def _solref(timeconst: float, ratio: float = 1.0) -> str:
+    return f"{timeconst:.6g} {ratio:.6g}"
+
+
+# --------------------------------------------------------------------------- loop closure
+@dataclass(frozen=True)
+class _Connection:
+    """Two bodies held together rigidly at ``point`` (a weld equality)."""
+
+    name: str
+    body_a: str
+    body_b: str
+    origin_b: FloatArray
+    point: FloatArray
+
+
+def _weld(connection: _Connection) -> str:
+    """A weld equality at the reference pose (no relpose: MuJoCo uses qpos0).
+
+    MuJoCo's constraints are soft: the static compliance of a constraint row is
+    about (1 − d)/d · τ² / m_eff, with d the solimp impedance, τ the solref time
+    constant and m_eff the effective mass of the row. Between light tube segments
+    (m_eff of rotations ~1e-3 kg·m²) the usual d = 0.9–0.99 gives a joint softer than
+    the tube; WELD_SOLIMP's d = 0.9999 makes it ~1000× stiffer than the adjacent
+    hinges (tested: the member's elastic stiffness against a frame solution).
+    """
+    anchor = connection.point - connection.origin_b
+    return (
+        f'    <weld name="{connection.name}" body1="{connection.body_a}" body2="{connection.body_b}" '
+        f'anchor="{_v(anchor)}"/>'
+    )
+
+
+def _body_origin(disc: MemberDiscretization, j: int, root: int, root_origin: FloatArray) -> FloatArray:
+    """Frame origin of body j of a chain rooted at body ``root`` (see _chain_xml)."""
+    if j == root:
+        return root_origin
+    return disc.hinge_points[j - 1] if j > root else disc.hinge_points[j]
+
+
+# --------------------------------------------------------------------------- the gear
+def gear_model(
+    design: GearDesign,
+    *,
+    scene: str = "drop",
+    settings: ModelSettings | None = None,
+    friction: float = 0.35,
+    members: Sequence[str] = ("fwd", "rear"),
+    skids: bool = True,
+    dampers: bool = True,
+    timestep: float | None = None,
+    max_timestep: float = MAX_TIMESTEP,
+    damping_ratio: float | None = None,
+) -> GeneratedModel:
+    """The MJCF of a gear design for a scene.
+
+    Parameters
+    ----------
+    design : GearDesign
+    scene : {"drop", "pushover"}
+        ``drop``: the fuselage is a free rigid body (drop mass, inertia) at the CG,
+        skids just touching the ground. ``pushover``: the fuselage is replaced by a
+        driver body sliding vertically under a position servo (no gravity).
+    settings : ModelSettings
+    friction : float
+        Skid–ground (or leg-end–ground) friction coefficient [-].
+    members : subset of ("fwd", "rear")
+        Cross members to include (pushover of one member).
+    skids : bool
+        Include the skids; without them each leg end carries a short contact shoe.
+    dampers : bool
+        Include the rear dampers (drop scene).
+    timestep : float, optional
+        Override the time step chosen from the model [s].
+    max_timestep : float
+        Upper bound of the chosen time step [s].
+    damping_ratio : float, optional
+        Override the design's structural damping ratio [-] (pushovers use more: it
+        does not change a quasi-static curve and lets the step grow).
+    """
+    if scene not in SCENES:
+        raise ValueError(f"scene must be one of {', '.join(repr(s) for s in SCENES)}; got {scene!r}.")
+    unknown = sorted(set(members) - {"fwd", "rear"})
+    if unknown or not members:
+        raise ValueError(f"members must be a non-empty subset of ('fwd', 'rear'); got {tuple(members)!r}.")
+    if skids and set(members) != {"fwd", "rear"}:
+        raise ValueError("skids need both cross members; pass skids=False for a single-member model.")
+    settings = settings or ModelSettings()
+    geometry = gear_geometry(design)
+    discs: dict[str, MemberDiscretization] = {}
+    for name, member in geometry.members.items():
+        if name.startswith("skid"):
+            if skids:
+                discs[name] = discretize(member, settings, element_length=settings.skid_element_length)
+        elif name.split("_")[0] in members:
+            discs[name] = discretize(member, settings)
+    reference = discs[f"{members[0]}_L"]
+    zeta = design.structural_damping_ratio if damping_ratio is None else damping_ratio
+    beta = damping_coefficient(zeta, first_mode_frequency(reference))
+    dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
+    emitter = _Emitter(beta=beta, settings=settings)
+    shoe_contact = ' contype="1" conaffinity="0" condim="3"'
+    if scene == "drop":
+        frame_origin = geometry.cg
+    else:
+        frame_origin = np.array([geometry.cg[0], 0.0, geometry.attachment_height])
+    indent = "      " if scene == "drop" else "      "
+    gear_parts: list[str] = []
+    connections: list[_Connection] = []
+    for prefix in members:
+        for side in ("L", "R"):
+            disc = discs[f"{prefix}_{side}"]
+            end_site = '{indent}' + f'<site name="{prefix}_{side}_end" pos="{{origin_end}}" size="0.01"/>'
+            last = disc.n_bodies - 1
+            end_point = disc.member.points[-1]
+            extra: dict[int, str] = {}
+            end_origin = disc.hinge_points[last - 1]
+            extra_end = f'{{indent}}<site name="{prefix}_{side}_end" pos="{_v(end_point - end_origin)}" size="0.01"/>'
+            if not skids:
+                shoe_half = 0.5 * float(disc.member.outer_diameter_at(disc.member.length))
+                axis = disc.member.plane_normal * max(0.06, 2 * shoe_half)
+                a, b = end_point - end_origin - axis, end_point - end_origin + axis
+                extra_end += (
+                    f'\n{{indent}}<geom name="{prefix}_{side}_shoe" type="capsule" fromto="{_v(a)} {_v(b)}" '
+                    f'size="{shoe_half:.6g}" mass="0" friction="{friction} 0.005 0.0001" rgba="0.2 0.2 0.2 1"{shoe_contact}/>'
+                )
+            extra[last] = extra_end
+            del end_site
+            if prefix == "rear":
+                damper_point = disc.member.point_at(geometry.damper_arc_length)
+                j_damp = disc.body_index_at(geometry.damper_arc_length)
+                damp_origin = disc.hinge_points[j_damp - 1] if j_damp > 0 else disc.member.points[0]
+                extra.setdefault(j_damp, "")
+                extra[j_damp] = (extra[j_damp] + "\n" if extra[j_damp] else "") + (
+                    f'{{indent}}<site name="rear_{side}_damper" pos="{_v(damper_point - damp_origin)}" size="0.012"/>'
+                )
+            if prefix == "fwd":
+                s_root = geometry.fwd_attachment_arc_length
+                root = disc.body_index_at(s_root)
+                root_origin = disc.member.point_at(s_root)
+                pin = _pinned_joint(f"fwd_{side}_attach", disc.member.plane_normal) if design.attachment == "pinned" else ""
+                site = f'{{indent}}<site name="fwd_{side}_attach" pos="0 0 0" size="0.012"/>'
+                extra[root] = site + ("\n" + extra[root] if root in extra else "")
+                gear_parts.append(
+                    _root_xml(emitter, disc, f"fwd_{side}", root, root_origin, frame_origin, indent, root_joint=pin, extra=extra)
+                )
+            else:
+                # both rear halves hang from one centre body (their bodies 0 merged)
+                if side == "L":
+                    mirror = discs["rear_R"]
+                    centre = disc.member.points[0]
+                    pin = _pinned_joint("rear_attach", disc.member.plane_normal) if design.attachment == "pinned" else ""
+                    site = '{indent}<site name="rear_attach" pos="0 0 0" size="0.012"/>'
+                    left = _chain_xml(emitter, disc, "rear_L", list(range(1, disc.n_bodies)), centre, indent + "    ",
+                                      outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extra)
+                    rear_open = (
+                        f'{indent}<body name="rear_center" pos="{_v(centre - frame_origin)}">\n'
+                        + (pin.format(indent=indent + "  ") + "\n" if pin else "")
+                        + site.format(indent=indent + "  ") + "\n"
+                        + _merged_block(disc, mirror, centre, indent + "  ", rgba="0.6 0.6 0.7 1") + "\n"
+                        + left
+                    )
+                else:
+                    right = _chain_xml(emitter, disc, "rear_R", list(range(1, disc.n_bodies)), disc.member.points[0],
+                                       indent + "  ", outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extra)
+                    gear_parts.append(rear_open + "\n" + right + f"\n{indent}</body>")
+        if prefix == "fwd":
+            left, right = discs["fwd_L"], discs["fwd_R"]
+            connections.append(_Connection("fwd_center", "fwd_L_b00", "fwd_R_b00", right.hinge_points[0], left.member.points[0]))
+    if skids:
+        for side in ("L", "R"):
+            disc = discs[f"skid_{side}"]
+            fwd_end = discs[f"fwd_{side}"].member.points[-1]
+            rear_end = discs[f"rear_{side}"].member.points[-1]
+            s_fwd = float(fwd_end[0] - disc.member.points[0][0])
+            s_rear = float(rear_end[0] - disc.member.points[0][0])
+            root = disc.body_index_at(s_fwd)
+            j_rear = disc.body_index_at(s_rear)
+            contact = f' contype="1" conaffinity="0" condim="3" friction="{friction} 0.005 0.0001"'
+            skid_xml = _root_xml(
+                emitter, disc, f"skid_{side}", root, fwd_end, discs[f"fwd_{side}"].hinge_points[-1],
+                "", rgba="0.3 0.3 0.32 1", contact=contact,
+            )
+            # hang the skid under the forward leg's last body (a rigid saddle)
+            fwd_last = f'<body name="fwd_{side}_b{discs[f"fwd_{side}"].n_bodies - 1:02d}"'
+            for i, part in enumerate(gear_parts):
+                if fwd_last in part:
+                    gear_parts[i] = _insert_child(part, fwd_last, skid_xml)
+                    break
+            rear = discs[f"rear_{side}"]
+            connections.append(_Connection(
+                f"rear_saddle_{side}", f"rear_{side}_b{rear.n_bodies - 1:02d}",
+                f"skid_{side}_b{j_rear:02d}", _body_origin(disc, j_rear, root, fwd_end), rear_end,
+            ))
+    gear_xml = "\n".join(gear_parts)
+    equality = "\n".join(_weld(c) for c in connections)
+    fields = {
+        "model_name": f"{design.name}-{scene}",
+        "timestep": f"{dt:.6g}",
+        "gravity": f"{STANDARD_GRAVITY}",
+        "friction": f"{friction}",
+        "contact_solref": _solref(*CONTACT_SOLREF),
+        "contact_solimp": _v(CONTACT_SOLIMP),
+        "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
+        "weld_solimp": _v(WELD_SOLIMP),
+        "equality": equality,
+        "noslip_iterations": str(NOSLIP_ITERATIONS),
+        "impratio": f"{IMPRATIO:g}",
+    }
+    if scene == "drop":
+        fuselage_sites = [f'      <site name="belly_{i}" pos="{_v(p - geometry.cg)}" size="0.02"/>' for i, p in enumerate(geometry.belly_points)]
+        tendon, actuator = [], []
+        if dampers and "rear" in members:
+            for side in ("L", "R"):
+                top = geometry.damper_top[side]
+                fuselage_sites.append(f'      <site name="damper_top_{side}" pos="{_v(top - geometry.cg)}" size="0.012"/>')
+                tendon.append(
+                    f'    <spatial name="damper_{side}" width="0.012" rgba="0.8 0.5 0.1 1">\n'
+                    f'      <site site="damper_top_{side}"/>\n      <site site="rear_{side}_damper"/>\n    </spatial>'
+                )
+                actuator.append(f'    <motor name="damper_{side}" tendon="damper_{side}" gear="1"/>')
+        half = np.array([design.belly_half_length, design.belly_half_width, 0.25])
+        belly_z = geometry.belly_points[0, 2] - geometry.cg[2]
+        fields.update(
+            mass=f"{design.mass:.9g}",
+            inertia=_v((design.inertia_xx, design.inertia_yy, design.inertia_zz)),
+            cg=_v(geometry.cg),
+            fuselage_half_size=_v(half),
+            fuselage_box_pos=_v((0.0, 0.0, belly_z + half[2])),
+            fuselage_sites="\n".join(fuselage_sites),
+            gear=gear_xml,
+            tendon="\n".join(tendon),
+            actuator="\n".join(actuator),
+        )
+    else:
+        driver = (
+            f'    <body name="driver" pos="{_v(frame_origin)}">\n'
+            f'      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>\n'
+            f'      <inertial pos="0 0 0" mass="{DRIVER_MASS}" diaginertia="1 1 1"/>\n'
+            f'      <site name="driver" pos="0 0 0" size="0.02"/>\n'
+            + gear_xml
+            + "\n    </body>"
+        )
+        kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
+        fields.update(
+            ground_height="0",
+            worldbody=driver,
+            tendon="",
+            actuator=f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>',
+        )
+    xml = _fill(scene, fields)
+    drive = None
+    if scene == "pushover":
+        ends = tuple(f"{p}_{side}_end" for p in members for side in ("L", "R"))
+        drive = PushoverDrive(
+            actuator="drive", kind="joint", ground_sites=ends, lateral_site=f"{members[0]}_L_end",
+            lateral_direction=np.array([0.0, 1.0, 0.0]),
+        )
+    return GeneratedModel(
+        xml=xml,
+        scene=scene,
+        hinges=_hinge_table(emitter),
+        timestep=dt,
+        damping_coefficient=beta,
+        discretizations=discs,
+        geometry=geometry,
+        drive=drive,
+    )
+
+
+def _insert_child(xml: str, opening: str, child: str) -> str:
+    """Insert ``child`` (re-indented) just before the closing tag of the body that opens with ``opening``."""
+    start = xml.index(opening)
+    depth = 0
+    position = start
+    while True:
+        next_open = xml.find("<body ", position + 1)
+        next_close = xml.find("</body>", position + 1)
+        if next_open != -1 and next_open < next_close:
+            depth += 1
+            position = next_open
+        else:
+            if depth == 0:
+                line_start = xml.rfind("\n", 0, next_close) + 1
+                indent = xml[line_start:next_close]
+                block = "\n".join(indent + "  " + line for line in child.splitlines())
+                return xml[:line_start] + block + "\n" + xml[line_start:]
+            depth -= 1
+            position = next_close
+
+
+# --------------------------------------------------------------------------- standalone members
+def member_pushover_model(
+    member: TubeMember,
+    *,
+    settings: ModelSettings | None = None,
+    support: str = "clamped",
+    load: str = "dead",
+    direction: Sequence[float] | None = None,
+    friction: float = 0.35,
+    damping_ratio: float = 0.01,
+    timestep: float | None = None,
+    max_timestep: float = MAX_TIMESTEP,
+) -> GeneratedModel:
+    """MJCF of one standalone member for a pushover.
+
+    Parameters
+    ----------
+    member : TubeMember
+    support : {"clamped", "pinned"}
+        The start (s = 0); "pinned" turns freely about the member-plane normal.
+    load : {"dead", "ground"}
+        ``dead``: the end is driven along ``direction`` (default: in the member
+        plane, perpendicular to the axis at the end) and is free to move across it
+        in the plane and to rotate. ``ground``: the end rests on the ground through
+        a short contact shoe with ``friction`` and the *start* is driven down.
+    """
+    if support not in ("clamped", "pinned"):
+        raise ValueError(f"support must be one of 'clamped', 'pinned'; got {support!r}.")
+    if load not in ("dead", "ground"):
+        raise ValueError(f"load must be one of 'dead', 'ground'; got {load!r}.")
+    settings = settings or ModelSettings()
+    disc = discretize(member, settings)
+    beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
+    dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
+    emitter = _Emitter(beta=beta, settings=settings)
+    start = member.points[0]
+    end = member.points[-1]
+    normal = member.plane_normal
+    end_tangent = disc.hinge_tangents[-1]
+    if direction is None:
+        load_direction = np.cross(normal, end_tangent)
+        if load == "dead" and load_direction[2] > 0:  # push down by default
+            load_direction = -load_direction
+    else:
+        load_direction = np.asarray(direction, dtype=float)
+        load_direction = load_direction / np.linalg.norm(load_direction)
+    last = disc.n_bodies - 1
+    end_origin = disc.hinge_points[last - 1]
+    extra = {last: f'{{indent}}<site name="end" pos="{_v(end - end_origin)}" size="0.01"/>'}
+    pin = _pinned_joint("support", normal) if support == "pinned" else ""
+    kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
+    tendons = []
+    axis_direction = end_tangent
+    if load == "dead":
+        # A tendon to an anchor ANCHOR_DISTANCE ahead along the load pulls the end: the
+        # load keeps its direction to within (end travel)/ANCHOR_DISTANCE.
+        chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra, name=f"{member.name}_b00")
+        anchor = end + ANCHOR_DISTANCE * load_direction
+        world = (
+            f'    <site name="anchor" pos="{_v(anchor)}" size="0.02"/>\n'
+            f'    <body name="support" pos="{_v(start)}">\n{chain}\n    </body>'
+        )
+        tendons.append('    <spatial name="load" width="0.004"><site site="end"/><site site="anchor"/></spatial>')
+        servo = DRIVER_STIFFNESS / 2.0
+        actuator = f'    <position name="drive" tendon="load" kp="{servo:.6g}" kv="{TENDON_SERVO_BETA * servo:.6g}"/>'
+        ground_height = float(min(member.points[:, 2].min(), end[2]) - 1.0)
+        drive = PushoverDrive(actuator="drive", kind="tendon", rest_length=ANCHOR_DISTANCE,
+                              lateral_site="end", lateral_direction=axis_direction)
+    else:
+        shoe_radius = 0.5 * float(member.outer_diameter_at(member.length))
+        axis = normal * max(0.06, 2 * shoe_radius)
+        extra[last] += (
+            f'\n{{indent}}<geom name="shoe" type="capsule" fromto="{_v(end - end_origin - axis)} {_v(end - end_origin + axis)}" '
+            f'size="{shoe_radius:.6g}" mass="0" friction="{friction} 0.005 0.0001" contype="1" conaffinity="0" condim="3"/>'
+        )
+        chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra, name=f"{member.name}_b00")
+        world = (
+            f'    <body name="driver" pos="{_v(start)}">\n'
+            f'      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>\n'
+            f'      <inertial pos="0 0 0" mass="{DRIVER_MASS}" diaginertia="1 1 1"/>\n'
+            f'      <site name="driver" pos="0 0 0" size="0.015"/>\n'
+            + "\n".join("  " + line for line in chain.splitlines())
+            + "\n    </body>"
+        )
+        ground_height = float(end[2] - shoe_radius)
+        actuator = f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>'
+        horizontal = end - start
+        horizontal[2] = 0.0
+        norm = float(np.linalg.norm(horizontal))
+        drive = PushoverDrive(actuator="drive", kind="joint", ground_sites=("end",), lateral_site="end",
+                              lateral_direction=horizontal / norm if norm > 0 else np.array([1.0, 0.0, 0.0]))
+    fields = {
+        "model_name": f"{member.name}-pushover",
+        "timestep": f"{dt:.6g}",
+        "friction": f"{friction}",
+        "contact_solref": _solref(*CONTACT_SOLREF),
+        "contact_solimp": _v(CONTACT_SOLIMP),
+        "ground_height": f"{ground_height:.9g}",
+        "worldbody": world,
+        "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
+        "weld_solimp": _v(WELD_SOLIMP),
+        "equality": "",
+        "noslip_iterations": str(NOSLIP_ITERATIONS),
+        "impratio": f"{IMPRATIO:g}",
+        "tendon": "\n".join(tendons),
+        "actuator": actuator,
+    }
+    xml = _fill("pushover", fields)
+    return GeneratedModel(
+        xml=xml,
+        scene="pushover",
+        hinges=_hinge_table(emitter),
+        timestep=dt,
+        damping_coefficient=beta,
+        discretizations={member.name: disc},
+        drive=drive,
+    )

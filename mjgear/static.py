@@ -1,0 +1,359 @@
+"""Quasi-static pushover curves (the paper's Fig. 8) from the same MuJoCo machinery as the drops.
+
+A driver body (a slide under a stiff position servo) moves the load point (or
+the support, when the member stands on the ground) at a slow constant speed with
+a smooth start, the plastic hinge callback active; then it backs off until the
+load is zero. The servo force is the load, the driver travel the deflection.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from mjgear._validation import check_range
+from mjgear.design import GearDesign
+from mjgear.geometry import ModelSettings, TubeMember
+from mjgear.mjcf import GeneratedModel, first_mode_frequency, gear_model, member_pushover_model
+from mjgear.simulate import PlasticHingeController, SimulationError, control_callback
+
+FloatArray = npt.NDArray[np.float64]
+
+MEMBERS = ("forward", "rear", "gear")
+_MEMBER_PREFIX = {"forward": ("fwd",), "rear": ("rear",), "gear": ("fwd", "rear")}
+PERIODS_PER_STROKE = 30.0
+"""Default loading time in periods of the member's first mode: slow enough that
+inertia changes the load by < 0.5 % (tested by halving the speed)."""
+PUSHOVER_DAMPING_RATIO = 0.05
+"""Structural damping of pushover models [-]. The damping moment relative to the elastic
+one is β/T_load ~ 1e-4, so the curve does not change, but the step may grow to β/2."""
+PUSHOVER_MAX_TIMESTEP = 1.0e-4
+"""Upper bound of the pushover time step [s]."""
+
+
+@dataclass(frozen=True, eq=False)
+class StaticCurve:
+    """A load–deflection curve, loading then unloading.
+
+    Attributes
+    ----------
+    displacement : ndarray, shape (n,)
+        Deflection along the load (support travel for a member on the ground) [m].
+    force : ndarray, shape (n,)
+        Load R_V [N].
+    horizontal_displacement : ndarray, shape (n,)
+        Outward travel of the skid end (across the load for a dead load) [m].
+    max_strain : ndarray, shape (n,)
+        Largest hinge outer-fibre strain [-].
+    loading : ndarray of bool, shape (n,)
+        True on the loading branch.
+    yield_deflection : float
+        δ_Y: first hinge at the yield strain [m] (nan if never).
+    failure_deflection : float
+        δ_U: first hinge at the failure strain [m] (nan if not reached).
+    residual_deflection : float
+        δ_res: deflection left at zero load [m].
+    max_force : float
+        Largest load [N].
+    efficiency : float
+        η = ∫F dδ / (F_max δ_max) on the loading branch (paper Eq. 3) [-].
+    wall_time : float
+        Wall-clock time of the run [s].
+    n_steps : int
+        MuJoCo steps taken.
+    """
+
+    displacement: FloatArray = field(repr=False)
+    force: FloatArray = field(repr=False)
+    horizontal_displacement: FloatArray = field(repr=False)
+    max_strain: FloatArray = field(repr=False)
+    loading: npt.NDArray[np.bool_] = field(repr=False)
+    yield_deflection: float
+    failure_deflection: float
+    residual_deflection: float
+    max_force: float
+    efficiency: float
+    wall_time: float = 0.0
+    n_steps: int = 0
+
+    def margin_of_safety(self, deflection: float) -> float:
+        """MS = δ_U/δ0 − 1 for a landing deflection δ0 [m] (DESIGN.md §5; nan without δ_U)."""
+        return self.failure_deflection / deflection - 1.0
+
+    def bilinear(self) -> tuple[float, float, float, float]:
+        """Equal-energy bilinear idealization of the loading branch.
+
+        Returns (initial stiffness [N/m], knee deflection [m], knee force [N],
+        end deflection [m]): the line from the origin with the initial slope to
+        the knee, then straight to the end point, with the same area as the curve.
+        """
+        d = self.displacement[self.loading]
+        f = self.force[self.loading]
+        k0 = initial_stiffness(d, f)
+        d_m, f_m = float(d[-1]), float(f[-1])
+        area = float(np.trapezoid(f, d))
+        # ½ k0 x² + ½ (k0 x + f_m)(d_m − x) = area  →  ½ k0 d_m x − ½ f_m x + ½ f_m d_m − area = 0
+        x = (area - 0.5 * f_m * d_m) / (0.5 * (k0 * d_m - f_m))
+        x = float(np.clip(x, 0.0, d_m))
+        return k0, x, k0 * x, d_m
+
+    def to_dict(self) -> dict[str, Any]:
+        """Scalars and arrays as plain data (SI)."""
+        return {
+            "schema_version": 1,
+            "yield_deflection": self.yield_deflection,
+            "failure_deflection": self.failure_deflection,
+            "residual_deflection": self.residual_deflection,
+            "max_force": self.max_force,
+            "efficiency": self.efficiency,
+            "displacement": self.displacement.tolist(),
+            "force": self.force.tolist(),
+            "horizontal_displacement": self.horizontal_displacement.tolist(),
+            "max_strain": self.max_strain.tolist(),
+            "loading": self.loading.tolist(),
+        }
+
+
+def initial_stiffness(displacement: FloatArray, force: FloatArray, *, fraction: float = 0.25) -> float:
+    """Secant stiffness of the first part of a curve [N/m]: least squares through the
+    origin over the points below ``fraction`` of the largest force."""
+    keep = (force <= fraction * force.max()) & (displacement > 0)
+    if keep.sum() < 3:
+        keep = np.arange(displacement.size) < max(3, displacement.size // 10)
+    d, f = displacement[keep], force[keep]
+    return float(d @ f / (d @ d))
+
+
+def _first_crossing(x: FloatArray, y: FloatArray, level: float) -> float:
+    above = np.flatnonzero(y >= level)
+    if above.size == 0:
+        return math.nan
+    i = int(above[0])
+    if i == 0:
+        return float(x[0])
+    w = (level - y[i - 1]) / (y[i] - y[i - 1])
+    return float(x[i - 1] + w * (x[i] - x[i - 1]))
+
+
+def pushover(
+    target: TubeMember | GearDesign,
+    max_displacement: float,
+    *,
+    member: str = "gear",
+    friction: float | None = None,
+    support: str = "clamped",
+    direction: npt.ArrayLike | None = None,
+    settings: ModelSettings | None = None,
+    speed: float | None = None,
+    unload: bool = True,
+    plastic: bool = True,
+    n_records: int = 400,
+) -> StaticCurve:
+    """Quasi-static, displacement-controlled pushover with the plastic hinge law.
+
+    Parameters
+    ----------
+    target : TubeMember or GearDesign
+        A standalone member, or a gear design.
+    max_displacement : float
+        Deflection at the end of loading [m].
+    member : {"forward", "rear", "gear"}
+        For a design: one cross member (its attachments driven down, leg ends on
+        the ground through short shoes) or the whole gear with skids.
+    friction : float or None
+        Ground friction coefficient [-] (0: frictionless sliding). For a design the
+        default is 0.35. For a standalone member None means a dead load at its
+        end (clamped start, end pushed across the axis, free to move along the
+        axis and to rotate); a number stands the end on the ground with that
+        friction and drives the start down.
+    support : {"clamped", "pinned"}
+        Start support of a standalone member.
+    direction : array_like, optional
+        Dead-load direction (standalone member); default in plane, perpendicular
+        to the axis at the end, downward.
+    speed : float, optional
+        Loading speed [m/s]; default: the stroke in PERIODS_PER_STROKE periods of
+        the first mode.
+    unload : bool
+        Back off to zero load after loading.
+    plastic : bool
+        False keeps the hinges elastic.
+    n_records : int
+        Samples of the loading branch.
+    """
+    import time
+
+    check_range(max_displacement=max_displacement, low=0.0, low_inclusive=False, high=2.0, unit="m")
+    if isinstance(target, TubeMember):
+        load = "dead" if friction is None else "ground"
+        generated = member_pushover_model(
+            target, settings=settings, support=support, load=load, direction=direction,
+            friction=0.0 if friction is None else friction,
+            damping_ratio=PUSHOVER_DAMPING_RATIO, max_timestep=PUSHOVER_MAX_TIMESTEP,
+        )
+        first_mode = first_mode_frequency(next(iter(generated.discretizations.values())))
+    elif isinstance(target, GearDesign):
+        if member not in MEMBERS:
+            raise ValueError(f"member must be one of {', '.join(repr(m) for m in MEMBERS)}; got {member!r}.")
+        prefixes = _MEMBER_PREFIX[member]
+        generated = gear_model(
+            target, scene="pushover", settings=settings, friction=0.35 if friction is None else friction,
+            members=prefixes, skids=(member == "gear"), dampers=False,
+            damping_ratio=PUSHOVER_DAMPING_RATIO, max_timestep=PUSHOVER_MAX_TIMESTEP,
+        )
+        first_mode = first_mode_frequency(generated.discretizations[f"{prefixes[0]}_L"])
+    else:
+        raise TypeError(f"target must be a TubeMember or a GearDesign; got {type(target).__name__}.")
+    if friction is not None:
+        check_range(friction=friction, low=0.0, high=2.0)
+    period = 2.0 * math.pi / first_mode
+    if speed is None:
+        speed = max_displacement / (PERIODS_PER_STROKE * period)
+    check_range(speed=speed, low=0.0, low_inclusive=False, high=100.0, unit="m/s")
+    start = time.perf_counter()
+    curve = _run_pushover(generated, max_displacement, speed, unload=unload, plastic=plastic, n_records=n_records)
+    return _with_wall_time(curve, time.perf_counter() - start)
+
+
+def _with_wall_time(curve: StaticCurve, wall: float) -> StaticCurve:
+    import dataclasses
+
+    return dataclasses.replace(curve, wall_time=wall)
+
+
+def _run_pushover(
+    generated: GeneratedModel,
+    max_displacement: float,
+    speed: float,
+    *,
+    unload: bool,
+    plastic: bool,
+    n_records: int,
+) -> StaticCurve:
+    drive = generated.drive
+    if drive is None:
+        raise ValueError("the model has no pushover drive: generate it with scene='pushover'.")
+    model = generated.compile()
+    data = mujoco.MjData(model)
+    controller = PlasticHingeController(model, generated, plastic=plastic)
+    actuator = model.actuator(drive.actuator).id
+    transmission = int(model.actuator_trnid[actuator, 0])
+    qadr = int(model.jnt_qposadr[transmission]) if drive.kind == "joint" else -1
+    ground = np.array([model.site(name).id for name in drive.ground_sites], dtype=int)
+    lateral_site = model.site(drive.lateral_site).id
+    dt = model.opt.timestep
+    ramp = 10.0 * max(dt, max_displacement / speed / 50.0)  # smooth start over ~20 % of the stroke
+    n_load = int(math.ceil((max_displacement / speed + 0.5 * ramp) / dt))
+    record_every = max(1, n_load // n_records)
+    if drive.kind == "tendon":
+        data.ctrl[actuator] = drive.rest_length  # the servo starts at the unloaded length
+    mujoco.mj_forward(model, data)
+    ground_z0 = data.site_xpos[ground, 2].copy() if ground.size else np.zeros(0)
+    lateral0 = data.site_xpos[lateral_site].copy()
+    sign = 1.0 if drive.kind == "joint" else -1.0  # a pulling tendon servo has negative force
+
+    def deflection() -> float:
+        if drive.kind == "joint":
+            travel = float(data.qpos[qadr])
+            if ground.size:  # the soft contact lets the ground points sink a little: not structure
+                travel -= float(np.mean(ground_z0 - data.site_xpos[ground, 2]))
+            return travel
+        return drive.rest_length - float(data.ten_length[transmission])
+
+    def servo_target(delta: float) -> float:
+        return delta if drive.kind == "joint" else drive.rest_length - delta
+
+    rows: list[tuple[float, float, float, float, bool]] = []
+
+    def target_at(t: float) -> float:
+        # constant speed with a quadratic blend at the start (no velocity jump)
+        if t < ramp:
+            return 0.5 * speed * t * t / ramp
+        return speed * (t - 0.5 * ramp)
+
+    def record(loading: bool) -> None:
+        strain = float(controller.outer_strain(data).max())
+        lateral = float((data.site_xpos[lateral_site] - lateral0) @ drive.lateral_direction)
+        rows.append((deflection(), sign * float(data.actuator_force[actuator]), lateral, strain, loading))
+
+    def step_checked() -> None:
+        mujoco.mj_step(model, data)
+        if not np.isfinite(data.qacc).all():
+            raise SimulationError(
+                f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): non-finite accelerations."
+            )
+
+    with control_callback(controller):
+        record(True)
+        # load until the structure itself (not the servo target, which leads it by
+        # force/stiffness) reaches the requested deflection
+        i = 0
+        while deflection() < max_displacement and i < 4 * n_load:
+            i += 1
+            data.ctrl[actuator] = servo_target(target_at(i * dt))
+            step_checked()
+            if i % record_every == 0:
+                record(True)
+        record(True)
+        if unload:
+            # back off at the same speed until the load has vanished
+            peak = target_at(i * dt)
+            t0 = data.time
+            limit = int(math.ceil(2.0 * max_displacement / speed / dt)) + 10
+            for k in range(1, limit + 1):
+                data.ctrl[actuator] = servo_target(peak - speed * (data.time - t0))
+                step_checked()
+                if k % record_every == 0:
+                    record(False)
+                if sign * data.actuator_force[actuator] <= 0.0:
+                    record(False)
+                    break
+    array = np.array([r[:4] for r in rows])
+    loading = np.array([r[4] for r in rows])
+    displacement, force, horizontal, strain = array.T
+    d_load, f_load, e_load = displacement[loading], force[loading], strain[loading]
+    yield_strain = _yield_strain(generated)
+    material_failure = _failure_strain(generated)
+    residual = math.nan
+    if unload and (~loading).any():
+        d_un, f_un = displacement[~loading], force[~loading]
+        below = np.flatnonzero(f_un <= 0.0)
+        if below.size:
+            i = int(below[0])
+            if i == 0:
+                residual = float(d_un[0])
+            else:
+                w = f_un[i - 1] / (f_un[i - 1] - f_un[i])
+                residual = float(d_un[i - 1] + w * (d_un[i] - d_un[i - 1]))
+    energy = float(np.trapezoid(f_load, d_load))
+    f_max = float(force.max())
+    efficiency = energy / (f_max * float(d_load.max())) if f_max > 0 else math.nan
+    return StaticCurve(
+        displacement=displacement,
+        force=force,
+        horizontal_displacement=horizontal,
+        max_strain=strain,
+        loading=loading,
+        yield_deflection=_first_crossing(d_load, e_load, yield_strain),
+        failure_deflection=_first_crossing(d_load, e_load, material_failure),
+        residual_deflection=residual,
+        max_force=f_max,
+        efficiency=efficiency,
+        n_steps=int(round(data.time / dt)),
+    )
+
+
+def _yield_strain(generated: GeneratedModel) -> float:
+    # the yield strain is a material property: Fty/E + 0.002, read off any hinge's curve
+    curve = generated.hinges.curves[0]
+    return float(curve.outer_strain(curve.yield_curvature))
+
+
+def _failure_strain(generated: GeneratedModel) -> float:
+    curve = generated.hinges.curves[0]
+    return float(curve.outer_strain(curve.failure_curvature))

@@ -1,0 +1,138 @@
+"""GearDesign: the parameter table, TOML round trip, vectors, geometry closure errors."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import mjgear
+from mjgear.design import DESIGN_BOUNDS, MIN_WALL_THICKNESS, PARAMETERS, GearDesign, paper_design_variables
+from mjgear.geometry import gear_geometry
+
+
+def test_reference_is_the_shipped_prototype_and_is_exported():
+    design = mjgear.GearDesign.reference()
+    assert design == GearDesign()  # the file holds the table's defaults
+    assert design.material == "Al7075-T6"
+    # the paper's envelope: tread × height ≤ 1.0 m², dampers with ≈ 6000 N cut-off, 2700 kg
+    assert design.tread * design.height <= 1.0
+    assert design.damper_cutoff_force == pytest.approx(6000.0)
+    assert design.mass == 2700.0
+
+
+def test_every_parameter_has_unit_default_and_range():
+    for p in PARAMETERS:
+        assert p.unit and p.description
+        assert p.low <= p.default <= p.high, p.name
+        assert DESIGN_BOUNDS[p.name] == (p.low, p.high)
+
+
+def test_paper_has_18_design_variables():
+    names = paper_design_variables()
+    assert len(names) == 18 and len(set(names)) == 18
+    assert all(n in DESIGN_BOUNDS for n in names)
+
+
+def test_toml_round_trip(tmp_path):
+    design = dataclasses.replace(GearDesign(), tread=2.05, fwd_diameter_2=0.0781, attachment="clamped", name="x")
+    path = tmp_path / "d.toml"
+    design.to_toml(path, notes="a test design")
+    assert GearDesign.from_toml(path) == design
+    assert path.read_text().startswith("# a test design")
+
+
+def test_toml_errors_name_the_key(tmp_path):
+    good = GearDesign().to_toml()
+    cases = {
+        "unknown parameter": (good.replace("[parameters]", "[parameters]\ncolour = { value = 1.0, unit = \"-\" }"),
+                              r"unknown parameter 'colour'; valid parameters are tread, height"),
+        "unknown key": ("wheels = 3\n" + good, r"unknown keys \['wheels'\]"),
+        "missing unit": (good.replace('tread = { value = 2.2, unit = "m" }', "tread = { value = 2.2 }"),
+                         r"parameter 'tread' must be given as \{ value = \.\.\., unit = \"m\" \}"),
+        "wrong unit": (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2200, unit = "mm" }'),
+                       r"parameter 'tread' must be in 'm'; got unit 'mm'"),
+    }
+    for name, (text, message) in cases.items():
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text)
+        with pytest.raises(ValueError, match=message):
+            GearDesign.from_toml(path)
+
+
+def test_vectors_for_any_subset():
+    design = GearDesign()
+    names = ["height", "rear_diameter_3", "mass"]
+    x = design.to_vector(names)
+    np.testing.assert_array_equal(x, [0.45, 0.076, 2700.0])
+    changed = design.from_vector(names, x * 1.01)
+    assert changed.height == pytest.approx(0.4545) and changed.tread == design.tread
+    assert GearDesign.bounds(names) == [DESIGN_BOUNDS[n] for n in names]
+    with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['heigth'\]"):
+        design.to_vector(["heigth"])
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"tread": 5.0}, r"tread must be in \[1\.6, 3\] m; got 5\."),
+        ({"mass": float("nan")}, r"mass must be in \[100, 20000\] kg; got nan\."),
+        ({"fwd_diameter_4": 0.0650}, r"fwd_diameter_4 = 0\.065 m and inner_diameter = 0\.0635 m leave a wall of 0\.75 mm"),
+        ({"attachment": "glued"}, r"attachment must be one of 'pinned', 'clamped'; got 'glued'"),
+        ({"fwd_attachment_half_span": 0.6}, r"fwd_attachment_half_span = 0\.6 m must lie on the central straight"),
+        ({"fwd_x": 1.6}, r"fwd_x = 1\.6 m must lie on the skid"),
+    ],
+)
+def test_bad_design_values(change, message):
+    with pytest.raises(ValueError, match=message):
+        dataclasses.replace(GearDesign(), **change)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"fwd_center_half_length": 0.75, "fwd_bend_radius": 0.38}, r"fwd_center_half_length \+ fwd_bend_radius = 1\.13 m reach beyond tread/2"),
+        ({"height": 0.26, "rear_bend_radius": 0.3, "rear_lower_bend_radius": 0.3}, r"height = 0\.26 m must exceed rear_bend_radius|bends are too large"),
+        ({"tread": 3.0, "height": 0.25, "fwd_center_half_length": 0.15, "fwd_attachment_half_span": 0.1,
+          "fwd_bend_radius": 0.2, "fwd_lower_bend_radius": 0.05},
+         r"bends are too large for tread and height"),
+    ],
+)
+def test_geometry_that_cannot_close_names_the_parameters(change, message):
+    design = dataclasses.replace(GearDesign(), **change)
+    with pytest.raises(ValueError, match=message) as error:
+        design.validate()
+    assert "tread, height" in str(error.value)
+
+
+def test_wall_minimum_is_a_manufacturing_limit():
+    inner = GearDesign().inner_diameter
+    ok = dataclasses.replace(GearDesign(), rear_diameter_4=inner + 2 * MIN_WALL_THICKNESS + 1e-9)
+    assert ok.rear_diameter_4 > inner
+
+
+@given(
+    tread=st.floats(1.8, 2.8),
+    height=st.floats(0.35, 0.6),
+    half=st.floats(0.2, 0.5),
+    r1=st.floats(0.08, 0.2),
+    r2=st.floats(0.05, 0.15),
+)
+def test_closure_puts_the_skid_end_at_tread_over_two(tread, height, half, r1, r2):
+    design = dataclasses.replace(GearDesign(), tread=tread, height=height, fwd_center_half_length=half,
+                                 fwd_bend_radius=r1, fwd_lower_bend_radius=r2,
+                                 fwd_attachment_half_span=min(0.4, half))
+    try:
+        geometry = gear_geometry(design)
+    except ValueError as error:
+        assert "fwd_" in str(error) or "height" in str(error)
+        return
+    end = geometry.members["fwd_L"].points[-1]
+    # the axis closes exactly: skid end at y = tread/2 on the skid axis (brentq to 1e-13 rad)
+    assert end[1] == pytest.approx(tread / 2, abs=1e-9)
+    assert end[2] == pytest.approx(design.skid_outer_diameter / 2, abs=1e-9)
+    assert 0.0 <= geometry.leg_angle["fwd"] <= math.radians(80)

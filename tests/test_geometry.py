@@ -1,0 +1,125 @@
+"""Tube members, discretization and the gear geometry."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from mjgear.design import GearDesign
+from mjgear.geometry import ModelSettings, TubeMember, discretize, element_edges, gear_geometry
+from mjgear.section import TubeSection, bend_flexibility_factor
+
+
+@pytest.fixture(scope="module")
+def cantilever(al7075):
+    return TubeMember.straight(0.8, 0.0762, 0.0635, al7075)
+
+
+def test_hinges_sit_at_element_midpoints(cantilever):
+    disc = discretize(cantilever, ModelSettings(element_length=0.1))
+    assert disc.n_hinges == 8 and disc.n_bodies == 9
+    np.testing.assert_allclose(disc.hinge_arc_length, 0.05 + 0.1 * np.arange(8), atol=1e-12)
+    np.testing.assert_allclose(disc.element_length, 0.1, rtol=1e-12)
+    # half bodies at the free ends (physics-references.md: hinges at midpoints)
+    np.testing.assert_allclose(np.diff(disc.cuts)[[0, -1]], [0.05, 0.05], atol=1e-12)
+
+
+def test_body_mass_and_inertia_of_a_straight_tube(cantilever, al7075):
+    disc = discretize(cantilever, ModelSettings(element_length=0.1))
+    section = TubeSection(0.0762, 0.0635)
+    lengths = np.diff(disc.cuts)
+    np.testing.assert_allclose(disc.body_mass, al7075.density * section.area * lengths, rtol=1e-12)
+    np.testing.assert_allclose(disc.body_com[:, 0], 0.5 * (disc.cuts[:-1] + disc.cuts[1:]), atol=1e-12)
+    # hollow cylinder: I_axial = m (R² + r²)/2, I_transverse = m (3 (R² + r²) + L²)/12
+    r2 = 0.0381**2 + 0.03175**2
+    j = 3
+    m, length = disc.body_mass[j], lengths[j]
+    # Gauss quadrature of the line mass integrates the L² term exactly (polynomial)
+    assert disc.body_inertia[j][0, 0] == pytest.approx(m * r2 / 2, rel=1e-10)
+    assert disc.body_inertia[j][1, 1] == pytest.approx(m * (3 * r2 + length**2) / 12, rel=1e-10)
+    assert disc.body_inertia[j][2, 2] == pytest.approx(m * (3 * r2 + length**2) / 12, rel=1e-10)
+
+
+def test_hinge_stiffness_is_EI_over_l(cantilever, al7075):
+    disc = discretize(cantilever, ModelSettings(element_length=0.1))
+    ei = al7075.youngs_modulus * TubeSection(0.0762, 0.0635).second_moment
+    np.testing.assert_allclose(disc.bending_stiffness(), ei / 0.1, rtol=1e-12)
+    gj = al7075.shear_modulus * TubeSection(0.0762, 0.0635).polar_moment
+    np.testing.assert_allclose(disc.torsional_stiffness(), gj / 0.1, rtol=1e-12)
+
+
+def test_discrete_cantilever_tip_compliance_is_within_1_percent(cantilever, al7075):
+    # Σ θ_i (L − s_i) with θ_i = P (L − s_i) l/EI is the tip deflection of the hinge chain;
+    # at the default element length the error to P L³/3EI is −1/(4N²) < 1 % (the issue's bar).
+    disc = discretize(cantilever)
+    ei = al7075.youngs_modulus * TubeSection(0.0762, 0.0635).second_moment
+    arm = cantilever.length - disc.hinge_arc_length
+    compliance = float(np.sum(arm**2 / disc.bending_stiffness()))
+    exact = cantilever.length**3 / (3 * ei)
+    n = disc.n_hinges
+    assert compliance / exact - 1 == pytest.approx(-1 / (4 * n**2), abs=1e-12)
+    assert abs(compliance / exact - 1) < 0.01
+
+
+def test_features_are_edges_and_sleeve_ends_are_refined(al7075):
+    member = dataclasses.replace(
+        TubeMember.straight(1.0, 0.08, 0.0635, al7075), sleeves=((0.0, 0.3, 0.003),), features=(0.55,)
+    )
+    edges = element_edges(member, 0.1, refine_factor=2)
+    assert np.any(np.isclose(edges, 0.3)) and np.any(np.isclose(edges, 0.55))
+    near_step = np.diff(edges)[np.isclose(edges[:-1], 0.3) | np.isclose(edges[1:], 0.3)]
+    assert near_step.max() <= 0.05 + 1e-12  # refined by 2 next to the sleeve end
+    disc = discretize(member, ModelSettings(element_length=0.1))
+    inside = disc.hinge_arc_length < 0.3
+    assert all(s.sleeve_thickness == 0.003 for s, i in zip(disc.hinge_sections, inside) if i)
+    assert all(s.sleeve_thickness == 0.0 for s, i in zip(disc.hinge_sections, inside) if not i)
+
+
+def test_bends_carry_the_flexibility_factor(al7075):
+    geometry = gear_geometry(GearDesign())
+    member = geometry.members["fwd_L"]
+    on = discretize(member)
+    off = discretize(member, ModelSettings(bend_flexibility=False))
+    assert np.all(off.flexibility_factor == 1.0)
+    in_bend = on.flexibility_factor > 1.0
+    assert in_bend.any() and (~in_bend).any()
+    for k in np.flatnonzero(in_bend):
+        radius = member.bend_radius_at(on.hinge_arc_length[k])
+        assert on.flexibility_factor[k] == pytest.approx(bend_flexibility_factor(on.hinge_sections[k], radius), rel=1e-12)
+    # DESIGN.md §3: 76.2 × 6.35 mm at R_b = 150 mm gives k ≈ 2.1
+    assert bend_flexibility_factor(TubeSection.from_wall(0.0762, 0.00635), 0.15) == pytest.approx(2.11, abs=0.01)
+
+
+def test_gear_geometry_is_symmetric_and_closes():
+    design = GearDesign()
+    geometry = gear_geometry(design)
+    left, right = geometry.members["fwd_L"], geometry.members["fwd_R"]
+    np.testing.assert_allclose(left.points * [1, -1, 1], right.points, atol=1e-15)
+    for prefix, x in (("fwd", design.fwd_x), ("rear", design.rear_x)):
+        end = geometry.members[f"{prefix}_L"].points[-1]
+        np.testing.assert_allclose(end, [x, design.tread / 2, design.skid_outer_diameter / 2], atol=1e-9)
+        top = geometry.members[f"{prefix}_L"].points[0]
+        assert top[2] == pytest.approx(geometry.attachment_height)
+    # every tube's mass adds up to a plausible light-helicopter gear (30–60 kg)
+    assert 30.0 < geometry.member_mass() < 60.0
+
+
+def test_inclination_moves_the_legs_forward():
+    tilted = gear_geometry(dataclasses.replace(GearDesign(), fwd_inclination=0.2))
+    end = tilted.members["fwd_L"].points[-1]
+    assert end[0] == pytest.approx(0.75 + 0.45 * math.sin(0.2), abs=1e-9)
+
+
+def test_from_points_member(al7075):
+    pts = np.array([[0.0, 0.0], [0.3, 0.0], [0.6, -0.2]])
+    member = TubeMember.from_points(pts, [0.08, 0.08, 0.07], 0.06, al7075)
+    assert member.length == pytest.approx(0.3 + math.hypot(0.3, 0.2))
+    np.testing.assert_allclose(member.plane_normal, [0, 1, 0], atol=1e-12)
+    assert float(member.outer_diameter_at(member.length)) == pytest.approx(0.07)
+    with pytest.raises(ValueError, match="inner_diameter must be in"):
+        TubeMember.from_points(pts, 0.05, 0.06, al7075)
+    with pytest.raises(ValueError, match="points must lie in one plane"):
+        TubeMember.from_points([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 1]], 0.05, 0.04, al7075)
