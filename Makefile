@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/mjgear section --outer 0.0762 --wall 0.00635 --material Al7075-T6 -o $(OUT)/section
+	$(BIN)/mjgear drop -o $(OUT)/drop
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -25,6 +25,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_hinge.py
 	$(BIN)/python benchmarks/bench_model.py
+	$(BIN)/python benchmarks/bench_drop.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build *.egg-info

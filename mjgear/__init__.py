@@ -13,6 +13,9 @@ from mjgear.materials import Material, get_material
 from mjgear.section import MomentCurvature, TubeSection, moment_curvature
 from mjgear.hinge import HingeLaw, HingeState
 from mjgear.design import GearDesign
+from mjgear.simulate import DropCase, DropHistory, SimulationError
+from mjgear.metrics import DropMetrics
+from mjgear.landing import DropResult, drop
 
 __all__ = [
     "__version__",
@@ -24,4 +27,10 @@ __all__ = [
     "HingeLaw",
     "HingeState",
     "GearDesign",
+    "DropCase",
+    "DropHistory",
+    "DropMetrics",
+    "DropResult",
+    "SimulationError",
+    "drop",
 ]

@@ -17,6 +17,7 @@ import numpy as np
 from mjgear import __version__
 from mjgear.materials import get_material, material_names
 from mjgear.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
+from mjgear.simulate import SimulationError
 from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
 # Outer-fibre strains at which `mjgear section` tabulates both methods [-].
@@ -182,6 +183,100 @@ def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
+# the paper's constraint set (DESIGN.md §7) shown next to the drop metrics
+PAPER_LIMITS = {"clearance": (">=", 0.370), "delta_deflection": ("<=", 0.025), "max_strain": ("<=", 0.022)}
+
+
+def _drop_case(args: argparse.Namespace):
+    from mjgear.simulate import DropCase
+
+    if args.sink_speed is not None and args.drop_height is not None:
+        raise ValueError("give --sink-speed or --drop-height, not both.")
+    common = dict(friction=args.friction, pitch=np.radians(args.pitch), roll=np.radians(args.roll),
+                  forward_speed=args.forward_speed)
+    if args.drop_height is not None:
+        return DropCase.limit_drop(args.drop_height, lift_ratio=args.lift, **common)
+    return DropCase(sink_speed=2.0 if args.sink_speed is None else args.sink_speed, lift_ratio=args.lift, **common)
+
+
+def _design_with_mass(args: argparse.Namespace):
+    import dataclasses
+
+    design = _load_design(args.design)
+    return design if args.mass is None else dataclasses.replace(design, mass=args.mass)
+
+
+def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear import io, plots
+    from mjgear.landing import drop
+
+    design = _design_with_mass(args)
+    case = _drop_case(args)
+    result = drop(design, case)
+    m = result.metrics
+
+    def mm(x: float) -> str:
+        return "n/a" if not np.isfinite(x) else f"{x * 1e3:.1f}"
+
+    def check(name: str, value: float) -> str:
+        if name not in PAPER_LIMITS:
+            return ""
+        sense, limit = PAPER_LIMITS[name]
+        ok = value >= limit if sense == ">=" else value <= limit
+        return f"{sense} {limit * (1e3 if name != 'max_strain' else 1e6):g} {'ok' if ok else 'VIOLATED'}"
+
+    rows = [
+        ("metric", "value", "unit", "paper limit"),
+        ("load factor n_LG", f"{m.load_factor:.3f}", "g", ""),
+        ("ground load factor", f"{m.ground_load_factor:.3f}", "g", ""),
+        ("peak ground reaction (CFC 60)", f"{m.peak_ground_force / 1e3:.1f}", "kN", ""),
+        ("deflection forward", mm(m.deflection_fwd), "mm", ""),
+        ("deflection rear", mm(m.deflection_rear), "mm", ""),
+        ("deflection difference", mm(m.delta_deflection), "mm", check("delta_deflection", m.delta_deflection)),
+        ("clearance", mm(m.clearance), "mm", check("clearance", m.clearance)),
+        ("residual deflection forward", mm(m.residual_deflection_fwd), "mm", ""),
+        ("residual deflection rear", mm(m.residual_deflection_rear), "mm", ""),
+        ("max strain", f"{m.max_strain * 1e6:,.0f}", "µε", check("max_strain", m.max_strain)),
+        ("strain average", f"{m.strain_average * 1e6:,.0f}", "µε", ""),
+        ("strain variation", f"{m.strain_variation * 1e6:,.0f}", "µε", ""),
+        ("efficiency", f"{m.efficiency:.3f}", "-", ""),
+        ("max damper force", f"{m.max_damper_force / 1e3:.2f}", "kN", ""),
+        ("peak skid penetration", f"{m.peak_penetration * 1e3:.2f}", "mm", ""),
+        ("energy error", f"{100 * m.energy_error:.2f}", "%", ""),
+        ("wall time", f"{result.history.wall_time:.1f}", "s", f"{result.history.n_steps} steps"),
+    ]
+    out.write(
+        f"mjgear {__version__} — drop of {design.name}: {design.mass:.0f} kg, sink {case.sink_speed:.3f} m/s, "
+        f"lift {case.lift_ratio:.3f} W, friction {case.friction}, pitch {args.pitch}°, roll {args.roll}°\n"
+    )
+    _table(rows, out)
+    if args.output:
+        directory = Path(args.output)
+        directory.mkdir(parents=True, exist_ok=True)
+        io.write_json(directory / "metrics.json", {
+            "mjgear_version": __version__, "design": design.to_dict(), "case": case.to_dict(), "metrics": m.to_dict(),
+        })
+        io.write_npz(directory / "history.npz", result.history.arrays())
+        with io.atomic_open(directory / "model.xml", "w", encoding="utf-8") as handle:
+            handle.write(result.xml)
+        written = [directory / "metrics.json", directory / "history.npz", directory / "model.xml"]
+        written += plots.plot_drop_report(result, directory)
+        out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
+    return 0
+
+
+def _add_drop_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--design", default=None, help="design TOML (default: the reference prototype)")
+    parser.add_argument("--mass", type=float, default=None, help="drop mass [kg] (default: the design's)")
+    parser.add_argument("--sink-speed", type=float, default=None, help="sink speed at contact [m/s] (default 2)")
+    parser.add_argument("--drop-height", type=float, default=None, help="FAR 27.725 drop height [m] (0.2032–0.3302)")
+    parser.add_argument("--lift", type=float, default=2.0 / 3.0, help="rotor lift / weight (default 2/3)")
+    parser.add_argument("--friction", type=float, default=0.35, help="skid–ground friction (default 0.35)")
+    parser.add_argument("--pitch", type=float, default=0.0, help="pitch attitude, nose up [deg]")
+    parser.add_argument("--roll", type=float, default=0.0, help="roll attitude [deg]")
+    parser.add_argument("--forward-speed", type=float, default=0.0, help="forward speed [m/s]")
+
+
 def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.verification import run_verification
 
@@ -227,6 +322,11 @@ def build_parser() -> argparse.ArgumentParser:
     curve.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
     curve.set_defaults(handler=_cmd_curve)
 
+    drop = commands.add_parser("drop", help="drop test of a gear: metrics, histories and plots")
+    _add_drop_options(drop)
+    drop.add_argument("-o", "--output", default=None, help="folder for metrics.json, history.npz, model.xml, plots")
+    drop.set_defaults(handler=_cmd_drop)
+
     verify = commands.add_parser("verify", help="run the verification suite")
     verify.add_argument("--case", action="append", choices=("1", "2", "3"), help="run only this case (repeatable)")
     verify.set_defaults(handler=_cmd_verify)
@@ -239,6 +339,9 @@ def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None) -> int
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args, out))
+    except SimulationError as error:
+        sys.stderr.write(f"mjgear {args.command}: simulation failed: {error}\n")
+        return 3
     except (ValueError, FileNotFoundError) as error:
         sys.stderr.write(f"mjgear {args.command}: error: {error}\n")
         return 2

@@ -49,7 +49,8 @@ class Parameter(NamedTuple):
 
 # The reference prototype: a gear for a 2700 kg helicopter in Al 7075-T6. The paper gives
 # no dimensions; these are an engineer's choice for that class (tread × height = 0.99 m²,
-# 76–80 mm cross tubes like light-helicopter gears), tuned once by the drop simulation.
+# 75–77 mm cross tubes milled to 70–72 mm at the skids, like light-helicopter gears), tuned
+# with the drop simulation so that it behaves as the paper's prototype (see the TOML file).
 PARAMETERS: tuple[Parameter, ...] = (
     Parameter("tread", "m", 2.20, 1.60, 3.00, "skid-to-skid distance (skid axes)"),
     Parameter("height", "m", 0.45, 0.25, 0.70, "skid axis to cross-member attachment axis"),
@@ -67,14 +68,14 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("fwd_inclination", "rad", 0.0, -0.35, 0.35, "forward member plane rotation about y from vertical (+: legs forward)"),
     Parameter("rear_inclination", "rad", 0.0, -0.35, 0.35, "rear member plane rotation about y from vertical"),
     # tapering: outer diameters at s/S = 0, 1/3, 2/3, 1
-    Parameter("fwd_diameter_1", "m", 0.080, 0.050, 0.120, "forward member outer diameter at the centre"),
-    Parameter("fwd_diameter_2", "m", 0.080, 0.050, 0.120, "forward member outer diameter at s/S = 1/3"),
-    Parameter("fwd_diameter_3", "m", 0.076, 0.050, 0.120, "forward member outer diameter at s/S = 2/3"),
-    Parameter("fwd_diameter_4", "m", 0.072, 0.050, 0.120, "forward member outer diameter at the skid"),
-    Parameter("rear_diameter_1", "m", 0.080, 0.050, 0.120, "rear member outer diameter at the centre"),
-    Parameter("rear_diameter_2", "m", 0.080, 0.050, 0.120, "rear member outer diameter at s/S = 1/3"),
-    Parameter("rear_diameter_3", "m", 0.076, 0.050, 0.120, "rear member outer diameter at s/S = 2/3"),
-    Parameter("rear_diameter_4", "m", 0.072, 0.050, 0.120, "rear member outer diameter at the skid"),
+    Parameter("fwd_diameter_1", "m", 0.0748, 0.050, 0.120, "forward member outer diameter at the centre"),
+    Parameter("fwd_diameter_2", "m", 0.0748, 0.050, 0.120, "forward member outer diameter at s/S = 1/3"),
+    Parameter("fwd_diameter_3", "m", 0.0728, 0.050, 0.120, "forward member outer diameter at s/S = 2/3"),
+    Parameter("fwd_diameter_4", "m", 0.0698, 0.050, 0.120, "forward member outer diameter at the skid"),
+    Parameter("rear_diameter_1", "m", 0.0768, 0.050, 0.120, "rear member outer diameter at the centre"),
+    Parameter("rear_diameter_2", "m", 0.0768, 0.050, 0.120, "rear member outer diameter at s/S = 1/3"),
+    Parameter("rear_diameter_3", "m", 0.0748, 0.050, 0.120, "rear member outer diameter at s/S = 2/3"),
+    Parameter("rear_diameter_4", "m", 0.0718, 0.050, 0.120, "rear member outer diameter at the skid"),
     Parameter("inner_diameter", "m", 0.0635, 0.030, 0.110, "inner diameter shared by both cross members"),
     # rear reinforcement sleeve, centred on the rear member
     Parameter("rear_sleeve_length", "m", 0.30, 0.0, 1.20, "total length of the riveted sleeve on the rear centre"),
@@ -90,7 +91,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("damper_length", "m", 0.30, 0.10, 0.80, "damper length (fuselage point straight above its member point)"),
     Parameter("damper_rate", "N·s/m", 12000.0, 0.0, 1.0e6, "damper viscous rate c"),
     Parameter("damper_cutoff_force", "N", 6000.0, 0.0, 1.0e5, "damper cut-off force"),
-    Parameter("belly_offset", "m", 0.0, -0.5, 1.0, "lowest belly point below the attachment plane"),
+    Parameter("belly_offset", "m", -0.05, -0.5, 1.0, "lowest belly point below the attachment plane"),
     Parameter("belly_half_length", "m", 1.20, 0.2, 4.0, "belly reference points at x = cg_x ± this"),
     Parameter("belly_half_width", "m", 0.50, 0.1, 1.5, "belly reference points at y = ± this"),
     # drop mass

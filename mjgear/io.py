@@ -117,6 +117,15 @@ def write_json(path: str | os.PathLike[str], data: Any) -> Path:
     return Path(path)
 
 
+def write_npz(path: str | os.PathLike[str], arrays: dict[str, Any]) -> Path:
+    """Write arrays to a compressed ``.npz`` atomically."""
+    import numpy as np
+
+    with atomic_open(path, "wb") as handle:
+        np.savez_compressed(handle, **arrays)
+    return Path(path)
+
+
 def read_json(path: str | os.PathLike[str]) -> Any:
     """Read a JSON file."""
     with Path(path).open(encoding="utf-8") as handle:

@@ -106,3 +106,90 @@ def plot_static_curve(curve, path: str | os.PathLike[str], *, title: str = "") -
     right.set_ylabel("skid-end outward travel [mm]")
     right.grid(True, alpha=0.3)
     return _save(figure, path)
+
+
+def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
+    """The drop report's figures (PNG) in ``directory``: load, deflection, dampers, strain, energy."""
+    from mjgear.metrics import deflections, filtered_ground_force
+    from mjgear.units import KN_PER_N, MICROSTRAIN_PER_STRAIN, MM_PER_M
+
+    directory = Path(directory)
+    h = result.history
+    m = result.metrics
+    t = h.time * 1e3
+    impact = h.phase == 0
+    paths = []
+    title = f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s, L = {result.case.lift_ratio:.2f}"
+
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    force = filtered_ground_force(h)
+    top.plot(t, h.ground_force * KN_PER_N, color="0.75", lw=0.8, label="F_z raw")
+    top.plot(t, force * KN_PER_N, color="C0", label="F_z CFC 60")
+    top.plot(t, h.ground_force_left * KN_PER_N, color="C1", lw=0.8, ls="--", label="left skid (raw)")
+    top.set_ylabel("ground reaction [kN]")
+    top.set_title(title)
+    top.legend()
+    bottom.plot(t, force / h.weight + h.lift / h.weight, color="C0")
+    bottom.axhline(m.load_factor, color="C3", ls=":", label=f"n_LG = {m.load_factor:.2f}")
+    bottom.set_ylabel("load factor F_z/W + L [-]")
+    bottom.set_xlabel("time [ms]")
+    bottom.legend()
+    for axis in (top, bottom):
+        axis.grid(True, alpha=0.3)
+    paths.append(_save(figure, directory / "load_factor.png"))
+
+    figure, axis = plt.subplots(figsize=(8, 4.2))
+    d_fwd, d_rear = deflections(h)
+    axis.plot(t, d_fwd * MM_PER_M, label=f"forward (max {m.deflection_fwd * MM_PER_M:.0f} mm)")
+    axis.plot(t, d_rear * MM_PER_M, label=f"rear (max {m.deflection_rear * MM_PER_M:.0f} mm)")
+    axis.plot(t, (h.cg_height[0] - h.cg_height) * MM_PER_M, color="0.5", ls="--", label="CG travel")
+    if (~impact).any():
+        axis.axvspan(t[~impact][0], t[-1], color="0.9", label="unloading (lift → W)")
+    axis.set_xlabel("time [ms]")
+    axis.set_ylabel("attachment deflection [mm]")
+    axis.set_title(title)
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    paths.append(_save(figure, directory / "deflection.png"))
+
+    figure, axis = plt.subplots(figsize=(8, 4.2))
+    for k in range(h.damper_force.shape[1]):
+        axis.plot(t, -h.damper_force[:, k] * KN_PER_N, label=("left", "right")[k] + " damper")
+    axis.axhline(result.design.damper_cutoff_force * KN_PER_N, color="C3", ls=":", label="cut-off")
+    axis.set_xlabel("time [ms]")
+    axis.set_ylabel("damper force (compression +) [kN]")
+    axis.set_title(title)
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    paths.append(_save(figure, directory / "dampers.png"))
+
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    peak = int(np.argmax(np.where(impact, force, -np.inf)))
+    instants = [(peak, f"at peak load, {t[peak]:.0f} ms"), (int(np.flatnonzero(impact)[-1]), "end of impact")]
+    for axis, prefix, name in ((axes[0], "fwd_L", "forward"), (axes[1], "rear_L", "rear")):
+        mask = h.hinge_member == prefix
+        s = h.hinge_arc_length[mask]
+        order = np.argsort(s)
+        axis.plot(s[order] * MM_PER_M, h.strain[impact][:, mask].max(axis=0)[order] * MICROSTRAIN_PER_STRAIN, "o-", label="max over time")
+        for index, label in instants:
+            axis.plot(s[order] * MM_PER_M, h.strain[index, mask][order] * MICROSTRAIN_PER_STRAIN, ".--", label=label)
+        axis.axhline(m.strain_average * MICROSTRAIN_PER_STRAIN, color="0.5", ls=":", label="ε_AVE (both members)")
+        axis.set_xlabel(f"arc length from centre, {name} member, left half [mm]")
+        axis.set_title(f"{name} member")
+        axis.grid(True, alpha=0.3)
+    axes[0].set_ylabel("outer-fibre bending strain [µε]")
+    axes[1].legend()
+    paths.append(_save(figure, directory / "strain.png"))
+
+    figure, axis = plt.subplots(figsize=(8, 4.6))
+    e = h.energy
+    parts = ["kinetic", "elastic", "plastic", "damper", "structural_damping", "contact"]
+    axis.stackplot(t, *[e[p] for p in parts], labels=parts, alpha=0.8)
+    axis.plot(t, e["input"], "k", lw=1.5, label=f"input (error {100 * m.energy_error:.2f} %)")
+    axis.set_xlabel("time [ms]")
+    axis.set_ylabel("energy [J]")
+    axis.set_title(title)
+    axis.legend(loc="upper left", fontsize=8)
+    axis.grid(True, alpha=0.3)
+    paths.append(_save(figure, directory / "energy.png"))
+    return paths

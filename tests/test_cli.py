@@ -75,3 +75,27 @@ def test_verify_command():
     out = io.StringIO()
     assert main(["verify", "--case", "1"], out=out) == 0
     assert "2 passed, 0 failed" in out.getvalue()
+
+
+@pytest.mark.slow
+def test_drop_command_writes_the_report(tmp_path):
+    import json
+
+    out = io.StringIO()
+    assert main(["drop", "--mass", "2700", "-o", str(tmp_path)], out=out) == 0
+    text = out.getvalue()
+    assert "load factor n_LG" in text and "clearance" in text and ">= 370" in text
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["metrics"]["load_factor"] > 1.0 and metrics["design"]["name"] == "prototype-2700kg"
+    history = np.load(tmp_path / "history.npz")
+    assert history["ground_force"].shape == history["time"].shape
+    for name in ("load_factor", "deflection", "dampers", "strain", "energy"):
+        assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "model.xml").read_text().startswith("<!--")
+
+
+def test_drop_command_rejects_conflicting_options(capsys):
+    assert main(["drop", "--sink-speed", "2", "--drop-height", "0.25"], out=io.StringIO()) == 2
+    assert "give --sink-speed or --drop-height, not both" in capsys.readouterr().err
+    assert main(["drop", "--drop-height", "0.5"], out=io.StringIO()) == 2
+    assert "drop_height must be in [0.2032, 0.3302] m; got 0.5." in capsys.readouterr().err

@@ -68,7 +68,7 @@ def test_vectors_for_any_subset():
     design = GearDesign()
     names = ["height", "rear_diameter_3", "mass"]
     x = design.to_vector(names)
-    np.testing.assert_array_equal(x, [0.45, 0.076, 2700.0])
+    np.testing.assert_array_equal(x, [0.45, 0.0748, 2700.0])
     changed = design.from_vector(names, x * 1.01)
     assert changed.height == pytest.approx(0.4545) and changed.tread == design.tread
     assert GearDesign.bounds(names) == [DESIGN_BOUNDS[n] for n in names]

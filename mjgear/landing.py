@@ -1,0 +1,71 @@
+"""``mjgear.drop``: a landing of a gear design, answered with its metrics and histories."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from mjgear.design import GearDesign
+from mjgear.geometry import ModelSettings
+from mjgear.metrics import DropMetrics, compute_metrics
+from mjgear.mjcf import gear_model
+from mjgear.simulate import DropCase, DropHistory, run_drop
+
+
+@dataclass(frozen=True, eq=False)
+class DropResult:
+    """A simulated drop.
+
+    Attributes
+    ----------
+    design : GearDesign
+    case : DropCase
+    metrics : DropMetrics
+    history : DropHistory
+    xml : str
+        The MJCF that was run.
+    """
+
+    design: GearDesign
+    case: DropCase
+    metrics: DropMetrics
+    history: DropHistory = field(repr=False)
+    xml: str = field(repr=False)
+
+
+def drop(
+    design: GearDesign,
+    case: DropCase | None = None,
+    *,
+    settings: ModelSettings | None = None,
+    failure_deflection: float = math.nan,
+) -> DropResult:
+    """Drop ``design`` as ``case`` says (default: 2 m/s, L = 2/3, friction 0.35, level).
+
+    Parameters
+    ----------
+    design : GearDesign
+    case : DropCase, optional
+    settings : ModelSettings, optional
+        Discretization and section-law choices.
+    failure_deflection : float
+        δ_U of the gear from a static pushover [m], for the margin of safety.
+
+    Raises
+    ------
+    SimulationError
+        If the run diverges.
+    """
+    case = case or DropCase()
+    generated = gear_model(design, scene="drop", settings=settings, friction=case.friction, timestep=case.timestep)
+    history = run_drop(design, case, generated)
+    return DropResult(
+        design=design,
+        case=case,
+        metrics=compute_metrics(history, failure_deflection=failure_deflection),
+        history=history,
+        xml=generated.xml,
+    )
+
+
+__all__ = ["DropCase", "DropHistory", "DropMetrics", "DropResult", "drop"]

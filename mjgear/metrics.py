@@ -1,0 +1,218 @@
+"""Drop metrics (DESIGN.md §5): DropHistory → DropMetrics. Pure functions, no MuJoCo.
+
+Ground loads are filtered with the SAE J211-1 channel frequency class CFC 60
+(4-pole phaseless Butterworth, −3 dB at 100 Hz) before peaks are taken, as in
+crash-test practice for structural loads; the raw histories stay in the history.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from scipy.signal import filtfilt
+
+from mjgear.simulate import RESIDUAL_WINDOW, DropHistory
+
+FloatArray = npt.NDArray[np.float64]
+
+GROUND_LOAD_CFC = 60.0
+"""SAE J211 channel frequency class of the ground-load filter [Hz]."""
+
+
+def cfc_filter(signal: npt.ArrayLike, sample_interval: float, cfc: float = GROUND_LOAD_CFC) -> FloatArray:
+    """SAE J211-1 (Appendix C) CFC filter: a 2-pole Butterworth run forward and backward.
+
+    Parameters
+    ----------
+    signal : array_like
+        Uniformly sampled signal.
+    sample_interval : float
+        Sampling interval T [s].
+    cfc : float
+        Channel frequency class (CFC 60: −3 dB at 100 Hz).
+    """
+    x = np.asarray(signal, dtype=float)
+    wd = 2.0 * math.pi * cfc * 2.0775
+    wa = math.sin(wd * sample_interval / 2.0) / math.cos(wd * sample_interval / 2.0)
+    denominator = 1.0 + math.sqrt(2.0) * wa + wa**2
+    a0 = wa**2 / denominator
+    b1 = -2.0 * (wa**2 - 1.0) / denominator
+    b2 = (-1.0 + math.sqrt(2.0) * wa - wa**2) / denominator
+    if x.size < 10:
+        return x.copy()
+    return filtfilt([a0, 2.0 * a0, a0], [1.0, -b1, -b2], x, padtype="odd", padlen=min(x.size - 1, 3 * 20))
+
+
+@dataclass(frozen=True, eq=False)
+class DropMetrics:
+    """The numbers a landing-gear engineer signs off on (SI; names are DESIGN.md §5).
+
+    Attributes
+    ----------
+    ground_load_factor : float
+        max F_z / W, F_z filtered CFC 60 [-].
+    load_factor : float
+        n_LG = ground_load_factor + L (FAR 27.725(d) with lift as a force) [-].
+    deflection_fwd, deflection_rear : float
+        Largest drop of each member's fuselage attachment(s) during the impact [m].
+    delta_deflection : float
+        max_t |δ_fwd(t) − δ_rear(t)| [m].
+    clearance : float
+        Smallest height of the belly reference points above the ground [m].
+    residual_deflection_fwd, residual_deflection_rear : float
+        Attachment deflection relative to the skids once unloaded [m] (nan without unloading).
+    strain_fwd, strain_rear : ndarray
+        Max over time of the outer-fibre bending strain at each hinge of the left half,
+        centre to skid [-]; ``strain_fwd_arc_length`` / ``strain_rear_arc_length`` [m].
+    max_strain : float
+        Largest of all hinges' strains [-].
+    strain_average : float
+        ε_AVE = (∫_FWD ε dl + ∫_REAR ε dl) / (L_FWD + L_REAR) over both full members [-].
+    strain_variation : float
+        f_Δε = √[(∫_FWD (ε − ε_AVE)² dl + ∫_REAR (ε − ε_AVE)² dl) / (L_FWD + L_REAR)] [-].
+    efficiency : float
+        η = ∫F_z dz_cg / (max F_z · max Δz_cg) over the compression stroke [-].
+    margin_of_safety : float
+        δ_U/δ0 − 1 with δ_U from a static pushover (nan unless computed).
+    energy_error : float
+        Largest |E_in − (E_kin + E_el + E_pl + E_damper + E_struct + E_contact)| / E_in [-].
+    peak_ground_force, peak_penetration, max_damper_force, max_roll, max_pitch, time_of_peak : float
+        [N], [m], [N], [rad], [rad], [s].
+    """
+
+    ground_load_factor: float
+    load_factor: float
+    deflection_fwd: float
+    deflection_rear: float
+    delta_deflection: float
+    clearance: float
+    residual_deflection_fwd: float
+    residual_deflection_rear: float
+    strain_fwd: FloatArray = field(repr=False)
+    strain_rear: FloatArray = field(repr=False)
+    strain_fwd_arc_length: FloatArray = field(repr=False)
+    strain_rear_arc_length: FloatArray = field(repr=False)
+    max_strain: float
+    strain_average: float
+    strain_variation: float
+    efficiency: float
+    margin_of_safety: float
+    energy_error: float
+    peak_ground_force: float
+    peak_penetration: float
+    max_damper_force: float
+    max_roll: float
+    max_pitch: float
+    time_of_peak: float
+
+    SCALARS = (
+        "ground_load_factor", "load_factor", "deflection_fwd", "deflection_rear", "delta_deflection", "clearance",
+        "residual_deflection_fwd", "residual_deflection_rear", "max_strain", "strain_average", "strain_variation",
+        "efficiency", "margin_of_safety", "energy_error", "peak_ground_force", "peak_penetration",
+        "max_damper_force", "max_roll", "max_pitch", "time_of_peak",
+    )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (SI): scalars, and the strain distributions as lists."""
+        data: dict[str, Any] = {"schema_version": 1}
+        for name in self.SCALARS:
+            value = float(getattr(self, name))
+            data[name] = value if math.isfinite(value) else None
+        for name in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length"):
+            data[name] = [float(v) for v in getattr(self, name)]
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> DropMetrics:
+        """Inverse of :meth:`to_dict`; unknown keys are an error."""
+        known = set(cls.SCALARS) | {"strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length", "schema_version"}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown metric keys {unknown}; valid keys are {sorted(known)}.")
+        values = {k: (math.nan if data[k] is None else float(data[k])) for k in cls.SCALARS}
+        arrays = {k: np.array(data[k], dtype=float) for k in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length")}
+        return cls(**values, **arrays)
+
+
+def _member_mask(history: DropHistory, prefix: str) -> npt.NDArray[np.bool_]:
+    return np.char.startswith(history.hinge_member.astype(str), prefix)
+
+
+def filtered_ground_force(history: DropHistory) -> FloatArray:
+    """CFC 60 filtered F_z [N]."""
+    return cfc_filter(history.ground_force, float(history.time[1] - history.time[0]))
+
+
+def deflections(history: DropHistory) -> tuple[FloatArray, FloatArray]:
+    """δ_fwd(t) (mean of both forward attachments) and δ_rear(t): height lost since contact [m]."""
+    drop = history.attachment_height[0] - history.attachment_height
+    return 0.5 * (drop[:, 0] + drop[:, 1]), drop[:, 2]
+
+
+def strain_statistics(history: DropHistory, peak_strain: FloatArray) -> tuple[float, float]:
+    """(ε_AVE, f_Δε) of DESIGN.md §5 from each hinge's max-over-time strain [-]."""
+    lengths = history.hinge_length
+    members = [_member_mask(history, p) for p in ("fwd_", "rear_")]
+    total = sum(float(lengths[m].sum()) for m in members)
+    average = sum(float(peak_strain[m] @ lengths[m]) for m in members) / total
+    variance = sum(float(((peak_strain[m] - average) ** 2) @ lengths[m]) for m in members) / total
+    return average, math.sqrt(variance)
+
+
+def compute_metrics(history: DropHistory, *, failure_deflection: float = math.nan) -> DropMetrics:
+    """All drop metrics of a history; ``failure_deflection`` δ_U [m] (from a pushover) gives MS."""
+    impact = history.phase == 0
+    force = filtered_ground_force(history)
+    peak_index = int(np.argmax(np.where(impact, force, -np.inf)))
+    peak_force = float(force[peak_index])
+    ground_load_factor = peak_force / history.weight
+    d_fwd, d_rear = deflections(history)
+    peak_strain = history.strain[impact].max(axis=0)
+    average, variation = strain_statistics(history, peak_strain)
+    left = {p: _member_mask(history, f"{p}_L") for p in ("fwd", "rear")}
+    order = {p: np.argsort(history.hinge_arc_length[left[p]]) for p in left}
+    residual_fwd = residual_rear = math.nan
+    unloading = history.phase == 1
+    if unloading.any():
+        window = unloading & (history.time >= history.time[unloading][-1] - RESIDUAL_WINDOW)
+        settled = history.attachment_above_skid[0] - history.attachment_above_skid[window].mean(axis=0)
+        residual_fwd, residual_rear = float(0.5 * (settled[0] + settled[1])), float(settled[2])
+    # efficiency over the compression stroke: until the CG's lowest point
+    stroke = history.cg_height[0] - history.cg_height
+    bottom = int(np.argmax(np.where(impact, stroke, -np.inf)))
+    work = float(np.trapezoid(force[: bottom + 1], stroke[: bottom + 1]))
+    efficiency = work / (float(force[: bottom + 1].max()) * float(stroke[bottom])) if stroke[bottom] > 0 else math.nan
+    e = history.energy
+    out = e["kinetic"] + e["elastic"] + e["plastic"] + e["damper"] + e["structural_damping"] + e["contact"]
+    energy_error = float(np.max(np.abs(e["input"] - out) / np.maximum(e["input"], 1e-12)))
+    max_deflection = max(float(d_fwd[impact].max()), float(d_rear[impact].max()))
+    return DropMetrics(
+        ground_load_factor=ground_load_factor,
+        load_factor=ground_load_factor + history.lift_ratio,
+        deflection_fwd=float(d_fwd[impact].max()),
+        deflection_rear=float(d_rear[impact].max()),
+        delta_deflection=float(np.abs(d_fwd - d_rear)[impact].max()),
+        clearance=float(history.belly_height.min()),
+        residual_deflection_fwd=residual_fwd,
+        residual_deflection_rear=residual_rear,
+        strain_fwd=peak_strain[left["fwd"]][order["fwd"]],
+        strain_rear=peak_strain[left["rear"]][order["rear"]],
+        strain_fwd_arc_length=history.hinge_arc_length[left["fwd"]][order["fwd"]],
+        strain_rear_arc_length=history.hinge_arc_length[left["rear"]][order["rear"]],
+        max_strain=float(peak_strain.max()),
+        strain_average=average,
+        strain_variation=variation,
+        efficiency=efficiency,
+        margin_of_safety=failure_deflection / max_deflection - 1.0 if math.isfinite(failure_deflection) else math.nan,
+        energy_error=energy_error,
+        peak_ground_force=peak_force,
+        peak_penetration=float(history.penetration[impact].max()),
+        max_damper_force=float(np.abs(history.damper_force).max()) if history.damper_force.size else 0.0,
+        max_roll=float(np.abs(history.roll).max()),
+        max_pitch=float(np.abs(history.pitch).max()),
+        time_of_peak=float(history.time[peak_index]),
+    )

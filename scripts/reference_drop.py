@@ -1,0 +1,45 @@
+"""Regenerate data/reference/prototype-2700kg-drop.json: the regression values of the reference drop.
+
+Run: ``.venv/bin/python scripts/reference_drop.py`` after a deliberate change of the
+model; the test ``tests/test_drop.py::test_reference_drop_regression`` compares every
+later run with this file.
+"""
+
+from __future__ import annotations
+
+import datetime
+import platform
+
+import mujoco
+import numpy as np
+
+import mjgear
+from mjgear.io import resource_path, write_json
+
+
+def main() -> None:
+    design = mjgear.GearDesign.reference()
+    case = mjgear.DropCase()
+    result = mjgear.drop(design, case)
+    path = resource_path("data", "reference") / "prototype-2700kg-drop.json"
+    write_json(path, {
+        "provenance": {
+            "what": "metrics of mjgear.drop(GearDesign.reference(), DropCase()) — 2 m/s, L = 2/3, friction 0.35, level",
+            "produced_by": "scripts/reference_drop.py",
+            "mjgear_version": mjgear.__version__,
+            "mujoco_version": mujoco.__version__,
+            "numpy_version": np.__version__,
+            "python": platform.python_version(),
+            "machine": platform.machine(),
+            "date": datetime.date.today().isoformat(),
+            "tolerance": "tests compare with rel 2 % (load factor, strains, energies) and 1 mm (deflections): "
+                         "library versions change round-off, and contact noise feeds the peaks",
+        },
+        "case": case.to_dict(),
+        "metrics": result.metrics.to_dict(),
+    })
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,150 @@
+"""Drop simulations: the public API, physics checks (energy, impulse, symmetry, limits), errors."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+import mjgear
+from mjgear.metrics import cfc_filter, filtered_ground_force
+from mjgear.simulate import DropCase, SimulationError
+from mjgear.units import INCH, STANDARD_GRAVITY
+
+
+@pytest.fixture(scope="module")
+def reference_drop():
+    return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35))
+
+
+def test_drop_case_constructors_and_errors():
+    limit = DropCase.limit_drop(8 * INCH)
+    assert limit.sink_speed == pytest.approx(1.997, abs=1e-3)  # FAR 27.725: √(2 g 0.2032 m)
+    reserve = DropCase.reserve_energy(13 * INCH, limit_lift_ratio=2 / 3)
+    assert reserve.sink_speed == pytest.approx(math.sqrt(2 * STANDARD_GRAVITY * 1.5 * 13 * INCH), rel=1e-12)
+    assert reserve.lift_ratio == pytest.approx(1.0)  # 1.5 × 2/3, capped at W
+    with pytest.raises(ValueError, match=r"drop_height must be in \[0\.2032, 0\.3302\] m; got 0\.5\."):
+        DropCase.limit_drop(0.5)
+    with pytest.raises(ValueError, match=r"lift_ratio must be in \[0, 1\.5\]; got 2\."):
+        DropCase(lift_ratio=2.0)
+    assert DropCase.from_dict(limit.to_dict()) == limit
+
+
+def test_cfc60_filter_passes_low_and_stops_high_frequencies():
+    # SAE J211 CFC 60: flat to ~60 Hz, −3 dB near 100 Hz, strongly attenuated at 1 kHz
+    dt = 2e-4
+    t = np.arange(0, 1.0, dt)
+    for frequency, low, high in ((10.0, 0.99, 1.01), (100.0, 0.6, 0.8), (1000.0, 0.0, 0.01)):
+        y = cfc_filter(np.sin(2 * np.pi * frequency * t), dt)
+        amplitude = np.abs(y[1000:-1000]).max()
+        assert low <= amplitude <= high, (frequency, amplitude)
+
+
+def test_documented_example_and_exports():
+    assert {"drop", "DropCase", "DropResult", "DropMetrics", "GearDesign"} <= set(mjgear.__all__)
+
+
+@pytest.mark.slow
+def test_energy_balance_closes(reference_drop):
+    # issue bar: energy_error < 1 % for the reference drop
+    assert reference_drop.metrics.energy_error < 0.01
+
+
+@pytest.mark.slow
+def test_impulse_equals_the_change_of_momentum(reference_drop):
+    # ∫(F_z − W_total + lift) dt = Δ(M v_z) over the impact (issue bar 0.5 %), with the
+    # momentum of the whole model (fuselage and tubes)
+    h = reference_drop.history
+    impact = h.phase == 0
+    t = h.time[impact]
+    total_weight = h.total_mass * STANDARD_GRAVITY
+    impulse = np.trapezoid(h.ground_force[impact] - total_weight + h.lift[impact], t)
+    change = h.momentum[impact][-1] - h.momentum[impact][0]
+    assert impulse == pytest.approx(change, rel=5e-3)
+
+
+@pytest.mark.slow
+def test_level_drop_is_symmetric(reference_drop):
+    # left and right halves see the same strains, and the fuselage does not roll (1e-6)
+    h = reference_drop.history
+    for prefix in ("fwd", "rear"):
+        left = h.strain[:, h.hinge_member == f"{prefix}_L"].max(axis=0)
+        right = h.strain[:, h.hinge_member == f"{prefix}_R"].max(axis=0)
+        np.testing.assert_allclose(left, right, rtol=1e-6, atol=1e-9)
+    assert np.abs(h.roll).max() < 1e-6
+
+
+@pytest.mark.slow
+def test_reference_drop_metrics_are_physical(reference_drop):
+    m = reference_drop.metrics
+    h = reference_drop.history
+    assert 2.0 < m.load_factor < 8.0
+    assert 0.0 < m.deflection_fwd < 0.3 and 0.0 < m.deflection_rear < 0.3
+    assert 0.0 < m.peak_penetration < 0.005  # soft contact: millimetres, not centimetres
+    assert m.max_damper_force <= mjgear.GearDesign.reference().damper_cutoff_force * (1 + 1e-9)
+    assert m.residual_deflection_fwd > 0 and m.residual_deflection_rear > 0
+    assert m.residual_deflection_fwd < m.deflection_fwd
+    assert 0.3 < m.efficiency < 1.0
+    # the filtered peak is below the raw one (filtering removes step-to-step noise)
+    assert filtered_ground_force(h).max() <= h.ground_force.max()
+    json.dumps(m.to_dict())  # serializable
+    again = mjgear.DropMetrics.from_dict(m.to_dict())
+    assert again.load_factor == m.load_factor
+
+
+@pytest.mark.slow
+def test_elastic_gear_has_no_residual_deflection():
+    # an elastic gear (no yielding) springs back: residual deflection < 1 mm (issue bar)
+    design = mjgear.GearDesign.reference()
+    result = mjgear.drop(design, DropCase(plastic=False))
+    assert abs(result.metrics.residual_deflection_fwd) < 1e-3
+    assert abs(result.metrics.residual_deflection_rear) < 1e-3
+    assert result.metrics.energy_error < 0.01
+
+
+def test_diverging_run_raises_simulation_error():
+    # a time step far beyond the stability limit of the hinges: the run must say so
+    design = mjgear.GearDesign.reference()
+    with pytest.raises(SimulationError, match=r"diverged at t = |lost its energy balance at t = "):
+        mjgear.drop(design, DropCase(timestep=1e-3, duration=0.2, unload=False))
+
+
+@pytest.mark.slow
+def test_reference_drop_regression(reference_drop):
+    # data/reference/prototype-2700kg-drop.json (scripts/reference_drop.py, provenance inside)
+    from mjgear.io import read_json, resource_path
+
+    stored = read_json(resource_path("data", "reference", "prototype-2700kg-drop.json"))["metrics"]
+    m = reference_drop.metrics
+    for name in ("load_factor", "ground_load_factor", "max_strain", "strain_average", "strain_variation", "efficiency"):
+        assert getattr(m, name) == pytest.approx(stored[name], rel=0.02), name
+    for name in ("deflection_fwd", "deflection_rear", "delta_deflection", "clearance",
+                 "residual_deflection_fwd", "residual_deflection_rear"):
+        assert getattr(m, name) == pytest.approx(stored[name], abs=1e-3), name
+
+
+@pytest.mark.slow
+def test_reference_prototype_meets_the_paper_constraints(reference_drop):
+    # the paper's prototype at 2700 kg: every constraint holds, load factor near 3.5
+    m = reference_drop.metrics
+    assert m.clearance >= 0.370
+    assert m.delta_deflection <= 0.025
+    assert m.max_strain <= 0.022
+    design = mjgear.GearDesign.reference()
+    assert design.tread * design.height <= 1.0
+    assert 3.2 <= m.load_factor <= 3.8
+
+
+@pytest.mark.slow
+def test_paper_trends_with_mass(reference_drop):
+    # 2025 kg: the prototype is too stiff (higher load factor); 3375 kg: too soft, the
+    # clearance drops below 370 mm
+    base = mjgear.GearDesign.reference()
+    light = mjgear.drop(dataclasses.replace(base, mass=2025.0), DropCase(unload=False))
+    heavy = mjgear.drop(dataclasses.replace(base, mass=3375.0), DropCase(unload=False))
+    assert light.metrics.load_factor > reference_drop.metrics.load_factor
+    assert heavy.metrics.clearance < reference_drop.metrics.clearance
+    assert heavy.metrics.clearance < 0.370
