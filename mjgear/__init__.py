@@ -7,7 +7,15 @@ surrogate-screened SQP optimization. SI units throughout.
 
 from __future__ import annotations
 
+import os as _os
+import sys as _sys
+
 __version__ = "0.1.0"
+
+# Off-screen rendering (animations) needs an OpenGL backend chosen before mujoco is
+# imported: without a display, default to EGL (MUJOCO_GL set by the user wins).
+if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY") or _sys.platform == "darwin"):
+    _os.environ.setdefault("MUJOCO_GL", "egl")
 
 from mjgear.materials import Material, get_material
 from mjgear.section import MomentCurvature, TubeSection, moment_curvature

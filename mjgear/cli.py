@@ -261,6 +261,9 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
             handle.write(result.xml)
         written = [directory / "metrics.json", directory / "history.npz", directory / "model.xml"]
         written += plots.plot_drop_report(result, directory)
+        from mjgear.animation import peak_load_still
+
+        written.append(peak_load_still(result, directory / "peak_load.png"))
         out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 0
 
@@ -275,6 +278,46 @@ def _add_drop_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pitch", type=float, default=0.0, help="pitch attitude, nose up [deg]")
     parser.add_argument("--roll", type=float, default=0.0, help="roll attitude [deg]")
     parser.add_argument("--forward-speed", type=float, default=0.0, help="forward speed [m/s]")
+
+
+def _cmd_animate(args: argparse.Namespace, out: TextIO) -> int:
+    import time
+
+    from mjgear.animation import animate
+    from mjgear.landing import drop
+
+    start = time.perf_counter()
+    design = _design_with_mass(args)
+    result = drop(design, _drop_case(args))
+    info = animate(result, args.output, n_frames=args.frames, fps=args.fps, renderer=args.renderer)
+    out.write(
+        f"wrote {info.path}: {info.n_frames} frames, rendered by {info.renderer}; drop {result.history.wall_time:.1f} s, "
+        f"animation {info.wall_time:.1f} s, total {time.perf_counter() - start:.1f} s\n"
+    )
+    return 0
+
+
+def has_display() -> bool:
+    """Whether an interactive window can be opened (X11/Wayland, or macOS)."""
+    import os
+
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform == "darwin")
+
+
+def _cmd_view(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear.mjcf import gear_model
+    from mjgear.simulate import view_drop
+
+    if not has_display():
+        sys.stderr.write(
+            "mjgear view: no display (DISPLAY and WAYLAND_DISPLAY are unset): the interactive viewer needs one. "
+            "Use 'mjgear animate -o drop.gif' for an off-screen animation.\n"
+        )
+        return 1
+    design = _design_with_mass(args)
+    case = _drop_case(args)
+    view_drop(design, case, gear_model(design, friction=case.friction))
+    return 0
 
 
 def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
@@ -326,6 +369,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_drop_options(drop)
     drop.add_argument("-o", "--output", default=None, help="folder for metrics.json, history.npz, model.xml, plots")
     drop.set_defaults(handler=_cmd_drop)
+
+    animate = commands.add_parser("animate", help="animation of a drop (front and side views, strain colours)")
+    _add_drop_options(animate)
+    animate.add_argument("-o", "--output", default="drop.gif", help="drop.gif (or .mp4 where ffmpeg exists)")
+    animate.add_argument("--frames", type=int, default=60, help="number of frames (default 60)")
+    animate.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")
+    animate.add_argument("--renderer", default="auto", choices=("auto", "mujoco", "matplotlib"),
+                         help="MuJoCo's off-screen renderer where OpenGL (MUJOCO_GL=egl|osmesa) works, else matplotlib")
+    animate.set_defaults(handler=_cmd_animate)
+
+    view = commands.add_parser("view", help="MuJoCo's interactive viewer running the drop (needs a display)")
+    _add_drop_options(view)
+    view.set_defaults(handler=_cmd_view)
 
     verify = commands.add_parser("verify", help="run the verification suite")
     verify.add_argument("--case", action="append", choices=("1", "2", "3"), help="run only this case (repeatable)")

@@ -193,3 +193,113 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     axis.grid(True, alpha=0.3)
     paths.append(_save(figure, directory / "energy.png"))
     return paths
+
+
+# --------------------------------------------------------------------------- gear drawings
+STRAIN_COLORMAP = "inferno"
+
+
+def strain_rgba(strain: np.ndarray, max_strain: float) -> np.ndarray:
+    """RGBA colours [0, 1] of strains [-] on the strain colour map, 0 to ``max_strain``."""
+    cmap = matplotlib.colormaps[STRAIN_COLORMAP]
+    return cmap(np.clip(np.asarray(strain) / max(max_strain, 1e-12), 0.0, 1.0) * 0.9)
+
+
+def _draw_gear(axis, frame, strain_by_member: dict, max_strain: float, *, horizontal: int, title: str) -> None:
+    """Tubes as lines, hinges as dots coloured by strain; ``horizontal`` is 1 (y, front) or 0 (x, side)."""
+    from mjgear.units import MM_PER_M
+
+    axis.cla()
+    for name, points in frame.members.items():
+        axis.plot(points[:, horizontal] * MM_PER_M, points[:, 2] * MM_PER_M, color="0.55", lw=2.5, zorder=1)
+    for name, points in frame.hinge_points.items():
+        colors = strain_rgba(strain_by_member[name], max_strain)
+        axis.scatter(points[:, horizontal] * MM_PER_M, points[:, 2] * MM_PER_M, c=colors, s=28, zorder=3,
+                     edgecolors="k", linewidths=0.3)
+    belly = frame.belly[np.argsort(frame.belly[:, horizontal])]
+    axis.plot(belly[:, horizontal] * MM_PER_M, belly[:, 2] * MM_PER_M, color="C0", lw=4, alpha=0.5, label="belly")
+    axis.axhline(0.0, color="k", lw=1)
+    axis.set_aspect("equal")
+    axis.set_xlabel(("x" if horizontal == 0 else "y") + " [mm]")
+    axis.set_ylabel("z [mm]")
+    axis.set_title(title, fontsize=9)
+
+
+def _strain_by_member(hinge_member: np.ndarray, strain: np.ndarray) -> dict:
+    return {str(name): strain[hinge_member == name] for name in dict.fromkeys(hinge_member)}
+
+
+def _trace(axis, time_ms, load_factor, now_ms) -> None:
+    axis.cla()
+    axis.plot(time_ms, load_factor, color="C0")
+    axis.axvline(now_ms, color="C3")
+    axis.set_xlabel("time [ms]")
+    axis.set_ylabel("load factor [-]")
+    axis.grid(True, alpha=0.3)
+
+
+def _layout(max_strain: float):
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    figure = plt.figure(figsize=(12.0, 6.6), dpi=80)
+    grid = figure.add_gridspec(2, 3, width_ratios=(1.25, 1.0, 0.05), height_ratios=(1.3, 1.0))
+    front = figure.add_subplot(grid[0, 0])
+    side = figure.add_subplot(grid[0, 1])
+    trace = figure.add_subplot(grid[1, 0:2])
+    bar = figure.add_subplot(grid[:, 2])
+    mappable = ScalarMappable(norm=Normalize(0.0, max_strain * 1e6 / 0.9), cmap=STRAIN_COLORMAP)
+    figure.colorbar(mappable, cax=bar, label="outer-fibre bending strain [µε]")
+    return figure, front, side, trace
+
+
+def draw_animation_frame(axes, frame_data: dict) -> None:
+    """One animation frame: front and side views (drawn or rendered images), load-factor trace."""
+    front, side, trace = axes
+    images = frame_data.get("images")
+    if images is None:
+        strain = _strain_by_member(frame_data["hinge_member"], frame_data["strain"])
+        _draw_gear(front, frame_data["frame"], strain, frame_data["max_strain"], horizontal=1, title="front view")
+        _draw_gear(side, frame_data["frame"], strain, frame_data["max_strain"], horizontal=0, title="side view")
+    else:
+        for axis, image, title in ((front, images[0], "front view (MuJoCo)"), (side, images[1], "side view (MuJoCo)")):
+            axis.cla()
+            axis.imshow(image)
+            axis.set_axis_off()
+            axis.set_title(title, fontsize=9)
+    _trace(trace, frame_data["time_ms"], frame_data["load_factor"], frame_data["now_ms"])
+    trace.set_title(frame_data["title"], fontsize=9)
+
+
+def write_animation(frames: list[dict], path: str | os.PathLike[str], *, fps: float, max_strain: float) -> Path:
+    """Write frames (see :func:`draw_animation_frame`) as a GIF (Pillow) or an MP4 (ffmpeg)."""
+    from matplotlib import animation
+
+    path = Path(path)
+    figure, front, side, trace = _layout(max_strain)
+    if path.suffix.lower() == ".mp4":
+        if not animation.FFMpegWriter.isAvailable():
+            plt.close(figure)
+            raise ValueError(f"writing {path.name} needs ffmpeg, which is not installed; write a .gif instead.")
+        writer = animation.FFMpegWriter(fps=fps)
+    elif path.suffix.lower() == ".gif":
+        writer = animation.PillowWriter(fps=fps)
+    else:
+        plt.close(figure)
+        raise ValueError(f"output must end in .gif or .mp4; got {path.name!r}.")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp{path.suffix}")
+    with writer.saving(figure, str(temporary), dpi=80):
+        for frame_data in frames:
+            draw_animation_frame((front, side, trace), frame_data)
+            writer.grab_frame()
+    plt.close(figure)
+    os.replace(temporary, path)
+    return path
+
+
+def plot_frame(frame_data: dict, path: str | os.PathLike[str], *, max_strain: float) -> Path:
+    """A still of one animation frame (PNG)."""
+    figure, front, side, trace = _layout(max_strain)
+    draw_animation_frame((front, side, trace), frame_data)
+    return _save(figure, path)

@@ -314,6 +314,8 @@ class DropHistory:
         Deepest skid–ground interpenetration [m].
     momentum : ndarray, shape (n,)
         Vertical linear momentum of the whole model (fuselage and tubes) [N·s].
+    qpos : ndarray, shape (n, nq)
+        The model's generalized positions at every sample (replay for animations).
     energy : dict of str -> ndarray, shape (n,)
         ``input`` (½ m v0² + work of gravity and lift), ``kinetic``, ``elastic``,
         ``plastic``, ``damper``, ``structural_damping``, ``contact`` (friction and
@@ -346,6 +348,7 @@ class DropHistory:
     moment: FloatArray = field(repr=False)
     penetration: FloatArray = field(repr=False)
     momentum: FloatArray = field(repr=False)
+    qpos: FloatArray = field(repr=False)
     energy: dict[str, FloatArray] = field(repr=False)
     hinge_member: npt.NDArray[np.str_] = field(repr=False)
     hinge_arc_length: FloatArray = field(repr=False)
@@ -472,7 +475,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
 
     rows: dict[str, list] = {k: [] for k in (
         "time", "phase", "fz_left", "fz_right", "cg_z", "cg_vz", "pitch", "roll", "attach", "attach_skid", "belly",
-        "damper_force", "damper_velocity", "lift", "strain", "moment", "penetration", "momentum",
+        "damper_force", "damper_velocity", "lift", "strain", "moment", "penetration", "momentum", "qpos",
         "e_input", "e_kinetic", "e_elastic", "e_plastic", "e_damper", "e_struct", "e_contact")}
     kinetic0 = float(data.energy[1])
     potential0 = float(gravity * body_mass @ data.xipos[:, 2])
@@ -512,6 +515,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         rows["strain"].append(hinge_strain(law, controller.flexibility, theta, controller.state))
         rows["moment"].append(moment)
         rows["penetration"].append(pen)
+        rows["qpos"].append(qpos_pre.copy())
         mujoco.mj_subtreeVel(model, data)  # from cvel, which is still that of state n
         rows["momentum"].append(float(model.body_subtreemass[fuselage] * data.subtree_linvel[fuselage, 2]))
         rows["e_input"].append(kinetic0 + (potential0 - potential) + accumulated["lift"])
@@ -619,6 +623,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         moment=np.array(rows["moment"]),
         penetration=np.array(rows["penetration"]),
         momentum=np.array(rows["momentum"]),
+        qpos=np.array(rows["qpos"]),
         energy=energy,
         hinge_member=np.array(generated.hinges.member),
         hinge_arc_length=generated.hinges.arc_length.copy(),
@@ -631,3 +636,129 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         timestep=dt,
         wall_time=_time.perf_counter() - start_wall,
     )
+
+
+# =========================================================================== replay, render, view
+@dataclass(frozen=True, eq=False)
+class GearFrame:
+    """Positions of the gear at one sample, for drawing.
+
+    Attributes
+    ----------
+    members : dict of str -> ndarray, shape (n_points, 3)
+        Polyline of every tube (hinge sites in arc-length order, plus its ends) [m].
+    hinge_points : dict of str -> ndarray, shape (n_hinges, 3)
+        Hinge positions of every tube [m] (same order as the history's hinges of it).
+    belly : ndarray, shape (4, 3)
+        Fuselage reference points [m].
+    cg : ndarray, shape (3,)
+    """
+
+    members: dict[str, FloatArray] = field(repr=False)
+    hinge_points: dict[str, FloatArray] = field(repr=False)
+    belly: FloatArray = field(repr=False)
+    cg: FloatArray = field(repr=False)
+
+
+def replay_frames(xml: str, qpos: FloatArray, hinge_member: npt.NDArray[np.str_]) -> list[GearFrame]:
+    """Gear positions for each row of ``qpos`` (shape (n_frames, nq)) of the model ``xml``."""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    members = list(dict.fromkeys(str(m) for m in hinge_member))
+    hinge_sites = {}
+    for name in members:
+        count = int(np.sum(hinge_member == name))
+        hinge_sites[name] = np.array([model.site(f"{name}_h{k:02d}").id for k in range(count)])
+    end_sites = {}
+    for name in members:
+        if not name.startswith("skid"):
+            prefix, side = name.split("_")
+            end_sites[name] = model.site(f"{prefix}_{side}_end").id
+    belly = np.array([model.site(f"belly_{i}").id for i in range(4)])
+    cg = model.site("cg").id
+    frames = []
+    for row in qpos:
+        data.qpos[:] = row
+        mujoco.mj_kinematics(model, data)
+        polylines, hinges = {}, {}
+        for name in members:
+            points = data.site_xpos[hinge_sites[name]].copy()
+            hinges[name] = points
+            if name in end_sites:
+                points = np.vstack([points, data.site_xpos[end_sites[name]]])
+            polylines[name] = points
+        # join the halves of each cross member at its centre
+        for prefix in ("fwd", "rear"):
+            left, right = f"{prefix}_L", f"{prefix}_R"
+            if left in polylines and right in polylines:
+                centre = 0.5 * (hinges[left][0] + hinges[right][0])
+                polylines[left] = np.vstack([centre, polylines[left]])
+                polylines[right] = np.vstack([centre, polylines[right]])
+        frames.append(GearFrame(polylines, hinges, data.site_xpos[belly].copy(), data.site_xpos[cg].copy()))
+    return frames
+
+
+def render_offscreen(
+    xml: str,
+    qpos: FloatArray,
+    geom_rgba: FloatArray,
+    *,
+    width: int = 640,
+    height: int = 400,
+) -> list[tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8]]]:
+    """Front and side views rendered by MuJoCo's own off-screen renderer.
+
+    Parameters
+    ----------
+    qpos : ndarray, shape (n_frames, nq)
+    geom_rgba : ndarray, shape (n_frames, ngeom, 4)
+        Colour of every geom in every frame (strain colours).
+
+    Raises
+    ------
+    RuntimeError
+        When no OpenGL backend is available (``MUJOCO_GL`` = egl or osmesa).
+    """
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    try:
+        renderer = mujoco.Renderer(model, height=height, width=width)
+    except Exception as error:  # noqa: BLE001 - any GL failure means: no renderer here
+        raise RuntimeError(f"MuJoCo's off-screen renderer is unavailable ({error}); set MUJOCO_GL=egl or osmesa.") from error
+    images = []
+    try:
+        fuselage = model.body("fuselage").id
+        for row, rgba in zip(qpos, geom_rgba):
+            data.qpos[:] = row
+            mujoco.mj_forward(model, data)
+            model.geom_rgba[:] = rgba
+            views = []
+            for azimuth in (0.0, 90.0):  # front (looking aft along −x), side (looking along +y)
+                camera = mujoco.MjvCamera()
+                camera.lookat[:] = [data.xpos[fuselage][0], 0.0, 0.35]
+                camera.distance = 4.2
+                camera.azimuth = 180.0 + azimuth
+                camera.elevation = -8.0
+                renderer.update_scene(data, camera=camera)
+                views.append(renderer.render().copy())
+            images.append((views[0], views[1]))
+    finally:
+        renderer.close()
+    return images
+
+
+def view_drop(design, case: DropCase, generated: GeneratedModel) -> None:
+    """Run the drop in MuJoCo's interactive viewer with the plastic hinge callback active."""
+    import mujoco.viewer
+
+    model = generated.compile()
+    data = mujoco.MjData(model)
+    controller = DropController(model, generated, rate=design.damper_rate, cutoff=design.damper_cutoff_force,
+                                plastic=case.plastic)
+    initial_pose(model, data, pitch=case.pitch, roll=case.roll)
+    free_dof = int(model.joint("fuselage").dofadr[0])
+    data.qvel[free_dof] = case.forward_speed
+    data.qvel[free_dof + 2] = -case.sink_speed
+    data.xfrc_applied[model.body("fuselage").id, 2] = case.lift_ratio * design.mass * STANDARD_GRAVITY
+    with control_callback(controller):
+        mujoco.viewer.launch(model, data)

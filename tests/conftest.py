@@ -43,3 +43,11 @@ def elastic_perfectly_plastic(yield_stress: float = 500e6, youngs_modulus: float
         poisson_ratio=0.3,
         density=2800.0,
     )
+
+
+@pytest.fixture(scope="session")
+def reference_drop():
+    """The reference drop (2700 kg, 2 m/s, L = 2/3, friction 0.35), shared by the test modules."""
+    import mjgear
+
+    return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35))

@@ -89,7 +89,7 @@ def test_drop_command_writes_the_report(tmp_path):
     assert metrics["metrics"]["load_factor"] > 1.0 and metrics["design"]["name"] == "prototype-2700kg"
     history = np.load(tmp_path / "history.npz")
     assert history["ground_force"].shape == history["time"].shape
-    for name in ("load_factor", "deflection", "dampers", "strain", "energy"):
+    for name in ("load_factor", "deflection", "dampers", "strain", "energy", "peak_load"):
         assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "model.xml").read_text().startswith("<!--")
 

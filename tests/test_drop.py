@@ -15,11 +15,6 @@ from mjgear.simulate import DropCase, SimulationError
 from mjgear.units import INCH, STANDARD_GRAVITY
 
 
-@pytest.fixture(scope="module")
-def reference_drop():
-    return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35))
-
-
 def test_drop_case_constructors_and_errors():
     limit = DropCase.limit_drop(8 * INCH)
     assert limit.sink_speed == pytest.approx(1.997, abs=1e-3)  # FAR 27.725: √(2 g 0.2032 m)

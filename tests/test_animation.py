@@ -1,0 +1,65 @@
+"""Animation frames and stills of a drop, rendered headless; the viewer without a display."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from mjgear.animation import animate, frame_data, peak_load_still
+from mjgear.cli import main
+
+
+def _not_blank(image: np.ndarray) -> bool:
+    # a drawing has structure: many distinct colours and a spread of intensities
+    flat = image.reshape(-1, image.shape[-1])[:, :3]
+    return flat.std() > 10 and np.unique(flat, axis=0).shape[0] > 50
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("renderer", ["matplotlib", "mujoco"])
+def test_frames_render_headless(reference_drop, tmp_path, renderer):
+    try:
+        data, used = frame_data(reference_drop, np.array([0, 200, 400]), renderer=renderer)
+    except RuntimeError as error:  # no OpenGL backend on this machine: the fallback is tested
+        pytest.skip(str(error))
+    assert used == renderer and len(data) == 3
+    if renderer == "mujoco":
+        front, side = data[1]["images"]
+        assert front.shape == (400, 640, 3) and side.shape == (400, 640, 3)
+        assert _not_blank(front) and _not_blank(side)
+    still = peak_load_still(reference_drop, tmp_path / "peak.png", renderer=renderer)
+    image = np.asarray(Image.open(still))
+    assert image.shape[0] > 300 and image.shape[1] > 600
+    assert _not_blank(image)
+
+
+@pytest.mark.slow
+def test_animation_gif_has_the_frames(reference_drop, tmp_path):
+    info = animate(reference_drop, tmp_path / "drop.gif", n_frames=6, renderer="matplotlib")
+    gif = Image.open(info.path)
+    assert gif.n_frames == 6
+    assert gif.size == (960, 528)  # 12 × 6.6 in at 80 dpi
+    frames = []
+    for k in range(gif.n_frames):
+        gif.seek(k)
+        frames.append(np.asarray(gif.convert("RGB")))
+    assert all(_not_blank(f) for f in frames)
+    assert not np.array_equal(frames[0], frames[-1])  # the time marker (and the gear) moved
+
+
+def test_bad_animation_output(tmp_path):
+    from mjgear.plots import write_animation
+
+    with pytest.raises(ValueError, match=r"output must end in \.gif or \.mp4; got 'drop\.avi'"):
+        write_animation([], tmp_path / "drop.avi", fps=10, max_strain=0.01)
+
+
+def test_view_without_display_says_so(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    assert main(["view"], out=io.StringIO()) == 1
+    assert "no display" in capsys.readouterr().err
