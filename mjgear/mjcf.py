@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from mjgear._validation import check_range
 from mjgear.design import GearDesign
 from mjgear.geometry import GearGeometry, MemberDiscretization, ModelSettings, TubeMember, discretize, gear_geometry
 from mjgear.section import MomentCurvature, moment_curvature
@@ -706,6 +707,7 @@ def member_pushover_model(
     damping_ratio: float = 0.01,
     timestep: float | None = None,
     max_timestep: float = MAX_TIMESTEP,
+    load_arc_length: float | None = None,
 ) -> GeneratedModel:
     """MJCF of one standalone member for a pushover.
 
@@ -719,6 +721,8 @@ def member_pushover_model(
         plane, perpendicular to the axis at the end) and is free to move across it
         in the plane and to rotate. ``ground``: the end rests on the ground through
         a short contact shoe with ``friction`` and the *start* is driven down.
+    load_arc_length : float, optional
+        Dead load applied at this arc length [m] instead of the end.
     """
     if support not in ("clamped", "pinned"):
         raise ValueError(f"support must be one of 'clamped', 'pinned'; got {support!r}.")
@@ -733,8 +737,15 @@ def member_pushover_model(
     end = member.points[-1]
     normal = member.plane_normal
     end_tangent = disc.hinge_tangents[-1]
+    if load_arc_length is not None:
+        if load != "dead":
+            raise ValueError("load_arc_length applies to a dead load (friction=None).")
+        check_range(load_arc_length=load_arc_length, low=0.0, low_inclusive=False, high=member.length, unit="m")
+    s_load = member.length if load_arc_length is None else float(load_arc_length)
+    load_point = member.point_at(s_load)
+    load_tangent = member.tangent_at(min(s_load, member.length - 1e-9))[0]
     if direction is None:
-        load_direction = np.cross(normal, end_tangent)
+        load_direction = np.cross(normal, load_tangent)
         if load == "dead" and load_direction[2] > 0:  # push down by default
             load_direction = -load_direction
     else:
@@ -743,25 +754,28 @@ def member_pushover_model(
     last = disc.n_bodies - 1
     end_origin = disc.hinge_points[last - 1]
     extra = {last: f'{{indent}}<site name="end" pos="{_v(end - end_origin)}" size="0.01"/>'}
+    j_load = disc.body_index_at(s_load)
+    load_origin = start if j_load == 0 else disc.hinge_points[j_load - 1]
+    load_site = f'{{indent}}<site name="load" pos="{_v(load_point - load_origin)}" size="0.01"/>'
+    extra[j_load] = load_site + ("\n" + extra[j_load] if j_load in extra else "")
     pin = _pinned_joint("support", normal) if support == "pinned" else ""
     kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
     tendons = []
-    axis_direction = end_tangent
     if load == "dead":
         # A tendon to an anchor ANCHOR_DISTANCE ahead along the load pulls the end: the
         # load keeps its direction to within (end travel)/ANCHOR_DISTANCE.
         chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra, name=f"{member.name}_b00")
-        anchor = end + ANCHOR_DISTANCE * load_direction
+        anchor = load_point + ANCHOR_DISTANCE * load_direction
         world = (
             f'    <site name="anchor" pos="{_v(anchor)}" size="0.02"/>\n'
             f'    <body name="support" pos="{_v(start)}">\n{chain}\n    </body>'
         )
-        tendons.append('    <spatial name="load" width="0.004"><site site="end"/><site site="anchor"/></spatial>')
+        tendons.append('    <spatial name="load" width="0.004"><site site="load"/><site site="anchor"/></spatial>')
         servo = DRIVER_STIFFNESS / 2.0
         actuator = f'    <position name="drive" tendon="load" kp="{servo:.6g}" kv="{TENDON_SERVO_BETA * servo:.6g}"/>'
         ground_height = float(min(member.points[:, 2].min(), end[2]) - 1.0)
         drive = PushoverDrive(actuator="drive", kind="tendon", rest_length=ANCHOR_DISTANCE,
-                              lateral_site="end", lateral_direction=axis_direction)
+                              lateral_site="load", lateral_direction=load_tangent)
     else:
         shoe_radius = 0.5 * float(member.outer_diameter_at(member.length))
         axis = normal * max(0.06, 2 * shoe_radius)

@@ -153,6 +153,7 @@ def pushover(
     unload: bool = True,
     plastic: bool = True,
     n_records: int = 400,
+    load_arc_length: float | None = None,
 ) -> StaticCurve:
     """Quasi-static, displacement-controlled pushover with the plastic hinge law.
 
@@ -185,6 +186,9 @@ def pushover(
         False keeps the hinges elastic.
     n_records : int
         Samples of the loading branch.
+    load_arc_length : float, optional
+        Standalone member under a dead load: load this point [m along the axis]
+        instead of the end.
     """
     import time
 
@@ -194,7 +198,7 @@ def pushover(
         generated = member_pushover_model(
             target, settings=settings, support=support, load=load, direction=direction,
             friction=0.0 if friction is None else friction,
-            damping_ratio=PUSHOVER_DAMPING_RATIO, max_timestep=PUSHOVER_MAX_TIMESTEP,
+            damping_ratio=PUSHOVER_DAMPING_RATIO, max_timestep=PUSHOVER_MAX_TIMESTEP, load_arc_length=load_arc_length,
         )
         first_mode = first_mode_frequency(next(iter(generated.discretizations.values())))
     elif isinstance(target, GearDesign):

@@ -96,3 +96,19 @@ def test_bad_pushover_input(al7075):
         pushover(GearDesign(), 0.1, member="nose")
     with pytest.raises(TypeError, match="target must be a TubeMember or a GearDesign"):
         pushover("gear", 0.1)
+
+
+def test_load_point_option_gives_the_midspan_cantilever_stiffness(al7075):
+    # elastic cantilever loaded at a = L/2: stiffness at the load point 3EI/a³ (discretized
+    # with hinges at midpoints, N = 20: error −1/(4N²)-like, < 1 %)
+    from mjgear.geometry import ModelSettings
+    from mjgear.section import TubeSection
+
+    member = TubeMember.straight(0.8, 0.0762, 0.0635, al7075)
+    curve = pushover(member, 0.001, plastic=False, unload=False, load_arc_length=0.4,
+                     settings=ModelSettings(element_length=0.04))
+    stiffness = curve.force[-1] / curve.displacement[-1]
+    ei = al7075.youngs_modulus * TubeSection(0.0762, 0.0635).second_moment
+    assert stiffness == pytest.approx(3 * ei / 0.4**3, rel=0.01)
+    with pytest.raises(ValueError, match=r"load_arc_length must be in \(0, 0\.8\] m; got 1\."):
+        pushover(member, 0.001, load_arc_length=1.0)
