@@ -102,7 +102,7 @@ class HingeTable:
     def n_hinges(self) -> int:
         return len(self.joint_names)
 
-    def indices(self, member: str) -> FloatArray:
+    def indices(self, member: str) -> npt.NDArray[np.intp]:
         """Hinge indices of one member, in arc-length order."""
         return np.array([i for i, m in enumerate(self.member) if m == member], dtype=int)
 
@@ -375,13 +375,17 @@ def _merged_block(a: MemberDiscretization, b: MemberDiscretization, origin: Floa
 
 
 def _hinge_table(emitter: _Emitter) -> HingeTable:
+    """The hinges member by member (in order of appearance), each in arc-length order
+    (the chains are written inward first, so the emitter's order is not)."""
+    first = {m: i for i, m in reversed(list(enumerate(emitter.member)))}
+    order = sorted(range(len(emitter.member)), key=lambda i: (first[emitter.member[i]], emitter.arc_length[i]))
     return HingeTable(
-        joint_names=list(emitter.joint_names),
-        member=list(emitter.member),
-        arc_length=np.array(emitter.arc_length),
-        element_length=np.array(emitter.element_length),
-        curves=list(emitter.curves),
-        torsional_rigidity=np.array(emitter.torsion),
+        joint_names=[emitter.joint_names[i] for i in order],
+        member=[emitter.member[i] for i in order],
+        arc_length=np.array(emitter.arc_length)[order],
+        element_length=np.array(emitter.element_length)[order],
+        curves=[emitter.curves[i] for i in order],
+        torsional_rigidity=np.array(emitter.torsion)[order],
     )
 
 
@@ -495,13 +499,12 @@ def gear_model(
         frame_origin = geometry.cg
     else:
         frame_origin = np.array([geometry.cg[0], 0.0, geometry.attachment_height])
-    indent = "      " if scene == "drop" else "      "
+    indent = "      "
     gear_parts: list[str] = []
     connections: list[_Connection] = []
     for prefix in members:
         for side in ("L", "R"):
             disc = discs[f"{prefix}_{side}"]
-            end_site = '{indent}' + f'<site name="{prefix}_{side}_end" pos="{{origin_end}}" size="0.01"/>'
             last = disc.n_bodies - 1
             end_point = disc.member.points[-1]
             extra: dict[int, str] = {}
@@ -516,7 +519,6 @@ def gear_model(
                     f'size="{shoe_half:.6g}" mass="0" friction="{friction} 0.005 0.0001" rgba="0.2 0.2 0.2 1"{shoe_contact}/>'
                 )
             extra[last] = extra_end
-            del end_site
             if prefix == "rear":
                 damper_point = disc.member.point_at(geometry.damper_arc_length)
                 j_damp = disc.body_index_at(geometry.damper_arc_length)
@@ -739,7 +741,7 @@ def member_pushover_model(
     end_tangent = disc.hinge_tangents[-1]
     if load_arc_length is not None:
         if load != "dead":
-            raise ValueError("load_arc_length applies to a dead load (friction=None).")
+            raise ValueError(f"load_arc_length applies to load='dead' only; got load={load!r}.")
         check_range(load_arc_length=load_arc_length, low=0.0, low_inclusive=False, high=member.length, unit="m")
     s_load = member.length if load_arc_length is None else float(load_arc_length)
     load_point = member.point_at(s_load)

@@ -88,6 +88,7 @@ class PlasticHingeController:
         self.state: HingeState = self.law.initial_state()
         self.plastic = plastic
         self._theta = np.zeros((2, table.n_hinges))
+        self._torque = np.zeros((2, table.n_hinges))
         self._qadr_in = self.addresses.qpos[0].copy()
         self._qadr_out = self.addresses.qpos[1].copy()
         self._dof_in = self.addresses.dof[0].copy()
@@ -116,9 +117,11 @@ class PlasticHingeController:
         np.take(qpos, self._qadr_out, out=theta[1])
         self.law.update(theta, self.state)
         plastic = self.state.plastic_rotation
+        torque = self._torque
+        np.multiply(self._k, plastic, out=torque)
         qfrc = data.qfrc_applied
-        qfrc[self._dof_in] = self._k * plastic[0]
-        qfrc[self._dof_out] = self._k * plastic[1]
+        qfrc[self._dof_in] = torque[0]
+        qfrc[self._dof_out] = torque[1]
 
     def moments(self, data: mujoco.MjData) -> FloatArray:
         """Bending moment vectors M = k_e (θ − θ_p), shape (2, n_hinges) [N·m]."""
@@ -265,14 +268,15 @@ class DropController(PlasticHingeController):
         self.rate = rate
         self.cutoff = cutoff
         self.damper_force = np.zeros(len(names))
+        self._has_dampers = bool(len(names))
 
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         super().__call__(model, data)
-        if self.damper_tendons.size:
-            velocity = data.ten_velocity[self.damper_tendons]
-            force = -np.sign(velocity) * np.minimum(self.rate * np.abs(velocity), self.cutoff)
-            self.damper_force[:] = force
-            data.ctrl[self.damper_actuators] = force
+        if self._has_dampers:
+            # −sign(v) min(c|v|, F_cut) = −clip(c v, −F_cut, F_cut)
+            np.multiply(data.ten_velocity[self.damper_tendons], -self.rate, out=self.damper_force)
+            np.clip(self.damper_force, -self.cutoff, self.cutoff, out=self.damper_force)
+            data.ctrl[self.damper_actuators] = self.damper_force
 
 
 def _has(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> bool:
@@ -299,7 +303,8 @@ class DropHistory:
     attachment_height : ndarray, shape (n, 3)
         Height above the ground of the forward-left, forward-right and rear attachments [m].
     attachment_above_skid : ndarray, shape (n, 3)
-        The same attachments' height above their member's skid ends [m].
+        The same attachments' height above their leg end (forward) or above the mean of
+        both leg ends (rear) [m].
     belly_height : ndarray, shape (n, 4)
         Fuselage reference points [m].
     damper_force, damper_velocity : ndarray, shape (n, n_dampers)
@@ -380,10 +385,10 @@ def initial_pose(model: mujoco.MjModel, data: mujoco.MjData, *, pitch: float, ro
     free = model.joint("fuselage")
     adr = int(free.qposadr[0])
     quat = np.zeros(4)
-    # pitch nose-up about +y is a rotation of −pitch about y (x forward, z up); roll
-    # left-side-down about +x
+    # x forward, y left, z up: nose-up pitch is a rotation of −pitch about y, and
+    # left-side-down roll a rotation of −roll about x
     q_pitch = np.array([math.cos(-pitch / 2), 0.0, math.sin(-pitch / 2), 0.0])
-    q_roll = np.array([math.cos(roll / 2), math.sin(roll / 2), 0.0, 0.0])
+    q_roll = np.array([math.cos(-roll / 2), math.sin(-roll / 2), 0.0, 0.0])
     mujoco.mju_mulQuat(quat, q_pitch, q_roll)
     data.qpos[adr + 3 : adr + 7] = quat
     mujoco.mj_kinematics(model, data)
@@ -428,15 +433,18 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
 
     start_wall = _time.perf_counter()
     model = generated.compile()
-    if case.timestep is not None:
+    if case.timestep is not None and case.timestep != generated.timestep:
+        # keep the welds' time constant at WELD_TIMECONST_STEPS steps of the new step
+        from mjgear.mjcf import WELD_TIMECONST_STEPS
+
         model.opt.timestep = case.timestep
+        model.eq_solref[:, 0] = WELD_TIMECONST_STEPS * case.timestep
     dt = float(model.opt.timestep)
     data = mujoco.MjData(model)
     controller = DropController(model, generated, rate=design.damper_rate, cutoff=design.damper_cutoff_force,
                                 plastic=case.plastic)
     initial_pose(model, data, pitch=case.pitch, roll=case.roll)
     free_dof = int(model.joint("fuselage").dofadr[0])
-    data.qvel[:] = 0.0
     data.qvel[free_dof] = case.forward_speed
     data.qvel[free_dof + 2] = -case.sink_speed
     mujoco.mj_forward(model, data)
@@ -449,8 +457,10 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         "fwd_L_attach", "fwd_R_attach", "rear_attach", "fwd_L_end", "fwd_R_end", "rear_L_end", "rear_R_end",
         "belly_0", "belly_1", "belly_2", "belly_3")}
     attach_ids = np.array([site["fwd_L_attach"], site["fwd_R_attach"], site["rear_attach"]])
-    end_ids = [(site["fwd_L_end"], site["fwd_R_end"]), (site["fwd_L_end"], site["fwd_R_end"]),
-               (site["rear_L_end"], site["rear_R_end"])]
+    # each forward attachment above its own leg end; the rear (one central pin) above the
+    # mean of both rear leg ends
+    end_a = np.array([site["fwd_L_end"], site["fwd_R_end"], site["rear_L_end"]])
+    end_b = np.array([site["fwd_L_end"], site["fwd_R_end"], site["rear_R_end"]])
     belly_ids = np.array([site[f"belly_{i}"] for i in range(4)])
     side_of_geom = np.zeros(model.ngeom, dtype=int)
     for g in range(model.ngeom):
@@ -460,7 +470,6 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         elif name.startswith(("skid_R", "fwd_R", "rear_R")):
             side_of_geom[g] = -1
     law = controller.law
-    torsion_stiffness = law.torsional_stiffness
     qadr_twist = controller.addresses.qpos[2]
     # other native springs (the forward span's axial compliance): elastic energy ½ k q²
     hinge_joints = set(int(model.joint(n).id) for triple in generated.hinges.joint_names for n in triple)
@@ -490,22 +499,22 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         theta = np.vstack([qpos_pre[controller._qadr_in], qpos_pre[controller._qadr_out]])
         elastic_rotation = theta - controller.state.plastic_rotation
         moment = law.bending_stiffness * np.hypot(elastic_rotation[0], elastic_rotation[1])
-        elastic = 0.5 * float(law.bending_stiffness @ (elastic_rotation**2).sum(axis=0))
-        elastic += 0.5 * float(torsion_stiffness @ qpos_pre[qadr_twist] ** 2)
-        elastic += 0.5 * float(other_stiffness @ qpos_pre[other_qadr] ** 2)
-        plastic = law.energy(controller.state, theta).plastic
+        hinge_energy = law.energy(controller.state, theta, qpos_pre[qadr_twist])
+        elastic = hinge_energy.elastic + 0.5 * float(other_stiffness @ qpos_pre[other_qadr] ** 2)
+        plastic = hinge_energy.plastic
         potential = float(gravity * body_mass @ data.xipos[:, 2])
         quat = data.xquat[fuselage]
         attach_z = data.site_xpos[attach_ids, 2]
-        skid_z = np.array([0.5 * (data.site_xpos[a, 2] + data.site_xpos[b, 2]) for a, b in end_ids])
+        skid_z = 0.5 * (data.site_xpos[end_a, 2] + data.site_xpos[end_b, 2])
         rows["time"].append(t)
         rows["phase"].append(phase)
         rows["fz_left"].append(fl)
         rows["fz_right"].append(fr)
         rows["cg_z"].append(float(data.xipos[fuselage, 2]))
         rows["cg_vz"].append(float(qvel_pre[free_dof + 2]))
-        rows["pitch"].append(math.asin(max(-1.0, min(1.0, -2.0 * (quat[1] * quat[3] - quat[0] * quat[2])))))
-        rows["roll"].append(math.atan2(2.0 * (quat[0] * quat[1] + quat[2] * quat[3]), 1.0 - 2.0 * (quat[1] ** 2 + quat[2] ** 2)))
+        # the case's conventions (nose up, left side down positive): minus the rotations about y, x
+        rows["pitch"].append(-math.asin(max(-1.0, min(1.0, 2.0 * (quat[0] * quat[2] - quat[1] * quat[3])))))
+        rows["roll"].append(-math.atan2(2.0 * (quat[0] * quat[1] + quat[2] * quat[3]), 1.0 - 2.0 * (quat[1] ** 2 + quat[2] ** 2)))
         rows["attach"].append(attach_z.copy())
         rows["attach_skid"].append(attach_z - skid_z)
         rows["belly"].append(data.site_xpos[belly_ids, 2].copy())
@@ -541,10 +550,12 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
             )
 
     def advance(step: int, phase: int) -> None:
-        np.copyto(qpos_pre, data.qpos)
-        np.copyto(qvel_pre, data.qvel)
+        recording = step % record_every == 0
+        if recording:
+            np.copyto(qpos_pre, data.qpos)
+            np.copyto(qvel_pre, data.qvel)
         mujoco.mj_step(model, data)
-        if step % record_every == 0:
+        if recording:
             # the state energies are those of q_n, v_n: record before adding step n's work
             record(phase)
             check(step)
@@ -648,7 +659,7 @@ class GearFrame:
     members : dict of str -> ndarray, shape (n_points, 3)
         Polyline of every tube (hinge sites in arc-length order, plus its ends) [m].
     hinge_points : dict of str -> ndarray, shape (n_hinges, 3)
-        Hinge positions of every tube [m] (same order as the history's hinges of it).
+        Hinge positions of every tube [m], in arc-length order (the history's order).
     belly : ndarray, shape (4, 3)
         Fuselage reference points [m].
     cg : ndarray, shape (3,)

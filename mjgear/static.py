@@ -272,7 +272,10 @@ def _run_pushover(
     def servo_target(delta: float) -> float:
         return delta if drive.kind == "joint" else drive.rest_length - delta
 
-    rows: list[tuple[float, float, float, float, bool]] = []
+    rows: list[tuple[float, float, float, float, float, float, bool]] = []
+    # each hinge against its own material's limits (skids may be of another material)
+    yield_strains = np.array([float(c.outer_strain(c.yield_curvature)) for c in generated.hinges.curves])
+    failure_strains = np.array([float(c.outer_strain(c.failure_curvature)) for c in generated.hinges.curves])
 
     def target_at(t: float) -> float:
         # constant speed with a quadratic blend at the start (no velocity jump)
@@ -281,9 +284,10 @@ def _run_pushover(
         return speed * (t - 0.5 * ramp)
 
     def record(loading: bool) -> None:
-        strain = float(controller.outer_strain(data).max())
+        strains = controller.outer_strain(data)
         lateral = float((data.site_xpos[lateral_site] - lateral0) @ drive.lateral_direction)
-        rows.append((deflection(), sign * float(data.actuator_force[actuator]), lateral, strain, loading))
+        rows.append((deflection(), sign * float(data.actuator_force[actuator]), lateral, float(strains.max()),
+                     float((strains / yield_strains).max()), float((strains / failure_strains).max()), loading))
 
     def step_checked() -> None:
         mujoco.mj_step(model, data)
@@ -317,12 +321,11 @@ def _run_pushover(
                 if sign * data.actuator_force[actuator] <= 0.0:
                     record(False)
                     break
-    array = np.array([r[:4] for r in rows])
-    loading = np.array([r[4] for r in rows])
-    displacement, force, horizontal, strain = array.T
-    d_load, f_load, e_load = displacement[loading], force[loading], strain[loading]
-    yield_strain = _yield_strain(generated)
-    material_failure = _failure_strain(generated)
+    array = np.array([r[:6] for r in rows])
+    loading = np.array([r[6] for r in rows])
+    displacement, force, horizontal, strain, yield_ratio, failure_ratio = array.T
+    d_load = displacement[loading]
+    f_load = force[loading]
     residual = math.nan
     if unload and (~loading).any():
         d_un, f_un = displacement[~loading], force[~loading]
@@ -343,21 +346,10 @@ def _run_pushover(
         horizontal_displacement=horizontal,
         max_strain=strain,
         loading=loading,
-        yield_deflection=_first_crossing(d_load, e_load, yield_strain),
-        failure_deflection=_first_crossing(d_load, e_load, material_failure),
+        yield_deflection=_first_crossing(d_load, yield_ratio[loading], 1.0),
+        failure_deflection=_first_crossing(d_load, failure_ratio[loading], 1.0),
         residual_deflection=residual,
         max_force=f_max,
         efficiency=efficiency,
         n_steps=int(round(data.time / dt)),
     )
-
-
-def _yield_strain(generated: GeneratedModel) -> float:
-    # the yield strain is a material property: Fty/E + 0.002, read off any hinge's curve
-    curve = generated.hinges.curves[0]
-    return float(curve.outer_strain(curve.yield_curvature))
-
-
-def _failure_strain(generated: GeneratedModel) -> float:
-    curve = generated.hinges.curves[0]
-    return float(curve.outer_strain(curve.failure_curvature))

@@ -143,3 +143,18 @@ def test_paper_trends_with_mass(reference_drop):
     assert light.metrics.load_factor > reference_drop.metrics.load_factor
     assert heavy.metrics.clearance < reference_drop.metrics.clearance
     assert heavy.metrics.clearance < 0.370
+
+
+@pytest.mark.slow
+def test_attitude_conventions():
+    # roll left side down: the left skid lands first; nose-up pitch: the tail (rear) first;
+    # the recorded attitude starts at the case's angles
+    design = mjgear.GearDesign.reference()
+    rolled = mjgear.drop(design, DropCase(roll=math.radians(4), duration=0.03, unload=False)).history
+    # the first sample is 0.2 ms after contact: the attitude has changed by < 1e-5 rad
+    assert rolled.roll[0] == pytest.approx(math.radians(4), abs=1e-5)
+    assert rolled.ground_force_left[:20].sum() > 10 * rolled.ground_force_right[:20].sum()
+    pitched = mjgear.drop(design, DropCase(pitch=math.radians(4), duration=0.03, unload=False)).history
+    assert pitched.pitch[0] == pytest.approx(math.radians(4), abs=1e-5)
+    drop = pitched.attachment_height[0] - pitched.attachment_height[10]
+    assert drop[2] < drop[0]  # the rear attachment is held up first: the tail touched down
