@@ -66,7 +66,9 @@ class ModelSettings:
         Samples per moment–curvature curve.
     refine_factor : int
         Elements next to a step change of section (sleeve ends) are this many times
-        shorter.
+        shorter. The plastic hinge that forms where a sleeve ends needs it: the peak
+        strain of the reference drop changes by −0.1 % when the elements are halved at
+        4, by +4.9 % at 2.
     """
 
     element_length: float = DEFAULT_ELEMENT_LENGTH
@@ -74,7 +76,7 @@ class ModelSettings:
     bend_flexibility: bool = True
     moment_curvature_method: str = "fiber"
     n_curve_points: int = 401
-    refine_factor: int = 2
+    refine_factor: int = 4
 
     def __post_init__(self) -> None:
         check_range(element_length=self.element_length, low=0.002, high=1.0, unit="m")
