@@ -66,9 +66,9 @@ class ModelSettings:
         Samples per moment–curvature curve.
     refine_factor : int
         Elements next to a step change of section (sleeve ends) are this many times
-        shorter. The plastic hinge that forms where a sleeve ends needs it: the peak
-        strain of the reference drop changes by −0.1 % when the elements are halved at
-        4, by +4.9 % at 2.
+        shorter. The plastic hinge that forms where a sleeve ends needs it: with a 300 mm
+        rear sleeve, the peak strain of the reference drop changed by −0.1 % when the
+        elements were halved at 4, by +4.9 % at 2.
     """
 
     element_length: float = DEFAULT_ELEMENT_LENGTH

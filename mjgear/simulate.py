@@ -149,10 +149,13 @@ LIMIT_DROP_HEIGHTS = (8.0 * INCH, 13.0 * INCH)
 """FAR 27.725 limit drop height range [m] (8–13 in)."""
 MAX_IMPACT_DURATION = 1.0
 """Longest impact phase before unloading [s]."""
-UNLOAD_RAMP = 0.10
+UNLOAD_RAMP = 0.05
 """Time over which the lift is ramped from L·W to W for the residual deflections [s]."""
-UNLOAD_HOLD = 0.15
+UNLOAD_HOLD = 0.07
 """Settling time after the ramp; residuals are averaged over its last RESIDUAL_WINDOW [s]."""
+UNLOAD_DAMPING_FACTOR = 10.0
+"""Structural damping is raised this many times while unloading: the residual deflection is
+a static quantity (the unloading is elastic), so the ringing is damped out quickly."""
 RESIDUAL_WINDOW = 0.03
 RECORD_INTERVAL = 2.0e-4
 """Target sampling interval of the histories [s] (5 kHz, 50× the CFC 60 corner)."""
@@ -595,6 +598,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
                 else:
                     settle_since = None
         if case.unload:
+            model.dof_damping[:] *= UNLOAD_DAMPING_FACTOR
+            damping *= UNLOAD_DAMPING_FACTOR
             t0 = data.time
             while data.time < t0 + UNLOAD_RAMP + UNLOAD_HOLD:
                 w = min(1.0, (data.time - t0) / UNLOAD_RAMP)
