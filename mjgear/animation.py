@@ -18,7 +18,7 @@ import numpy as np
 from mjgear import plots
 from mjgear.landing import DropResult
 from mjgear.metrics import filtered_ground_force
-from mjgear.simulate import render_offscreen, replay_frames
+from mjgear.simulate import geom_names, render_offscreen, replay_frames
 
 RENDERERS = ("auto", "mujoco", "matplotlib")
 
@@ -38,15 +38,14 @@ def _frame_indices(result: DropResult, n_frames: int) -> np.ndarray:
     return np.unique(np.linspace(0, n - 1, min(n_frames, n)).round().astype(int))
 
 
-def _geom_colours(result: DropResult, xml_model, strain_rows: np.ndarray) -> np.ndarray:
+def _geom_colours(result: DropResult, strain_rows: np.ndarray) -> np.ndarray:
     """Per-frame geom RGBA: each tube segment coloured by the larger strain of its hinges."""
     h = result.history
-    base = xml_model.geom_rgba.copy()
+    names, base = geom_names(result.xml)
     max_strain = float(h.strain.max())
     colours = np.repeat(base[None], strain_rows.shape[0], axis=0)
     members = {str(m): np.flatnonzero(h.hinge_member == m) for m in dict.fromkeys(h.hinge_member)}
-    for g in range(xml_model.ngeom):
-        name = xml_model.geom(g).name
+    for g, name in enumerate(names):
         if "_g" not in name:
             continue
         member, _, index = name.rpartition("_g")
@@ -72,11 +71,8 @@ def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto
     images = None
     used = "matplotlib"
     if renderer in ("auto", "mujoco"):
-        import mujoco
-
         try:
-            model = mujoco.MjModel.from_xml_string(result.xml)
-            colours = _geom_colours(result, model, h.strain[indices])
+            colours = _geom_colours(result, h.strain[indices])
             images = render_offscreen(result.xml, h.qpos[indices], colours)
             used = "mujoco"
         except RuntimeError:

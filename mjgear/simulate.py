@@ -778,3 +778,30 @@ def view_drop(design, case: DropCase, generated: GeneratedModel) -> None:
     data.xfrc_applied[model.body("fuselage").id, 2] = case.lift_ratio * design.mass * STANDARD_GRAVITY
     with control_callback(controller):
         mujoco.viewer.launch(model, data)
+
+
+def hinge_frequencies(generated: GeneratedModel, count: int = 1) -> FloatArray:
+    """Lowest natural frequencies of the hinge degrees of freedom [rad/s].
+
+    K φ = ω² M φ with K the joints' elastic stiffness and M MuJoCo's own mass matrix
+    (segment masses, inertias and armature) at the reference configuration, all other
+    degrees of freedom held.
+    """
+    from scipy.linalg import eigh
+
+    model = generated.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    joints = [model.joint(name) for triple in generated.hinges.joint_names for name in triple]
+    dofs = [int(j.dofadr[0]) for j in joints]
+    stiffness = np.diag([float(model.jnt_stiffness[j.id]) for j in joints])
+    eigenvalues = eigh(stiffness, full[np.ix_(dofs, dofs)], eigvals_only=True, subset_by_index=[0, count - 1])
+    return np.sqrt(eigenvalues)
+
+
+def geom_names(xml: str) -> tuple[list[str], FloatArray]:
+    """Names and default RGBA of the geoms of a model, in MuJoCo's order."""
+    model = mujoco.MjModel.from_xml_string(xml)
+    return [model.geom(g).name for g in range(model.ngeom)], model.geom_rgba.copy()

@@ -20,16 +20,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 import numpy.typing as npt
-from scipy.linalg import eigh
 
 from mjgear import _elastica
 from mjgear.geometry import ModelSettings, TubeMember, cross_member_axis
 from mjgear.materials import Material, get_material
 from mjgear.mjcf import member_pushover_model
 from mjgear.section import TubeSection, bend_flexibility_factor, moment_curvature
+from mjgear.simulate import hinge_frequencies
 from mjgear.static import initial_stiffness, pushover
 
 FloatArray = npt.NDArray[np.float64]
@@ -84,16 +83,7 @@ def elastic_cantilever(material: Material | None = None) -> list[VerificationRow
     stiffness = curve.force[curve.loading][-1] / curve.displacement[curve.loading][-1]
     # first frequency of the generated MuJoCo model: K φ = ω² M φ on its hinge dofs,
     # M from MuJoCo's own mass matrix (segment masses, inertias and armature)
-    generated = member_pushover_model(member, settings=settings)
-    model = generated.compile()
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, full)
-    joints = [model.joint(name) for triple in generated.hinges.joint_names for name in triple]
-    dofs = [int(j.dofadr[0]) for j in joints]
-    k = np.diag([float(model.jnt_stiffness[j.id]) for j in joints])
-    omega = math.sqrt(float(eigh(k, full[np.ix_(dofs, dofs)], eigvals_only=True)[0]))
+    omega = float(hinge_frequencies(member_pushover_model(member, settings=settings))[0])
     mass_per_length = section.mass_per_length(material.density)
     return [
         VerificationRow("1 elastic cantilever", "tip stiffness", stiffness, 3 * ei / length**3, 0.01, "N/m"),
