@@ -444,14 +444,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         model.eq_solref[:, 0] = WELD_TIMECONST_STEPS * case.timestep
     dt = float(model.opt.timestep)
     data = mujoco.MjData(model)
-    controller = DropController(model, generated, rate=design.damper_rate, cutoff=design.damper_cutoff_force,
-                                plastic=case.plastic)
-    initial_pose(model, data, pitch=case.pitch, roll=case.roll)
+    controller = start_drop(model, data, generated, design, case)
     free_dof = int(model.joint("fuselage").dofadr[0])
-    data.qvel[free_dof] = case.forward_speed
-    data.qvel[free_dof + 2] = -case.sink_speed
-    mujoco.mj_forward(model, data)
-
     fuselage = model.body("fuselage").id
     weight = design.mass * STANDARD_GRAVITY
     gravity = STANDARD_GRAVITY
@@ -493,7 +487,6 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     potential0 = float(gravity * body_mass @ data.xipos[:, 2])
     accumulated = {"damper": 0.0, "struct": 0.0, "contact": 0.0, "lift": 0.0}
     lift_force = case.lift_ratio * weight
-    data.xfrc_applied[fuselage, 2] = lift_force
 
     def record(phase: int) -> None:
         # all quantities at the start of the step just taken (state q_n, v_n)
@@ -763,12 +756,9 @@ def render_offscreen(
     return images
 
 
-def view_drop(design, case: DropCase, generated: GeneratedModel) -> None:
-    """Run the drop in MuJoCo's interactive viewer with the plastic hinge callback active."""
-    import mujoco.viewer
-
-    model = generated.compile()
-    data = mujoco.MjData(model)
+def start_drop(model: mujoco.MjModel, data: mujoco.MjData, generated: GeneratedModel, design, case: DropCase) -> DropController:
+    """Put a drop model at touchdown (attitude, sink and forward speed, lift at the CG) and
+    return its controller (not yet installed)."""
     controller = DropController(model, generated, rate=design.damper_rate, cutoff=design.damper_cutoff_force,
                                 plastic=case.plastic)
     initial_pose(model, data, pitch=case.pitch, roll=case.roll)
@@ -776,6 +766,17 @@ def view_drop(design, case: DropCase, generated: GeneratedModel) -> None:
     data.qvel[free_dof] = case.forward_speed
     data.qvel[free_dof + 2] = -case.sink_speed
     data.xfrc_applied[model.body("fuselage").id, 2] = case.lift_ratio * design.mass * STANDARD_GRAVITY
+    mujoco.mj_forward(model, data)
+    return controller
+
+
+def view_drop(design, case: DropCase, generated: GeneratedModel) -> None:
+    """Run the drop in MuJoCo's interactive viewer with the plastic hinge callback active."""
+    import mujoco.viewer
+
+    model = generated.compile()
+    data = mujoco.MjData(model)
+    controller = start_drop(model, data, generated, design, case)
     with control_callback(controller):
         mujoco.viewer.launch(model, data)
 
