@@ -25,7 +25,7 @@ import numpy as np
 
 import mjgear
 from mjgear.mjcf import gear_model
-from mjgear.simulate import initial_pose
+from mjgear.simulate import start_drop
 
 
 def main() -> None:
@@ -44,9 +44,7 @@ def main() -> None:
         drops.append(time.perf_counter() - start)
         steps = result.history.n_steps
         mujoco.mj_resetData(model, data)
-        initial_pose(model, data, pitch=0.0, roll=0.0)
-        data.qvel[2] = -case.sink_speed
-        data.xfrc_applied[model.body("fuselage").id, 2] = case.lift_ratio * design.mass * 9.80665
+        start_drop(model, data, generated, design, case)  # same touchdown state; controller unused
         start = time.perf_counter()
         for _ in range(steps):
             mujoco.mj_step(model, data)

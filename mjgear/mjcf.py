@@ -102,10 +102,6 @@ class HingeTable:
     def n_hinges(self) -> int:
         return len(self.joint_names)
 
-    def indices(self, member: str) -> npt.NDArray[np.intp]:
-        """Hinge indices of one member, in arc-length order."""
-        return np.array([i for i, m in enumerate(self.member) if m == member], dtype=int)
-
 
 @dataclass(frozen=True, eq=False)
 class PushoverDrive:

@@ -104,10 +104,6 @@ class PlasticHingeController:
         """Current bending rotations, shape (2, n_hinges) [rad] (a copy)."""
         return np.vstack([data.qpos[self._qadr_in], data.qpos[self._qadr_out]])
 
-    def torsion_rotation(self, data: mujoco.MjData) -> FloatArray:
-        """Current torsion rotations, shape (n_hinges,) [rad]."""
-        return data.qpos[self.addresses.qpos[2]].copy()
-
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         if not self.plastic:
             return
@@ -122,10 +118,6 @@ class PlasticHingeController:
         qfrc = data.qfrc_applied
         qfrc[self._dof_in] = torque[0]
         qfrc[self._dof_out] = torque[1]
-
-    def moments(self, data: mujoco.MjData) -> FloatArray:
-        """Bending moment vectors M = k_e (θ − θ_p), shape (2, n_hinges) [N·m]."""
-        return self._k * (self.bending_rotation(data) - self.state.plastic_rotation)
 
     def outer_strain(self, data: mujoco.MjData) -> FloatArray:
         """Outer-fibre bending strain of every hinge [-], shape (n_hinges,)."""
