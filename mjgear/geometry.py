@@ -40,8 +40,10 @@ DEFAULT_ELEMENT_LENGTH = 0.12
 """Target element length of cross members and standalone members [m]: 7 elements on a
 0.8 m cantilever (elastic tip error −1/(4N²) = −0.5 %), ~11 on a gear's half member. The
 cost of MuJoCo's Newton solver grows with the cube of the degrees of freedom."""
-DEFAULT_SKID_ELEMENT_LENGTH = 0.40
-"""Target element length of the skids [m]: they bend little and mostly elastically."""
+DEFAULT_SKID_ELEMENT_LENGTH = 0.80
+"""Target element length of the skids [m]: they bend little and mostly elastically.
+Measured on the reference drop against 0.40 m: load factor +0.2 %, deflections −0.3 %,
+max strain −0.8 % (the max strain is in the cross members), 37 % less time."""
 
 _ARC_SAMPLE_ANGLE = math.radians(2.0)  # polyline resolution of arcs
 _BODY_QUADRATURE = 24  # samples per body for mass and inertia

@@ -35,8 +35,11 @@ SCENES: dict[str, str] = {
     "drop": "ground, fuselage as a free rigid body at the CG, the gear, rear dampers (tendons with motors)",
     "pushover": "quasi-static pushover: a driver body slides the support(s) down, leg ends or skids on the ground",
 }
-MAX_TIMESTEP = 5.0e-5
-"""Upper bound of the default time step [s] (physics-references.md: 40–60 µs within 0.4 % of 5 µs)."""
+MAX_TIMESTEP = 1.0e-4
+"""Upper bound of the default time step [s]. The step is β, half the 2β stability limit of
+stiffness-proportional damping (physics-references.md); for the reference gear β = 74 µs.
+Measured on the reference drop: halving this step changes the load factor, deflections and
+max strain by < 2 % (tests/test_drop.py)."""
 CONTACT_SOLREF = (0.004, 1.0)
 """Ground contact time constant [s] and damping ratio."""
 CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
@@ -200,7 +203,7 @@ def default_timestep(beta: float, max_timestep: float = MAX_TIMESTEP) -> float:
     damping under implicitfast (physics-references.md), at most ``max_timestep``."""
     if beta <= 0.0:
         return 1.0e-5
-    return min(max_timestep, 0.5 * beta)
+    return min(max_timestep, beta)
 
 
 # --------------------------------------------------------------------------- chains

@@ -148,6 +148,10 @@ UNLOAD_HOLD = 0.07
 UNLOAD_DAMPING_FACTOR = 10.0
 """Structural damping is raised this many times while unloading: the residual deflection is
 a static quantity (the unloading is elastic), so the ringing is damped out quickly."""
+UNLOAD_TIMESTEP_FACTOR = 3
+"""The unloading runs with this many times the impact step: with UNLOAD_DAMPING_FACTOR
+the 2β stability limit grows tenfold, and the residual is static (measured on the
+reference drop: residual deflections within 0.1 mm of the impact step)."""
 RESIDUAL_WINDOW = 0.03
 RECORD_INTERVAL = 2.0e-4
 """Target sampling interval of the histories [s] (5 kHz, 50× the CFC 60 corner)."""
@@ -482,7 +486,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
 
     def record(phase: int) -> None:
         # all quantities at the start of the step just taken (state q_n, v_n)
-        t = data.time - dt
+        t = data.time - model.opt.timestep
         fl, fr, pen = _contact_forces(model, data, side_of_geom, force_buffer)
         theta = np.vstack([qpos_pre[controller._qadr_in], qpos_pre[controller._qadr_out]])
         elastic_rotation = theta - controller.state.plastic_rotation
@@ -537,8 +541,10 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
                 f"{abs(e_in - e_out) / e_in:.1%} of the input, beyond {ENERGY_ERROR_LIMIT:.0%}: reduce the time step."
             )
 
+    sampling = {"every": record_every}
+
     def advance(step: int, phase: int) -> None:
-        recording = step % record_every == 0
+        recording = step % sampling["every"] == 0
         if recording:
             np.copyto(qpos_pre, data.qpos)
             np.copyto(qvel_pre, data.qvel)
@@ -550,10 +556,11 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         # energy flows over the step: MuJoCo's semi-implicit Euler moves the positions with
         # the velocity after the step, so a force f of step n does the work f·v_{n+1}·dt
         v_new = data.qvel
-        accumulated["struct"] += dt * float(damping @ (v_new * v_new))
-        accumulated["contact"] -= dt * float(data.qfrc_constraint @ v_new)
-        accumulated["damper"] -= dt * float(data.qfrc_actuator @ v_new)
-        accumulated["lift"] += dt * float(data.xfrc_applied[fuselage, 2]) * float(v_new[free_dof + 2])
+        h = model.opt.timestep
+        accumulated["struct"] += h * float(damping @ (v_new * v_new))
+        accumulated["contact"] -= h * float(data.qfrc_constraint @ v_new)
+        accumulated["damper"] -= h * float(data.qfrc_actuator @ v_new)
+        accumulated["lift"] += h * float(data.xfrc_applied[fuselage, 2]) * float(v_new[free_dof + 2])
 
     step = 0
     t_end = case.duration if case.duration is not None else MAX_IMPACT_DURATION
@@ -585,6 +592,9 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         if case.unload:
             model.dof_damping[:] *= UNLOAD_DAMPING_FACTOR
             damping *= UNLOAD_DAMPING_FACTOR
+            model.opt.timestep = UNLOAD_TIMESTEP_FACTOR * dt
+            model.eq_solref[:, 0] *= UNLOAD_TIMESTEP_FACTOR  # the welds stay at the same number of steps
+            sampling["every"] = max(1, int(round(RECORD_INTERVAL / model.opt.timestep)))
             t0 = data.time
             while data.time < t0 + UNLOAD_RAMP + UNLOAD_HOLD:
                 w = min(1.0, (data.time - t0) / UNLOAD_RAMP)
