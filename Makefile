@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench venv clean
+.PHONY: run test bench paper-tasks ablation venv clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -26,6 +26,13 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_hinge.py
 	$(BIN)/python benchmarks/bench_model.py
 	$(BIN)/python benchmarks/bench_drop.py
+
+# the paper's four optimization tasks (≤ 15 min each on 2 cores) and the ablation
+paper-tasks: $(STAMP)
+	$(BIN)/python benchmarks/paper_tasks.py --fresh
+
+ablation: $(STAMP)
+	$(BIN)/python benchmarks/bench_ablation.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build *.egg-info

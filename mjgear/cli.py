@@ -334,6 +334,91 @@ def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
     return 0 if failed == 0 else 1
 
 
+def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear import plots
+    from mjgear.optimize import optimize, prepare_run_dir, save_result
+
+    if args.resume is None and args.problem is None:
+        raise ValueError("give a problem file, or --resume DIR.")
+    run_dir = Path(args.resume or args.output or Path("out") / "optimize" / Path(args.problem).stem)
+    problem = prepare_run_dir(args.problem, run_dir, resume=args.resume is not None)
+    executor, client = None, None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError as error:
+            raise ValueError("--scheduler needs dask and distributed: pip install 'mjgear[dask]'.") from error
+        client = Client(args.scheduler)
+        executor = client.get_executor()
+    out.write(
+        f"mjgear {__version__} — optimize {problem.name}: minimize {problem.objective} over {problem.dimension} "
+        f"variables, {len(problem.cases)} drop case(s), constraints: {', '.join(c.label for c in problem.constraints)}\n"
+        f"run directory {run_dir}" + (" (resumed)" if args.resume else "") + "\n"
+    )
+    out.flush()
+    try:
+        result = optimize(problem, run_dir=run_dir, workers=args.workers, executor=executor, budget=args.budget,
+                          progress=True)
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\ninterrupted; every finished drop is in {run_dir / 'archive.sqlite'}: "
+                         f"continue with  mjgear optimize --resume {run_dir}\n")
+        return 130
+    finally:
+        if client is not None:
+            client.close()
+    written = save_result(result, problem, run_dir)
+    written += plots.plot_optimization(result, problem, run_dir)
+    _optimization_summary(result, problem, out)
+    out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
+    return 0
+
+
+def _display(name: str, value: float) -> tuple[str, str]:
+    """A design parameter or metric in engineering units: (text, unit)."""
+    from mjgear.design import PARAMETER_TABLE
+
+    if not np.isfinite(value):
+        return "n/a", ""
+    if name in ("max_strain", "strain_variation", "strain_average"):
+        return f"{value * MICROSTRAIN_PER_STRAIN:,.0f}", "µε"
+    if name in ("load_factor", "ground_load_factor"):
+        return f"{value:.3f}", "g"
+    unit = PARAMETER_TABLE[name].unit if name in PARAMETER_TABLE else ("m" if "deflection" in name or name == "clearance" else "")
+    if unit == "m":
+        return f"{value * MM_PER_M:.1f}", "mm"
+    return f"{value:.4g}", unit
+
+
+def _optimization_summary(result, problem, out: TextIO) -> None:
+    out.write(f"\n{result.message}; feasible: {result.best.feasible}; {result.nfev} drops run, "
+              f"{result.nfev_cached} from the archive; {result.nit} SQP iterations; {result.wall_time:.0f} s\n\n")
+    rows = [("design variable", "initial", "best", "unit")]
+    for name, a, b in zip(problem.variables, result.initial.x, result.x):
+        (ta, unit), (tb, _) = _display(name, a), _display(name, b)
+        rows.append((name, ta, tb, unit))
+    _table(rows, out)
+    names = [problem.objective] + [c.metric for c in problem.metric_constraints if c.metric != problem.objective]
+    rows = [("metric (worst case)", "initial", "best", "unit", "constraint")]
+    for name in dict.fromkeys(names + ["deflection_fwd", "deflection_rear", "strain_average"]):
+        constraint = next((c.label for c in problem.metric_constraints if c.metric == name), "")
+        a, b = result.initial.metric(name), result.best.metric(name)
+        (ta, unit), (tb, _) = _display(name, a), _display(name, b)
+        rows.append((name, ta, tb, unit, constraint))
+    for c in problem.geometry_constraints:
+        from mjgear.problem import evaluate_expression
+
+        a = evaluate_expression(c.expression, problem.design(result.initial.x))
+        b = evaluate_expression(c.expression, result.design)
+        rows.append((c.expression, f"{a:.4g}", f"{b:.4g}", "SI", c.label))
+    out.write("\n")
+    _table(rows, out)
+    if result.accuracy:
+        out.write("\nsurrogate leave-one-out accuracy: " + ", ".join(
+            f"{k} R² {a.r2:.3f} RMSE {a.rmse:.3g}" for k, a in result.accuracy.items()) + "\n")
+    if result.noise:
+        out.write("numerical noise (std): " + ", ".join(f"{k} {v:.3g}" for k, v in result.noise.items()) + "\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mjgear``."""
     parser = argparse.ArgumentParser(prog="mjgear", description="Helicopter skid landing-gear design with MuJoCo.")
@@ -382,6 +467,15 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="MuJoCo's interactive viewer running the drop (needs a display)")
     _add_drop_options(view)
     view.set_defaults(handler=_cmd_view)
+
+    optimize = commands.add_parser("optimize", help="surrogate-screened SQP optimization of a design problem")
+    optimize.add_argument("problem", nargs="?", default=None, help="problem TOML (see data/problems/)")
+    optimize.add_argument("-o", "--output", default=None, help="run directory (default out/optimize/<problem>)")
+    optimize.add_argument("--workers", type=int, default=None, help="local worker processes (default: the cores)")
+    optimize.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
+    optimize.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
+    optimize.add_argument("--budget", type=int, default=None, help="most new drops; stop with the best so far")
+    optimize.set_defaults(handler=_cmd_optimize)
 
     verify = commands.add_parser("verify", help="run the verification suite")
     verify.add_argument("--case", action="append", choices=("1", "2", "3"), help="run only this case (repeatable)")

@@ -344,6 +344,31 @@ def _check_names(names: list[str] | tuple[str, ...]) -> None:
         raise ValueError(f"unknown parameter(s) {unknown}; valid parameters are {', '.join(_numeric_fields())}.")
 
 
+PAPER_VARIABLE_BOUNDS: dict[str, tuple[float, float]] = {
+    "tread": (1.90, 2.60),
+    "height": (0.35, 0.55),
+    "fwd_center_half_length": (0.40, 0.65),
+    "fwd_bend_radius": (0.10, 0.30),
+    "fwd_lower_bend_radius": (0.06, 0.20),
+    "rear_center_half_length": (0.40, 0.65),
+    "rear_bend_radius": (0.10, 0.30),
+    "rear_lower_bend_radius": (0.06, 0.20),
+    **{f"{m}_diameter_{k}": (0.0665, high) for m in ("fwd", "rear") for k, high in zip(range(1, 5), (0.090, 0.090, 0.085, 0.080))},
+    "rear_sleeve_length": (0.0, 0.80),
+    "rear_sleeve_thickness": (0.0, 0.006),
+}
+"""Default optimization bounds of the paper's 18 variables: an engineering study around the
+prototype (the parameter table's ranges are validity limits, most of whose combinations are
+not gears of this class). Diameters from the 1.5 mm minimum wall on the 63.5 mm bore to
+90 mm at the centre, tapering bounds of 85 and 80 mm towards the skid (cross tubes thicker
+than the 76 mm skid at the saddle are not built, and such drops were found to go unstable
+at the saddle welds); central straights at least the 0.40 m attachment and damper half
+spans. Narrow, tall gears (tread < 1.9 m with height > 0.45 m: nearly vertical legs that
+carry the landing axially through rigid segments) were found to go unstable at touchdown,
+so the tread starts at 1.9 m; the height ends at 0.55 m (tread × height ≤ 1 m² leaves at
+most 0.526 m)."""
+
+
 def paper_design_variables() -> list[str]:
     """The paper's 18 design variables: tread, height, 6 axis shape, 8 tapering, 2 reinforcement."""
     names = ["tread", "height"]

@@ -45,6 +45,9 @@ DEFAULT_SKID_ELEMENT_LENGTH = 0.80
 Measured on the reference drop against 0.40 m: load factor +0.2 %, deflections −0.3 %,
 max strain −0.8 % (the max strain is in the cross members), 37 % less time."""
 
+MIN_EDGE_GAP = 1.0e-3
+"""Sleeve ends and features closer than this to a member end are not element edges [m]
+(a vanishing sleeve must not leave a sliver element)."""
 _ARC_SAMPLE_ANGLE = math.radians(2.0)  # polyline resolution of arcs
 _BODY_QUADRATURE = 24  # samples per body for mass and inertia
 
@@ -506,8 +509,9 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
     """
     length = member.length
     snap = 0.4 * element_length
-    steps = sorted({float(e) for a, b, _ in member.sleeves for e in (a, b) if 0.0 < e < length})
-    hard = sorted(set(steps) | {float(x) for x in member.features if 0.0 < x < length})
+    gap = MIN_EDGE_GAP
+    steps = sorted({float(e) for a, b, _ in member.sleeves for e in (a, b) if gap < e < length - gap})
+    hard = sorted(set(steps) | {float(x) for x in member.features if gap < x < length - gap})
     soft = [float(x) for a, b, _ in member.bends for x in (a, b)]
     if member.diameter_arc_length.size <= 8:  # explicit taper knots; a per-point polyline diameter adds none
         soft += [float(x) for x in member.diameter_arc_length]

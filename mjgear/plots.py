@@ -108,6 +108,16 @@ def plot_static_curve(curve, path: str | os.PathLike[str], *, title: str = "") -
     return _save(figure, path)
 
 
+def _finish_strain_figure(figure, axes, names, ylabel: str, path) -> Path:
+    """Axis labels, grid and legend of a two-member strain figure; saves it."""
+    for axis, name in zip(axes, names):
+        axis.set_xlabel(f"arc length from centre, {name} member, left half [mm]")
+        axis.grid(True, alpha=0.3)
+    axes[0].set_ylabel(ylabel)
+    axes[1].legend()
+    return _save(figure, path)
+
+
 def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     """The drop report's figures (PNG) in ``directory``: load, deflection, dampers, strain, energy."""
     from mjgear.metrics import deflections, filtered_ground_force
@@ -174,12 +184,9 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
         for index, label in instants:
             axis.plot(s[order] * MM_PER_M, h.strain[index, mask][order] * MICROSTRAIN_PER_STRAIN, ".--", label=label)
         axis.axhline(m.strain_average * MICROSTRAIN_PER_STRAIN, color="0.5", ls=":", label="ε_AVE (both members)")
-        axis.set_xlabel(f"arc length from centre, {name} member, left half [mm]")
         axis.set_title(f"{name} member")
-        axis.grid(True, alpha=0.3)
-    axes[0].set_ylabel("outer-fibre bending strain [µε]")
-    axes[1].legend()
-    paths.append(_save(figure, directory / "strain.png"))
+    paths.append(_finish_strain_figure(figure, axes, ("forward", "rear"), "outer-fibre bending strain [µε]",
+                                       directory / "strain.png"))
 
     figure, axis = plt.subplots(figsize=(8, 4.6))
     e = h.energy
@@ -303,3 +310,83 @@ def plot_frame(frame_data: dict, path: str | os.PathLike[str], *, max_strain: fl
     figure, front, side, trace = _layout(max_strain)
     draw_animation_frame((front, side, trace), frame_data)
     return _save(figure, path)
+
+
+# --------------------------------------------------------------------------- optimization
+def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> list[Path]:
+    """Figures of an optimization run (PNG) in ``directory``.
+
+    ``history.png``: objective and constraint violation of every evaluated design, by
+    stage (the paper's Figs. 10a/12a); ``load_factor.png``: load factor vs time, initial
+    and best design (Fig. 10b); ``strain.png``: peak strain along the left half of each
+    member, initial and best (Figs. 11/14); ``variables.png``: the design variables of the
+    best-so-far design, normalized to their bounds (Fig. 13).
+    """
+    from mjgear.units import MICROSTRAIN_PER_STRAIN, MM_PER_M
+
+    directory = Path(directory)
+    paths = []
+    records = result.history
+    index = np.arange(len(records))
+    objective = np.array([r.objective for r in records], dtype=float)
+    violation = np.array([r.violation for r in records], dtype=float)
+    feasible = np.array([r.feasible for r in records])
+    stages = [r.stage for r in records]
+
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    for stage in dict.fromkeys(stages):
+        mask = np.array([s == stage for s in stages])
+        top.plot(index[mask & feasible], objective[mask & feasible], "o", ms=4, label=f"{stage} (feasible)")
+        top.plot(index[mask & ~feasible], objective[mask & ~feasible], "x", ms=4, color="0.6")
+    best_so_far = np.minimum.accumulate(np.where(feasible, objective, np.inf))
+    top.step(index, np.where(np.isfinite(best_so_far), best_so_far, np.nan), "k", where="post", label="best feasible")
+    top.set_ylabel(f"{problem.objective}")
+    top.set_title(f"{problem.name}: every drop evaluation (x: infeasible)")
+    top.legend(fontsize=7, ncol=2)
+    bottom.semilogy(index, np.where(violation > 0, violation, np.nan), ".", color="C3")
+    bottom.set_ylabel("constraint violation Σ max(0, −margin) [-]")
+    bottom.set_xlabel("evaluation")
+    for axis in (top, bottom):
+        axis.grid(True, alpha=0.3)
+    paths.append(_save(figure, directory / "history.png"))
+
+    pairs = [("initial", result.initial), ("best", result.best)]
+    figure, axis = plt.subplots(figsize=(8, 4.2))
+    for label, evaluation in pairs:
+        if evaluation.evaluations and evaluation.evaluations[0].ok:
+            m = evaluation.evaluations[0].metrics
+            axis.plot(np.array(m["trace_time"]) * 1e3, m["trace_load_factor"],
+                      label=f"{label}: n = {evaluation.evaluations[0].value('load_factor'):.2f}")
+    axis.set_xlabel("time [ms]")
+    axis.set_ylabel("load factor (CFC 60) [-]")
+    axis.set_title(f"{problem.name}: first drop case")
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    paths.append(_save(figure, directory / "load_factor.png"))
+
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for axis, member in zip(axes, ("fwd", "rear")):
+        for label, evaluation in pairs:
+            if evaluation.evaluations and evaluation.evaluations[0].ok:
+                m = evaluation.evaluations[0].metrics
+                axis.plot(np.array(m[f"strain_{member}_arc_length"]) * MM_PER_M,
+                          np.array(m[f"strain_{member}"]) * MICROSTRAIN_PER_STRAIN, "o-", ms=3, label=label)
+    paths.append(_finish_strain_figure(figure, axes, ("forward", "rear"), "peak outer-fibre strain [µε]",
+                                       directory / "strain.png"))
+
+    figure, axis = plt.subplots(figsize=(9, 4.6))
+    best_x, best_value, rows = None, np.inf, []
+    for r in records:
+        if r.feasible and r.objective < best_value:
+            best_value, best_x = r.objective, r.x
+        rows.append(problem.to_unit(best_x if best_x is not None else records[0].x))
+    rows = np.array(rows)
+    for j, name in enumerate(problem.variables):
+        axis.plot(index, rows[:, j], lw=1.2, label=name)
+    axis.set_xlabel("evaluation")
+    axis.set_ylabel("best feasible design, (x − low)/(high − low) [-]")
+    axis.set_ylim(-0.05, 1.05)
+    axis.grid(True, alpha=0.3)
+    axis.legend(fontsize=6, ncol=3, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    paths.append(_save(figure, directory / "variables.png"))
+    return paths

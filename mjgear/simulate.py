@@ -148,10 +148,6 @@ UNLOAD_HOLD = 0.07
 UNLOAD_DAMPING_FACTOR = 10.0
 """Structural damping is raised this many times while unloading: the residual deflection is
 a static quantity (the unloading is elastic), so the ringing is damped out quickly."""
-UNLOAD_TIMESTEP_FACTOR = 3
-"""The unloading runs with this many times the impact step: with UNLOAD_DAMPING_FACTOR
-the 2β stability limit grows tenfold, and the residual is static (measured on the
-reference drop: residual deflections within 0.1 mm of the impact step)."""
 RESIDUAL_WINDOW = 0.03
 RECORD_INTERVAL = 2.0e-4
 """Target sampling interval of the histories [s] (5 kHz, 50× the CFC 60 corner)."""
@@ -541,10 +537,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
                 f"{abs(e_in - e_out) / e_in:.1%} of the input, beyond {ENERGY_ERROR_LIMIT:.0%}: reduce the time step."
             )
 
-    sampling = {"every": record_every}
-
     def advance(step: int, phase: int) -> None:
-        recording = step % sampling["every"] == 0
+        recording = step % record_every == 0
         if recording:
             np.copyto(qpos_pre, data.qpos)
             np.copyto(qvel_pre, data.qvel)
@@ -592,9 +586,6 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         if case.unload:
             model.dof_damping[:] *= UNLOAD_DAMPING_FACTOR
             damping *= UNLOAD_DAMPING_FACTOR
-            model.opt.timestep = UNLOAD_TIMESTEP_FACTOR * dt
-            model.eq_solref[:, 0] *= UNLOAD_TIMESTEP_FACTOR  # the welds stay at the same number of steps
-            sampling["every"] = max(1, int(round(RECORD_INTERVAL / model.opt.timestep)))
             t0 = data.time
             while data.time < t0 + UNLOAD_RAMP + UNLOAD_HOLD:
                 w = min(1.0, (data.time - t0) / UNLOAD_RAMP)

@@ -158,3 +158,86 @@ def test_attitude_conventions():
     assert pitched.pitch[0] == pytest.approx(math.radians(4), abs=1e-5)
     drop = pitched.attachment_height[0] - pitched.attachment_height[10]
     assert drop[2] < drop[0]  # the rear attachment is held up first: the tail touched down
+
+
+def _contact_law_acceleration(r: float, v: float, a0: float) -> float:
+    """MuJoCo's soft-contact dynamics of one constraint (MuJoCo docs, "Solver parameters"):
+    a = (1 − d) a0 − d (b v + k d r), b = 2/(d_max τ), k = 1/(d_max² τ² ζ²), d = d(r) from solimp."""
+    from mjgear.mjcf import CONTACT_SOLIMP, CONTACT_SOLREF
+
+    if r >= 0.0:
+        return a0
+    tau, zeta = CONTACT_SOLREF
+    d0, d_max, width, mid, power = CONTACT_SOLIMP
+    x = min(1.0, abs(r) / width)
+    y = x**power / mid ** (power - 1) if x <= mid else 1.0 - (1.0 - x) ** power / (1.0 - mid) ** (power - 1)
+    d = d_max if x >= 1.0 else d0 + y * (d_max - d0)
+    b, k = 2.0 / (d_max * tau), 1.0 / (d_max**2 * tau**2 * zeta**2)
+    return (1.0 - d) * a0 - d * (b * v + k * d * r)
+
+
+def test_rigid_gear_limit_follows_the_analytic_contact_law():
+    """The rigid-gear limit: the reference gear with every gear joint removed (infinitely
+    stiff), no dampers, dropped level at 2 m/s without lift. The whole helicopter is then
+    one mass on the skid contacts, and its ground load follows the spring–damper ODE of
+    MuJoCo's contact law (solved here with scipy). The critically damped contact jumps to
+    ≈ 2 v₀/(g τ) ≈ 102 g at touchdown: a gear is what keeps real loads 30× lower.
+    Tolerance 2 %: the step (5 µs ≪ τ = 4 ms) and the coupling of the ~40 contact rows
+    through the one body (≈ 0.2 % on the mixing of a0) are the only differences."""
+    import re
+
+    import mujoco
+    from scipy.integrate import solve_ivp
+
+    from mjgear.mjcf import CONTACT_SOLREF, gear_model
+
+    xml = gear_model(mjgear.GearDesign.reference()).xml
+    xml = "\n".join(line for line in xml.splitlines() if "<joint " not in line)
+    for tag in ("equality", "tendon", "actuator"):
+        xml = re.sub(rf"<{tag}>.*?</{tag}>", "", xml, flags=re.S)
+    xml = re.sub(r'timestep="[^"]+"', 'timestep="5e-06"', xml)
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    assert model.nv == 6  # the free fuselage only: the gear is rigid
+    mujoco.mj_forward(model, data)
+    lowest = min(data.geom_xpos[i, 2] - model.geom_size[i, 0] for i in range(model.ngeom) if model.geom_contype[i])
+    data.qpos[2] -= lowest
+    v0 = 2.0
+    data.qvel[2] = -v0
+    mass = float(model.body_subtreemass[model.body("fuselage").id])
+    weight = mass * STANDARD_GRAVITY
+    times, force, depth = [], [], []
+    buffer = np.zeros(6)
+    while data.time < 0.012:
+        mujoco.mj_step(model, data)
+        total = 0.0
+        for i in range(data.ncon):
+            mujoco.mj_contactForce(model, data, i, buffer)
+            total += buffer[0]
+        times.append(data.time)
+        force.append(total)
+        depth.append(-min((c.dist for c in data.contact[: data.ncon]), default=0.0))
+    times, force = np.array(times), np.array(force)
+
+    solution = solve_ivp(lambda t, s: [s[1], _contact_law_acceleration(s[0], s[1], -STANDARD_GRAVITY)],
+                         (0.0, 0.012), [0.0, -v0], max_step=1e-5, rtol=1e-9, atol=1e-12, dense_output=True)
+    for t in (2e-4, 5e-4, 1e-3, 2e-3, 4e-3):
+        r, v = solution.sol(t)
+        expected = mass * (_contact_law_acceleration(r, v, -STANDARD_GRAVITY) + STANDARD_GRAVITY) / weight
+        got = force[np.searchsorted(times, t)] / weight
+        assert got == pytest.approx(expected, rel=0.02), t
+    tau = CONTACT_SOLREF[0]
+    assert force.max() / weight == pytest.approx(1.0 + 2.0 * v0 / (STANDARD_GRAVITY * tau), rel=0.02)
+    assert max(depth) == pytest.approx(-solution.sol(np.linspace(0, 0.012, 2401))[0].min(), rel=0.02)
+
+
+@pytest.mark.slow
+def test_halving_the_time_step_changes_the_results_by_less_than_two_percent(reference_drop):
+    """Issue bar: halving the step changes load factor, deflections and max strain by < 2 %.
+    (The drop is chaotic at the ≈ 0.5 % level through skid stick–slip, README; the bar
+    holds with that noise included.)"""
+    generated_dt = reference_drop.history.timestep
+    fine = mjgear.drop(reference_drop.design, dataclasses.replace(reference_drop.case, timestep=0.5 * generated_dt))
+    for name in ("load_factor", "deflection_fwd", "deflection_rear", "max_strain"):
+        coarse, refined = getattr(reference_drop.metrics, name), getattr(fine.metrics, name)
+        assert abs(coarse / refined - 1.0) < 0.02, (name, coarse, refined)

@@ -1,0 +1,164 @@
+"""The evaluation archive: every drop an optimization runs, in one SQLite file.
+
+One row per (design, drop case, model settings, evaluation model), keyed by a SHA-256
+hash of their canonical JSON: an identical design is never simulated twice, and an
+interrupted run resumes from what is there. Each row holds the design parameters, the
+case, the metrics, the status (``ok`` or ``failed`` with the message), the wall time
+and the mjgear version. Every write is one transaction (SQLite's journal makes it atomic):
+a crash or Ctrl-C leaves the archive as it was after the last finished evaluation.
+
+Only the process that runs the optimization writes; workers return their results.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sqlite3
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS evaluations (
+    key TEXT PRIMARY KEY,
+    model TEXT NOT NULL,
+    design TEXT NOT NULL,
+    drop_case TEXT NOT NULL,
+    settings TEXT NOT NULL,
+    status TEXT NOT NULL CHECK (status IN ('ok', 'failed')),
+    message TEXT NOT NULL,
+    metrics TEXT,
+    wall_time REAL NOT NULL,
+    version TEXT NOT NULL,
+    created REAL NOT NULL,
+    sequence INTEGER NOT NULL
+);
+"""
+
+
+def _canonical(value: Any) -> str:
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=True)
+
+
+def evaluation_key(model: str, design: dict, case: dict, settings: dict) -> str:
+    """SHA-256 of the canonical JSON of everything that determines a result."""
+    text = _canonical({"model": model, "design": design, "case": case, "settings": settings})
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One archived evaluation.
+
+    Attributes
+    ----------
+    key : str
+    status : {"ok", "failed"}
+    message : str
+        Why it failed ('' when ok).
+    metrics : dict or None
+        DropMetrics.to_dict() plus the load-factor trace (``trace_time``, ``trace_load_factor``).
+    wall_time : float
+        Seconds the evaluation took [s].
+    design, case : dict
+    version : str
+    sequence : int
+        Order in which it was archived.
+    """
+
+    key: str
+    status: str
+    message: str
+    metrics: dict | None
+    wall_time: float
+    design: dict
+    case: dict
+    version: str = ""
+    sequence: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def value(self, metric: str) -> float:
+        """A scalar metric (nan if failed or missing)."""
+        if not self.ok or self.metrics is None:
+            return math.nan
+        v = self.metrics.get(metric)
+        return math.nan if v is None else float(v)
+
+
+class Archive:
+    """The SQLite archive of a run directory (``DIR/archive.sqlite``)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._connection = sqlite3.connect(self.path, timeout=60.0, isolation_level=None)
+        self._connection.execute("PRAGMA journal_mode=WAL")
+        self._connection.execute("PRAGMA synchronous=FULL")
+        self._connection.execute(SCHEMA)
+
+    def close(self) -> None:
+        self._connection.close()
+
+    def __enter__(self) -> Archive:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __len__(self) -> int:
+        return int(self._connection.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0])
+
+    def get(self, key: str) -> Evaluation | None:
+        row = self._connection.execute(
+            "SELECT key, status, message, metrics, wall_time, design, drop_case, version, sequence "
+            "FROM evaluations WHERE key = ?", (key,)
+        ).fetchone()
+        return None if row is None else _evaluation(row)
+
+    def put(self, *, key: str, model: str, design: dict, case: dict, settings: dict, status: str, message: str,
+            metrics: dict | None, wall_time: float, version: str) -> Evaluation:
+        """Store one evaluation (one transaction); an existing key is kept as it is."""
+        with_sequence = len(self) + 1
+        self._connection.execute("BEGIN IMMEDIATE")
+        try:
+            self._connection.execute(
+                "INSERT OR IGNORE INTO evaluations (key, model, design, drop_case, settings, status, message, metrics, "
+                "wall_time, version, created, sequence) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (key, model, _canonical(design), _canonical(case), _canonical(settings), status, message,
+                 None if metrics is None else _canonical(metrics), float(wall_time), version, time.time(), with_sequence),
+            )
+            self._connection.execute("COMMIT")
+        except BaseException:
+            self._connection.execute("ROLLBACK")
+            raise
+        stored = self.get(key)
+        assert stored is not None
+        return stored
+
+    def __iter__(self) -> Iterator[Evaluation]:
+        rows = self._connection.execute(
+            "SELECT key, status, message, metrics, wall_time, design, drop_case, version, sequence "
+            "FROM evaluations ORDER BY sequence"
+        ).fetchall()
+        return iter([_evaluation(r) for r in rows])
+
+    def rows(self) -> list[tuple]:
+        """All rows in archive order, every column but the creation time (for comparisons)."""
+        return self._connection.execute(
+            "SELECT key, model, design, drop_case, settings, status, message, metrics, version "
+            "FROM evaluations ORDER BY key"
+        ).fetchall()
+
+
+def _evaluation(row: tuple) -> Evaluation:
+    key, status, message, metrics, wall, design, case, version, sequence = row
+    return Evaluation(
+        key=key, status=status, message=message, metrics=None if metrics is None else json.loads(metrics),
+        wall_time=float(wall), design=json.loads(design), case=json.loads(case), version=version, sequence=int(sequence),
+    )

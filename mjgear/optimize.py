@@ -1,0 +1,693 @@
+"""Surrogate-screened SQP optimization of gear designs (DESIGN.md §7).
+
+The pipeline, on the unit box of the problem's design variables:
+
+1. **Design of experiments**: the start design and a Latin hypercube
+   (``scipy.stats.qmc``), simulated by real drops.
+2. **Surrogates**: one Gaussian process per output (objective, each metric constraint),
+   :mod:`mjgear.surrogate`, with leave-one-out accuracy.
+3. **Screening**: multi-start SLSQP on the GP means, each metric constraint holding by
+   ``feasibility_sigma`` GP standard deviations, geometry constraints exact; the best
+   distinct candidates are verified by real drops and added to the data (a few infill rounds).
+4. **SQP refinement**: SLSQP on the real simulation from the best verified feasible point
+   (if none is feasible, a first phase minimizes the constraint violation), with
+   forward finite-difference gradients whose step is chosen above the simulation's
+   measured numerical noise; the perturbed drops of a gradient run in parallel.
+
+Every drop goes through :class:`mjgear.evaluation.Evaluator` and its SQLite archive, so a
+rerun of the same problem in the same directory (``--resume``) redoes nothing that
+finished: every stage is deterministic given the archive (seeded sampling and fits).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import math
+import multiprocessing
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import minimize
+from scipy.stats import qmc
+
+from mjgear.archive import Archive
+from mjgear.design import GearDesign
+from mjgear.evaluation import BudgetExhausted, DesignEvaluation, Evaluator, Progress, default_workers
+from mjgear.metrics import DropMetrics
+from mjgear.problem import Problem
+from mjgear.surrogate import Accuracy, Surrogate
+
+FloatArray = npt.NDArray[np.float64]
+
+NOISE_OFFSETS = (-2, -1, 1, 2)
+"""Offsets (in units of NOISE_SPACING) of the noise probe along a random direction."""
+NOISE_SPACING = 2.0e-3
+"""Spacing of the noise probe in unit-box coordinates."""
+FD_STEP_RANGE = (0.01, 0.15)
+"""Finite-difference steps are kept in this range of the unit box."""
+FD_SIGNAL_TO_NOISE = 10.0
+"""A finite-difference step should change an output by this many noise standard deviations."""
+TRUST_RADIUS = 0.15
+"""Half-width (unit box) of the box each SLSQP call on the real simulation is confined to."""
+MERIT_PENALTY = 10.0
+"""L1 merit f/|f₀| + MERIT_PENALTY Σ violation: picks the SQP start among the evaluated
+designs (a nearly feasible design with a much better objective beats a feasible poor one)
+and decides whether a trust box is moved."""
+DEDUPE_DISTANCE = 0.02
+"""Screening candidates closer than this (unit box) to a known point are not re-run."""
+
+
+class StopRequested(RuntimeError):
+    """The user's callback asked to stop."""
+
+
+@dataclass(frozen=True)
+class OptimizationState:
+    """What a callback sees: the stage, the SQP iteration, the best design so far."""
+
+    stage: str
+    nit: int
+    nfev: int
+    x: FloatArray
+    fun: float
+    feasible: bool
+
+
+@dataclass(frozen=True)
+class StageRecord:
+    """One row of the history: a design evaluated during a stage."""
+
+    stage: str
+    iteration: int
+    x: FloatArray
+    objective: float
+    violation: float
+    feasible: bool
+
+
+@dataclass(frozen=True, eq=False)
+class OptimizationResult:
+    """The outcome of :func:`optimize` (scipy's field names plus the design and its metrics).
+
+    Attributes
+    ----------
+    x : ndarray
+        Best design variables [SI].
+    fun : float
+        Objective at x (worst over the cases).
+    success : bool
+        x is feasible and the run ended normally (not by budget or callback).
+    message : str
+    nit : int
+        SQP iterations on the real simulation.
+    nfev : int
+        Drops run (new, not from the archive).
+    nfev_cached : int
+        Drops answered by the archive.
+    design : GearDesign
+        The best design.
+    metrics : DropMetrics or None
+        Its metrics in the first drop case.
+    initial : DesignEvaluation
+    best : DesignEvaluation
+    history : list of StageRecord
+        Every evaluated design, in order.
+    accuracy : dict
+        Output name → LOO :class:`mjgear.surrogate.Accuracy` of the last fit.
+    noise : dict
+        Measured numerical noise (standard deviation) of each output and the chosen
+        finite-difference step (unit box).
+    variables : tuple of str
+    """
+
+    x: FloatArray
+    fun: float
+    success: bool
+    message: str
+    nit: int
+    nfev: int
+    nfev_cached: int
+    design: GearDesign
+    metrics: DropMetrics | None
+    initial: DesignEvaluation
+    best: DesignEvaluation
+    history: list[StageRecord] = field(repr=False)
+    accuracy: dict[str, Accuracy] = field(default_factory=dict)
+    noise: dict[str, float] = field(default_factory=dict)
+    variables: tuple[str, ...] = ()
+    wall_time: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (SI) for result.json."""
+        def clean(v: float) -> float | None:
+            return float(v) if math.isfinite(v) else None
+
+        return {
+            "x": dict(zip(self.variables, map(float, self.x))),
+            "fun": clean(self.fun),
+            "success": self.success,
+            "message": self.message,
+            "nit": self.nit,
+            "nfev": self.nfev,
+            "nfev_cached": self.nfev_cached,
+            "wall_time": self.wall_time,
+            "initial": {"x": dict(zip(self.variables, map(float, self.initial.x))),
+                        "objective": clean(self.initial.objective), "feasible": self.initial.feasible,
+                        "violation": clean(self.initial.violation)},
+            "best": {"objective": clean(self.best.objective), "feasible": self.best.feasible,
+                     "margins": [clean(m) for m in self.best.margins]},
+            "metrics": None if self.metrics is None else self.metrics.to_dict(),
+            "accuracy": {k: dataclasses.asdict(a) for k, a in self.accuracy.items()},
+            "noise": {k: clean(v) for k, v in self.noise.items()},
+            "history": [
+                {"stage": r.stage, "iteration": r.iteration, "objective": clean(r.objective),
+                 "violation": clean(r.violation), "feasible": r.feasible} for r in self.history
+            ],
+        }
+
+
+# --------------------------------------------------------------------------- the run
+class _Run:
+    """State of one optimization (the stages below share it)."""
+
+    def __init__(self, problem: Problem, evaluator: Evaluator, callback: Callable | None) -> None:
+        self.problem = problem
+        self.evaluator = evaluator
+        self.callback = callback
+        self.settings = problem.optimizer
+        self.rng = np.random.default_rng(self.settings.seed)
+        self.records: list[StageRecord] = []
+        self.nit = 0
+        self.accuracy: dict[str, Accuracy] = {}
+        self.noise: dict[str, float] = {}
+        self.stage = ""
+        self.message = ""
+
+    # ----------------------------------------------------------- evaluation
+    def evaluate(self, units: list[FloatArray]) -> list[DesignEvaluation]:
+        points = [self.problem.from_unit(u) for u in units]
+        results = self.evaluator.evaluate(points)
+        for r in results:
+            self.records.append(StageRecord(self.stage, self.nit, r.x, r.objective, r.violation, r.feasible))
+        return results
+
+    def notify(self) -> None:
+        if self.callback is None:
+            return
+        best = self.evaluator.best
+        x = best.x if best is not None else self.problem.x0
+        state = OptimizationState(self.stage, self.nit, self.evaluator.new_evaluations, x,
+                                  best.objective if best is not None else math.nan, bool(best and best.feasible))
+        try:
+            stop = self.callback(state)
+        except StopIteration:
+            stop = True
+        if stop:
+            raise StopRequested("stopped by the callback")
+
+    def set_stage(self, stage: str) -> None:
+        self.stage = stage
+        self.evaluator.stage = stage
+
+    # ----------------------------------------------------------- data for the surrogates
+    def outputs(self) -> list[str]:
+        return [self.problem.objective] + [c.metric for c in self.problem.metric_constraints]
+
+    def training_data(self) -> tuple[FloatArray, FloatArray]:
+        usable = [d for d in self.evaluator.history if d.ok]
+        u = np.array([self.problem.to_unit(d.x) for d in usable])
+        y = np.array([[d.metric(self.problem.objective)]
+                      + [d.metric(c.metric, "max" if math.isfinite(c.upper) else "min")
+                         for c in self.problem.metric_constraints] for d in usable])
+        return u, y
+
+    def fit(self) -> list[Surrogate]:
+        u, y = self.training_data()
+        models = []
+        for j, name in enumerate(self.outputs()):
+            model = Surrogate(self.problem.dimension, seed=self.settings.seed).fit(u, y[:, j])
+            self.accuracy[name] = model.loo()
+            models.append(model)
+        return models
+
+
+DOE_OVERSAMPLING = 8
+"""The design of experiments picks its points from a Latin hypercube this many times larger."""
+
+
+def _valid(problem: Problem, u: FloatArray) -> bool:
+    """Whether the design at unit point ``u`` can be built (sections, geometry closing)."""
+    try:
+        problem.design(problem.from_unit(u)).validate()
+    except ValueError:
+        return False
+    return True
+
+
+def _design_of_experiments(problem: Problem, n: int, seed: int, start: FloatArray) -> FloatArray:
+    """``n`` space-filling points of the unit box whose designs can be built.
+
+    Much of a box of 18 variables is not a gear (walls below the minimum, axes that do not
+    close). A Latin hypercube of DOE_OVERSAMPLING·n points is drawn, the buildable ones kept,
+    and n of them chosen greedily by maximin distance (from the start design onward),
+    among those that also meet the geometry constraints when there are enough of them."""
+    candidates = qmc.LatinHypercube(d=problem.dimension, seed=seed).random(DOE_OVERSAMPLING * n)
+    valid = np.array([u for u in candidates if _valid(problem, u)])
+    # the geometry constraints are known without a drop: sample inside them if there is room
+    inside = np.array([bool(np.all(problem.geometry_margins(problem.from_unit(u)) >= 0.0)) for u in valid])
+    if inside.sum() >= n:
+        valid = valid[inside]
+    if len(valid) <= n:
+        return valid
+    chosen = [start]
+    distance = np.linalg.norm(valid - start, axis=1)
+    picked = []
+    for _ in range(n):
+        k = int(np.argmax(distance))
+        picked.append(valid[k])
+        chosen.append(valid[k])
+        distance = np.minimum(distance, np.linalg.norm(valid - valid[k], axis=1))
+    return np.array(picked)
+
+
+def _screen(run: _Run, models: list[Surrogate], known: FloatArray) -> list[FloatArray]:
+    """Candidates from multi-start SLSQP on the GP means (distinct from ``known``)."""
+    problem, settings = run.problem, run.settings
+    sigma = settings.feasibility_sigma
+    constraints = problem.metric_constraints
+    d = problem.dimension
+    h = 1e-4
+    memo: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+
+    def batch(points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Objective (n,) and pessimistic margins (n, m) at unit points (n, d)."""
+        predictions = [m.predict(points) for m in models]
+        objective = predictions[0][0]
+        margins = []
+        for c, (mean, std) in zip(constraints, predictions[1:]):
+            pessimistic = mean + sigma * std if math.isfinite(c.upper) else mean - sigma * std
+            margins.append(np.array([c.margin(float(v)) for v in pessimistic]))
+        geometry = np.array([problem.geometry_margins(problem.from_unit(p)) for p in points])
+        return objective, np.column_stack(margins + ([geometry] if geometry.size else []))
+
+    def at(u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Values and forward-difference derivatives at u: one batched GP call."""
+        key = np.asarray(u, float).tobytes()
+        if key not in memo:
+            points = np.vstack([u] + [u + h * e for e in np.eye(d)])
+            objective, margins = batch(points)
+            memo[key] = (np.concatenate([[objective[0]], (objective[1:] - objective[0]) / h]),
+                         np.vstack([margins[0], (margins[1:] - margins[0]) / h]))
+        return memo[key]
+
+    scale = abs(float(np.nanmedian(run.training_data()[1][:, 0]))) or 1.0
+    ranked = sorted((e for e in run.evaluator.history if e.ok), key=lambda e: (e.violation, e.objective))
+    starts = [problem.to_unit(e.x) for e in ranked[:max(1, settings.screening_starts // 2)]]
+    starts += list(run.rng.random((settings.screening_starts - len(starts), d)))
+    solutions = []
+    for u0 in starts:
+        result = minimize(
+            lambda u: at(u)[0][0] / scale, np.clip(u0, 0, 1), jac=lambda u: at(u)[0][1:] / scale, method="SLSQP",
+            bounds=[(0.0, 1.0)] * d,
+            constraints=[{"type": "ineq", "fun": lambda u: at(u)[1][0], "jac": lambda u: at(u)[1][1:].T}],
+            options={"maxiter": 100, "ftol": 1e-6},
+        )
+        u = np.clip(result.x, 0.0, 1.0)
+        objective, margins = batch(u[None, :])
+        if np.all(margins[0] >= -1e-6) and _valid(problem, u):
+            solutions.append((float(objective[0]), u))
+    solutions.sort(key=lambda s: s[0])
+    chosen: list[FloatArray] = []
+    for _, u in solutions:
+        existing = np.vstack([known] + chosen) if chosen else known
+        if np.min(np.linalg.norm(existing - u, axis=1)) > DEDUPE_DISTANCE:
+            chosen.append(u)
+        if len(chosen) == settings.infill_per_round:
+            break
+    return chosen
+
+
+def _measure_noise(run: _Run, u0: FloatArray, models: list[Surrogate] | None) -> float:
+    """Measure the simulation's numerical noise and choose the finite-difference step.
+
+    The outputs are probed at u0 and at ±1, ±2 NOISE_SPACING along a random direction; the
+    scatter about a parabola through them is the noise σ of each output (a drop with
+    skid friction is chaotic at the 0.5 % level: stick–slip of the skids). The step
+    h (unit box) is then chosen so that a forward difference moves each output by
+    FD_SIGNAL_TO_NOISE σ: h = FD_SIGNAL_TO_NOISE σ / |∇μ| with the gradient of the GP mean
+    at u0 (the median over the variables), the largest over the outputs, clipped to
+    FD_STEP_RANGE. Without surrogates the upper end of the range is used."""
+    problem = run.problem
+    direction = run.rng.normal(size=problem.dimension)
+    direction /= np.linalg.norm(direction)
+    offsets = np.array((0,) + NOISE_OFFSETS, dtype=float) * NOISE_SPACING
+    room = np.min(np.where(direction > 0, (1 - u0) / np.maximum(direction, 1e-12), u0 / np.maximum(-direction, 1e-12)))
+    if room < offsets.max():  # keep the probe inside the box
+        u0 = np.clip(u0 - direction * (offsets.max() - room), 0.0, 1.0)
+    results = run.evaluate([np.clip(u0 + t * direction, 0.0, 1.0) for t in offsets])
+    if not all(r.ok for r in results):
+        run.noise["fd_step"] = FD_STEP_RANGE[1]
+        return FD_STEP_RANGE[1]
+    steps = []
+    for j, name in enumerate(run.outputs()):
+        if j == 0:
+            values = np.array([r.objective for r in results])
+        else:
+            c = problem.metric_constraints[j - 1]
+            values = np.array([r.metric(c.metric, "max" if math.isfinite(c.upper) else "min") for r in results])
+        residual = values - np.polyval(np.polyfit(offsets, values, 2), offsets)
+        noise = float(np.sqrt(np.sum(residual**2) / (len(offsets) - 3)))
+        run.noise[f"{name}_noise"] = noise
+        if models is not None and noise > 0.0:
+            slope = float(np.median(np.abs(_gp_gradient(models[j], u0))))
+            if slope > 0.0:
+                steps.append(FD_SIGNAL_TO_NOISE * noise / slope)
+    step = float(np.clip(max(steps), *FD_STEP_RANGE)) if steps else FD_STEP_RANGE[1]
+    run.noise["fd_step"] = step
+    return step
+
+
+def _gp_gradient(model: Surrogate, u: FloatArray, h: float = 0.02) -> FloatArray:
+    """Central-difference gradient of a GP mean in the unit box."""
+    d = u.size
+    points = np.vstack([np.clip(u + h * e, 0, 1) for e in np.eye(d)] + [np.clip(u - h * e, 0, 1) for e in np.eye(d)])
+    mean, _ = model.predict(points)
+    spans = points[:d] - points[d:]
+    return (mean[:d] - mean[d:]) / np.maximum(np.diag(spans), 1e-12)
+
+
+def _sqp(run: _Run, u0: FloatArray, step: float, *, phase: str) -> Any:
+    """SLSQP on the real simulation; ``phase`` "feasibility" minimizes the violation."""
+    problem = run.problem
+    d = problem.dimension
+    cache: dict[tuple, tuple[float, FloatArray]] = {}
+    start = run.evaluate([u0])[0]
+    scale = abs(start.objective) if math.isfinite(start.objective) and start.objective != 0 else 1.0
+    last_good = {"f": 1.0, "m": None}
+
+    def values(result: DesignEvaluation) -> tuple[float, FloatArray]:
+        if not result.ok:  # a failed drop: worse than anything seen, every constraint violated
+            m = last_good["m"] if last_good["m"] is not None else np.zeros(len(start.margins))
+            return last_good["f"] + 1.0, m - 1.0
+        margins = result.margins
+        if phase == "feasibility":
+            return float(np.sum(np.minimum(margins, 0.0) ** 2)), margins
+        f = result.objective / scale
+        last_good.update(f=f, m=margins)
+        return f, margins
+
+    failed: set[tuple] = set()
+
+    def point(u: FloatArray) -> tuple[float, FloatArray]:
+        key = tuple(np.round(np.clip(u, 0, 1), 12))
+        if key not in cache:
+            result = run.evaluate([np.array(key)])[0]
+            cache[key] = values(result)
+            if not result.ok:
+                failed.add(key)
+        return cache[key]
+
+    def run_batch(points: list[FloatArray]) -> None:
+        todo = [tuple(np.round(p, 12)) for p in points]
+        todo = [k for k in dict.fromkeys(todo) if k not in cache]
+        for key, result in zip(todo, run.evaluate([np.array(k) for k in todo]) if todo else []):
+            cache[key] = values(result)
+            if not result.ok:
+                failed.add(key)
+
+    def gradients(u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Forward differences (backward at the upper bound); a component whose perturbed
+        drop fails is taken from the other side, or set to 0 if both fail."""
+        base = np.clip(u, 0.0, 1.0)
+        f0, m0 = point(base)
+        signs = np.where(base + step <= 1.0, 1.0, -1.0)
+        perturbed = [base + signs[i] * step * np.eye(d)[i] for i in range(d)]
+        run_batch(perturbed)
+        retry = [i for i, p in enumerate(perturbed) if tuple(np.round(p, 12)) in failed]
+        for i in retry:
+            signs[i] = -signs[i]
+            perturbed[i] = np.clip(base + signs[i] * step * np.eye(d)[i], 0.0, 1.0)
+        run_batch([perturbed[i] for i in retry])
+        grad_f = np.zeros(d)
+        grad_m = np.zeros((len(m0), d))
+        for i, p in enumerate(perturbed):
+            key = tuple(np.round(p, 12))
+            if key in failed or abs(p[i] - base[i]) < 1e-12:
+                continue
+            fi, mi = cache[key]
+            grad_f[i] = (fi - f0) / (p[i] - base[i])
+            grad_m[:, i] = (mi - m0) / (p[i] - base[i])
+        return grad_f, grad_m
+
+    # SLSQP stops when the objective changes less than ftol: not below the noise
+    noise = run.noise.get(f"{problem.objective}_noise", 0.0) / scale if phase == "objective" else 0.0
+    ftol = max(run.settings.sqp_tolerance, noise)
+    constraints = [] if phase == "feasibility" else [
+        {"type": "ineq", "fun": lambda u: point(u)[1], "jac": lambda u: gradients(u)[1]}
+    ]
+
+    def merit(u: FloatArray) -> float:
+        f, m = point(u)
+        return f + (0.0 if phase == "feasibility" else MERIT_PENALTY * float(np.sum(np.maximum(0.0, -m))))
+
+    # SLSQP has no trust region: on a noisy simulation its first steps can leap across the
+    # box. Each SLSQP call is confined to a box of ±TRUST_RADIUS around its start; when it
+    # stops on that box with a better merit, the next call starts there.
+    left = run.settings.sqp_iterations
+    u = np.clip(u0, 0.0, 1.0)
+    result: Any = None
+    while left > 0:
+        lower, upper = np.maximum(0.0, u - TRUST_RADIUS), np.minimum(1.0, u + TRUST_RADIUS)
+        done = {"n": 0}
+
+        def on_iteration(x: FloatArray) -> None:
+            done["n"] += 1
+            run.nit += 1
+            run.notify()
+            if phase == "feasibility" and point(x)[0] <= 0.0:
+                raise _Feasible(x)
+
+        try:
+            result = minimize(
+                lambda x: point(x)[0], u, jac=lambda x: gradients(x)[0], method="SLSQP",
+                bounds=list(zip(lower, upper)), constraints=constraints, callback=on_iteration,
+                options={"maxiter": left, "ftol": ftol},
+            )
+        except _Feasible as found:
+            return found
+        left -= max(1, done["n"])
+        u_new = np.clip(result.x, lower, upper)
+        on_box = bool(np.any((np.abs(u_new - lower) < 1e-6) & (lower > 0.0))
+                      or np.any((np.abs(u_new - upper) < 1e-6) & (upper < 1.0)))
+        if not (on_box and merit(u_new) < merit(u)):
+            break
+        u = u_new
+    return result
+
+
+class _Feasible(Exception):
+    def __init__(self, u: FloatArray) -> None:
+        super().__init__("feasible point found")
+        self.x = u
+        self.success = True
+        self.message = "feasible point found"
+
+
+def _sqp_start(run: _Run) -> DesignEvaluation:
+    """The evaluated design with the best L1 merit (objective scaled by the start's, plus
+    MERIT_PENALTY times the normalized violation)."""
+    ok = [d for d in run.evaluator.history if d.ok]
+    scale = abs(ok[0].objective) or 1.0
+    return min(ok, key=lambda d: d.objective / scale + MERIT_PENALTY * d.violation)
+
+
+def planned_evaluations(problem: Problem) -> int:
+    """Drops the pipeline plans (for the progress bar): DOE, infill, noise probe, SQP."""
+    s = problem.optimizer
+    d = problem.dimension
+    doe = (s.doe_size if s.doe_size is not None else 2 * d + 4) if s.surrogate else 0
+    infill = s.infill_rounds * s.infill_per_round if s.surrogate else 0
+    per_case = 1 + doe + infill + len(NOISE_OFFSETS) + s.sqp_iterations * (d + 2)
+    return per_case * len(problem.cases)
+
+
+def optimize(
+    problem: Problem,
+    *,
+    run_dir: str | Path | None = None,
+    workers: int | None = None,
+    executor: concurrent.futures.Executor | None = None,
+    callback: Callable[[OptimizationState], bool | None] | None = None,
+    budget: int | None = None,
+    progress: bool | Progress = False,
+) -> OptimizationResult:
+    """Optimize ``problem``: DOE → GP surrogates → screening → SQP on real drops.
+
+    Parameters
+    ----------
+    problem : Problem
+    run_dir : path, optional
+        Holds ``archive.sqlite``; a second call with the same directory resumes (no
+        finished evaluation is redone). Default: a temporary directory.
+    workers : int, optional
+        Local worker processes (default: the cores of this machine; 1 runs in-process).
+    executor : concurrent.futures.Executor, optional
+        Run evaluations there instead (e.g. ``distributed.Client(addr).get_executor()``).
+    callback : callable, optional
+        Called with an :class:`OptimizationState` after each stage and SQP iteration;
+        returning True (or raising StopIteration) stops the run with the best design so far.
+    budget : int, optional
+        Most new drops; the run stops with the best design so far when it is spent.
+    progress : bool or Progress
+        Show a progress bar on stderr.
+    """
+    import tempfile
+    import time
+
+    start_time = time.perf_counter()
+    if run_dir is None:
+        run_dir = tempfile.mkdtemp(prefix="mjgear-opt-")
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    bar = progress if isinstance(progress, Progress) else (
+        Progress(planned_evaluations(problem), problem.objective) if progress else None)
+    own_pool = None
+    if executor is None:
+        workers = default_workers() if workers is None else workers
+        if workers > 1:
+            own_pool = concurrent.futures.ProcessPoolExecutor(
+                max_workers=workers, mp_context=multiprocessing.get_context("forkserver"))
+            executor = own_pool
+    archive = Archive(run_dir / "archive.sqlite")
+    evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar)
+    run = _Run(problem, evaluator, callback)
+    message, finished = "", False
+    try:
+        _pipeline(run)
+        message, finished = run.message, True
+    except BudgetExhausted as stop:
+        message = f"stopped: {stop}"
+    except StopRequested as stop:
+        message = f"stopped: {stop}"
+    finally:
+        if own_pool is not None:
+            own_pool.shutdown(wait=True, cancel_futures=True)
+        if bar is not None:
+            bar.close()
+        archive.close()
+    best = evaluator.best
+    initial = next((d for d in evaluator.history), None)
+    if best is None or initial is None:
+        raise RuntimeError(f"no design could be evaluated ({message or 'every evaluation failed'}).")
+    metrics = None
+    if best.evaluations and best.evaluations[0].ok:
+        data = {k: v for k, v in best.evaluations[0].metrics.items() if not k.startswith("trace_")}
+        metrics = DropMetrics.from_dict(data) if problem.model == "drop" else None
+    if not best.feasible:
+        message = (message + "; " if message else "") + "no feasible design found"
+    return OptimizationResult(
+        x=best.x, fun=best.objective, success=finished and best.feasible, message=message, nit=run.nit,
+        nfev=evaluator.new_evaluations, nfev_cached=evaluator.cached_evaluations, design=problem.design(best.x),
+        metrics=metrics, initial=initial, best=best, history=run.records, accuracy=dict(run.accuracy),
+        noise=dict(run.noise), variables=problem.variables, wall_time=time.perf_counter() - start_time,
+    )
+
+
+def _pipeline(run: _Run) -> None:
+    problem, settings = run.problem, run.settings
+    run.message = ""
+    run.set_stage("start")
+    u_start = problem.to_unit(problem.x0)
+    run.evaluate([u_start])
+    run.notify()
+
+    fitted = False
+    models = None
+    if settings.surrogate:
+        run.set_stage("doe")
+        n_doe = settings.doe_size if settings.doe_size is not None else 2 * problem.dimension + 4
+        run.evaluate(list(_design_of_experiments(problem, n_doe, settings.seed, u_start)))
+        run.notify()
+    for round_index in range(settings.infill_rounds if settings.surrogate else 0):
+        if len(run.training_data()[0]) < 3:
+            break  # too few successful drops for a surrogate
+        fitted = True
+        run.set_stage(f"screening {round_index + 1}")
+        models = run.fit()
+        known = np.array([problem.to_unit(d.x) for d in run.evaluator.history])
+        candidates = _screen(run, models, known)
+        if not candidates:
+            break
+        run.evaluate(candidates)
+        run.notify()
+    if fitted:
+        models = run.fit()  # accuracy with the infill points included
+
+    best = run.evaluator.best
+    if best is None:
+        run.message = "every evaluation failed"
+        return
+    u_best = problem.to_unit(_sqp_start(run).x)
+    run.set_stage("noise")
+    step = settings.fd_step if settings.fd_step is not None else _measure_noise(run, u_best, models)
+    if settings.fd_step is not None:
+        run.noise["fd_step"] = step
+    if settings.sqp_iterations == 0:
+        run.message = "screening only (sqp_iterations = 0)"
+        return
+    if not best.feasible:
+        run.set_stage("feasibility")
+        _sqp(run, u_best, step, phase="feasibility")
+        u_best = problem.to_unit(_sqp_start(run).x)
+    run.set_stage("sqp")
+    result = _sqp(run, u_best, step, phase="objective")
+    run.message = f"SQP: {result.message}"
+    run.notify()
+
+
+# --------------------------------------------------------------------------- run directories
+def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, resume: bool) -> Problem:
+    """Set up (or reopen, ``resume``) a run directory and return its problem.
+
+    A new run copies the problem file to ``DIR/problem.toml`` and its resolved start design
+    to ``DIR/start_design.toml``; a resumed run reads both back, so it does not depend on
+    the working directory or on another run having changed since.
+    """
+    from mjgear.io import atomic_open
+    from mjgear.problem import load_problem
+
+    run_dir = Path(run_dir)
+    stored_problem, stored_start = run_dir / "problem.toml", run_dir / "start_design.toml"
+    if resume:
+        if not stored_problem.is_file() or not stored_start.is_file():
+            raise ValueError(f"--resume {run_dir}: not a run directory (no problem.toml and start_design.toml).")
+        return load_problem(stored_problem, start=GearDesign.from_toml(stored_start))
+    if problem_path is None:
+        raise ValueError("a problem file is needed (or --resume DIR).")
+    problem = load_problem(problem_path)
+    text = Path(problem_path).read_text(encoding="utf-8")
+    if stored_problem.is_file() and stored_problem.read_text(encoding="utf-8") != text:
+        raise ValueError(f"{run_dir} holds a run of another problem; choose another -o or use --resume {run_dir}.")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with atomic_open(stored_problem, "w", encoding="utf-8") as handle:
+        handle.write(text)
+    problem.start.to_toml(stored_start, notes=f"start design of {problem.name} (resolved from {problem_path})")
+    return problem
+
+
+def save_result(result: OptimizationResult, problem: Problem, run_dir: str | Path) -> list[Path]:
+    """Write ``best_design.toml`` (a GearDesign file for ``mjgear drop``) and ``result.json``."""
+    from mjgear.io import write_json
+
+    run_dir = Path(run_dir)
+    design = dataclasses.replace(result.design, name=f"{problem.name}-best")
+    best = run_dir / "best_design.toml"
+    design.to_toml(best, notes=f"best design of {problem.name}: {problem.objective} = {result.fun:.6g}, "
+                               f"feasible = {result.best.feasible}")
+    out = write_json(run_dir / "result.json", {"problem": problem.to_dict(), "result": result.to_dict()})
+    return [best, out]

@@ -1,0 +1,460 @@
+"""Optimization problems: what is varied, what is dropped, what is minimized and what must hold.
+
+A problem is read from a TOML file (``data/problems/`` holds the paper's four tasks)::
+
+    name = "task1-2025kg-n_min"
+    formulation = "n_min"              # or "strain_uniformity" (then n_max = 3.5), or give [objective]
+    start = "reference"                # "reference", a design TOML, or { run = "out/task3" }
+    model = "drop"                     # the evaluation: "drop" (MuJoCo) or "analytic" (tests)
+
+    [fixed]                            # overrides of the start design [SI]
+    mass = 2025.0
+
+    [variables]
+    names = "paper"                    # the paper's 18, or a list of GearDesign parameters
+    bounds = { tread = [1.8, 2.6] }    # optional; default: PAPER_VARIABLE_BOUNDS for "paper",
+                                       # else the parameter table's range
+
+    [[cases]]                          # one or more drops (DropCase fields); default: DropCase()
+    sink_speed = 2.0
+
+    [[constraints]]                    # on metrics (worst over the cases) or on the geometry
+    metric = "clearance"
+    min = 0.370
+    [[constraints]]
+    expression = "tread * height"
+    max = 1.0
+
+    [optimizer]                        # pipeline sizes (see OptimizerSettings)
+    doe_size = 36
+
+Both formulations carry the paper's constraint set (``PAPER_CONSTRAINTS``). With several
+drop cases the objective and every ``max`` constraint take the largest value over the
+cases, every ``min`` constraint the smallest. Unknown keys and names are errors that list
+the valid ones.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import math
+import operator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from mjgear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
+from mjgear.geometry import ModelSettings
+from mjgear.metrics import DropMetrics
+from mjgear.simulate import DropCase
+
+FloatArray = npt.NDArray[np.float64]
+
+METRICS: tuple[str, ...] = DropMetrics.SCALARS
+"""Metric names usable as objective or constraint (DESIGN.md §5)."""
+MODELS: tuple[str, ...] = ("drop", "analytic")
+FORMULATIONS: tuple[str, ...] = ("n_min", "strain_uniformity")
+DEFAULT_N_MAX = 3.5
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``value(metric or expression) <= upper`` or ``>= lower``.
+
+    Attributes
+    ----------
+    metric : str
+        A drop metric name (empty for a geometry constraint).
+    expression : str
+        A product/sum of design parameters, e.g. ``"tread * height"`` (empty for a metric).
+    lower, upper : float
+        Bounds in SI units (±inf when absent).
+    """
+
+    metric: str = ""
+    expression: str = ""
+    lower: float = -math.inf
+    upper: float = math.inf
+
+    @property
+    def label(self) -> str:
+        what = self.metric or self.expression
+        return f"{what} ≥ {self.lower:g}" if math.isfinite(self.lower) else f"{what} ≤ {self.upper:g}"
+
+    @property
+    def scale(self) -> float:
+        """Normalization of the margin: |bound| (1 when the bound is 0)."""
+        bound = self.lower if math.isfinite(self.lower) else self.upper
+        return abs(bound) if bound != 0.0 else 1.0
+
+    def margin(self, value: float) -> float:
+        """Normalized margin, ≥ 0 when satisfied: (upper − v)/scale or (v − lower)/scale."""
+        if not math.isfinite(value):
+            return -math.inf
+        if math.isfinite(self.lower):
+            return (value - self.lower) / self.scale
+        return (self.upper - value) / self.scale
+
+
+PAPER_CONSTRAINTS: tuple[Constraint, ...] = (
+    Constraint(metric="clearance", lower=0.370),
+    Constraint(metric="delta_deflection", upper=0.025),
+    Constraint(metric="max_strain", upper=0.022),
+    Constraint(expression="tread * height", upper=1.0),
+)
+"""The paper's constraint set (DESIGN.md §7–8): clearance ≥ 370 mm, Δδ ≤ 25 mm,
+ε_max ≤ 22,000 µε, tread × height ≤ 1.0 m²."""
+
+
+@dataclass(frozen=True)
+class OptimizerSettings:
+    """Sizes and knobs of the pipeline (mjgear.optimize).
+
+    Attributes
+    ----------
+    doe_size : int or None
+        Latin-hypercube points (the start design is added); None: 2·d + 4.
+    infill_rounds, infill_per_round : int
+        Surrogate screening rounds and candidates verified by real drops per round.
+    screening_starts : int
+        SLSQP starts on the GP means per round.
+    feasibility_sigma : float
+        GP constraint means must hold by this many standard deviations during screening.
+    sqp_iterations : int
+        Most SLSQP iterations on the real simulation.
+    sqp_tolerance : float
+        SLSQP ``ftol`` on the normalized objective.
+    fd_step : float or None
+        Finite-difference step in unit-box coordinates; None: from the measured noise.
+    seed : int
+    surrogate : bool
+        False skips the design of experiments and the screening: plain SQP on the real
+        simulation from the start design (the ablation baseline).
+    """
+
+    doe_size: int | None = None
+    infill_rounds: int = 5
+    infill_per_round: int = 2
+    screening_starts: int = 12
+    feasibility_sigma: float = 1.0
+    sqp_iterations: int = 4
+    sqp_tolerance: float = 1e-4
+    fd_step: float | None = None
+    seed: int = 1
+    surrogate: bool = True
+
+    def __post_init__(self) -> None:
+        from mjgear._validation import check_range
+
+        if self.doe_size is not None:
+            check_range(doe_size=self.doe_size, low=2, high=10000)
+        check_range(infill_rounds=self.infill_rounds, low=0, high=100)
+        check_range(infill_per_round=self.infill_per_round, low=1, high=100)
+        check_range(screening_starts=self.screening_starts, low=1, high=1000)
+        check_range(feasibility_sigma=self.feasibility_sigma, low=0.0, high=10.0)
+        check_range(sqp_iterations=self.sqp_iterations, low=0, high=1000)
+        check_range(sqp_tolerance=self.sqp_tolerance, low=0.0, low_inclusive=False, high=1.0)
+        if self.fd_step is not None:
+            check_range(fd_step=self.fd_step, low=1e-8, high=0.5)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A design optimization problem (see the module docstring for the file format).
+
+    Attributes
+    ----------
+    name : str
+    start : GearDesign
+        Start design with the fixed overrides applied.
+    variables : tuple of str
+    lower, upper : ndarray
+        Bounds of the variables [SI].
+    cases : tuple of DropCase
+    objective : str
+        Metric minimized (worst over the cases).
+    constraints : tuple of Constraint
+    model : {"drop", "analytic"}
+    settings : ModelSettings
+        Discretization of the drop model.
+    optimizer : OptimizerSettings
+    source : str
+        Where the problem was read from.
+    """
+
+    name: str
+    start: GearDesign
+    variables: tuple[str, ...]
+    lower: FloatArray = field(repr=False)
+    upper: FloatArray = field(repr=False)
+    cases: tuple[DropCase, ...] = (DropCase(),)
+    objective: str = "load_factor"
+    constraints: tuple[Constraint, ...] = PAPER_CONSTRAINTS
+    model: str = "drop"
+    settings: ModelSettings = ModelSettings()
+    optimizer: OptimizerSettings = OptimizerSettings()
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model must be one of {', '.join(MODELS)}; got {self.model!r}.")
+        _check_metric("objective", self.objective)
+        for c in self.constraints:
+            if c.metric:
+                _check_metric("constraints.metric", c.metric)
+            else:
+                evaluate_expression(c.expression, self.start)  # names checked here
+        if not self.cases:
+            raise ValueError("cases: a problem needs at least one drop case.")
+        if self.lower.shape != (len(self.variables),) or self.upper.shape != (len(self.variables),):
+            raise ValueError("lower and upper must have one value per variable.")
+
+    @property
+    def dimension(self) -> int:
+        return len(self.variables)
+
+    @property
+    def metric_constraints(self) -> tuple[Constraint, ...]:
+        return tuple(c for c in self.constraints if c.metric)
+
+    @property
+    def geometry_constraints(self) -> tuple[Constraint, ...]:
+        return tuple(c for c in self.constraints if c.expression)
+
+    # ----------------------------------------------------------- unit box
+    def to_unit(self, x: npt.ArrayLike) -> FloatArray:
+        """Design-variable values [SI] → unit box [0, 1]^d."""
+        return (np.asarray(x, dtype=float) - self.lower) / (self.upper - self.lower)
+
+    def from_unit(self, u: npt.ArrayLike) -> FloatArray:
+        """Unit box → design-variable values [SI] (clipped to the bounds)."""
+        return self.lower + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * (self.upper - self.lower)
+
+    def design(self, x: npt.ArrayLike) -> GearDesign:
+        """The design at variable values ``x`` [SI] (raises ValueError if it is invalid)."""
+        return self.start.from_vector(list(self.variables), x)
+
+    @property
+    def x0(self) -> FloatArray:
+        """Variables of the start design, clipped into the bounds."""
+        return np.clip(self.start.to_vector(list(self.variables)), self.lower, self.upper)
+
+    def geometry_margins(self, x: npt.ArrayLike) -> FloatArray:
+        """Normalized margins of the geometry constraints at ``x`` (no simulation)."""
+        values = dict(zip(self.variables, np.asarray(x, dtype=float)))
+        base = {n: getattr(self.start, n) for n in PARAMETER_TABLE}
+        base.update(values)
+        return np.array([c.margin(_evaluate(c.expression, base)) for c in self.geometry_constraints])
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "start": self.start.to_dict(),
+            "variables": {n: [float(a), float(b)] for n, a, b in zip(self.variables, self.lower, self.upper)},
+            "cases": [c.to_dict() for c in self.cases],
+            "objective": self.objective,
+            "constraints": [dataclasses.asdict(c) for c in self.constraints],
+            "model": self.model,
+            "settings": dataclasses.asdict(self.settings),
+            "optimizer": dataclasses.asdict(self.optimizer),
+            "source": self.source,
+        }
+
+
+# --------------------------------------------------------------------------- expressions
+_OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+              ast.Pow: operator.pow}
+
+
+def _evaluate(expression: str, values: dict[str, float]) -> float:
+    try:
+        tree = ast.parse(expression, mode="eval")
+    except SyntaxError as error:
+        raise ValueError(f"constraints.expression {expression!r} is not an arithmetic expression: {error.msg}.") from error
+
+    def walk(node: ast.AST) -> float:
+        if isinstance(node, ast.Expression):
+            return walk(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name):
+            if node.id not in values:
+                raise ValueError(
+                    f"constraints.expression {expression!r}: unknown parameter {node.id!r}; valid parameters are "
+                    f"{', '.join(PARAMETER_TABLE)}."
+                )
+            return float(values[node.id])
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
+            return _OPERATORS[type(node.op)](walk(node.left), walk(node.right))
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+            return -walk(node.operand)
+        raise ValueError(f"constraints.expression {expression!r}: only numbers, parameter names and + - * / ** are allowed.")
+
+    return walk(tree)
+
+
+def evaluate_expression(expression: str, design: GearDesign) -> float:
+    """Value of a geometry expression (design parameters, + − × ÷ and powers) for ``design`` [SI]."""
+    return _evaluate(expression, {n: getattr(design, n) for n in PARAMETER_TABLE})
+
+
+def _check_metric(key: str, name: str) -> None:
+    if name not in METRICS:
+        raise ValueError(f"{key}: unknown metric {name!r}; valid metrics are {', '.join(METRICS)}.")
+
+
+# --------------------------------------------------------------------------- formulations
+def formulation(kind: str, *, n_max: float = DEFAULT_N_MAX) -> tuple[str, tuple[Constraint, ...]]:
+    """Objective and constraints of the paper's formulations.
+
+    ``n_min``: minimize load_factor under PAPER_CONSTRAINTS. ``strain_uniformity``: minimize
+    strain_variation under PAPER_CONSTRAINTS and load_factor ≤ ``n_max``.
+    """
+    if kind == "n_min":
+        return "load_factor", PAPER_CONSTRAINTS
+    if kind == "strain_uniformity":
+        return "strain_variation", PAPER_CONSTRAINTS + (Constraint(metric="load_factor", upper=n_max),)
+    raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {kind!r}.")
+
+
+# --------------------------------------------------------------------------- TOML
+_TOP_KEYS = ("name", "formulation", "n_max", "start", "model", "fixed", "variables", "cases", "objective",
+             "constraints", "optimizer", "settings")
+
+
+def _check_keys(where: str, data: dict, allowed: tuple[str, ...] | list[str]) -> None:
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {unknown}; valid keys are {', '.join(allowed)}.")
+
+
+def _constraint_from(where: str, entry: dict) -> Constraint:
+    _check_keys(where, entry, ("metric", "expression", "min", "max"))
+    if ("metric" in entry) == ("expression" in entry):
+        raise ValueError(f"{where}: give exactly one of 'metric' or 'expression'.")
+    if ("min" in entry) == ("max" in entry):
+        raise ValueError(f"{where}: give exactly one of 'min' or 'max'.")
+    return Constraint(
+        metric=str(entry.get("metric", "")), expression=str(entry.get("expression", "")),
+        lower=float(entry.get("min", -math.inf)), upper=float(entry.get("max", math.inf)),
+    )
+
+
+def resolve_start(spec: Any, base_dir: Path) -> GearDesign:
+    """The start design of a problem: "reference", a design TOML path, or {run = DIR}
+    (the best design of another run: DIR/best_design.toml). Relative paths are tried
+    against the working directory, then the problem file's folder."""
+    if spec is None or spec == "reference":
+        return GearDesign.reference()
+    if isinstance(spec, dict):
+        _check_keys("start", spec, ("run", "design"))
+        if "run" in spec:
+            run_dir = _find(Path(spec["run"]), base_dir)
+            path = run_dir / "best_design.toml"
+            if not path.is_file():
+                raise ValueError(f"start.run = {spec['run']!r}: {path} does not exist; run that problem first.")
+            return GearDesign.from_toml(path)
+        spec = spec.get("design", "reference")
+        return resolve_start(spec, base_dir)
+    if isinstance(spec, str):
+        return GearDesign.from_toml(_find(Path(spec), base_dir))
+    raise ValueError(f"start must be 'reference', a design file or {{ run = DIR }}; got {spec!r}.")
+
+
+def _find(path: Path, base_dir: Path) -> Path:
+    if path.is_absolute() or path.exists():
+        return path
+    return base_dir / path
+
+
+def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir: Path | None = None,
+                      start: GearDesign | None = None) -> Problem:
+    """A Problem from parsed TOML (see the module docstring); ``start`` overrides the file's start."""
+    base_dir = base_dir or Path.cwd()
+    _check_keys(source, data, _TOP_KEYS)
+    design = start if start is not None else resolve_start(data.get("start", "reference"), base_dir)
+    fixed = data.get("fixed", {})
+    if not isinstance(fixed, dict):
+        raise ValueError(f"{source}: [fixed] must be a table of parameter = value.")
+    for name in fixed:
+        if name not in PARAMETER_TABLE and name not in ("attachment", "material", "skid_material", "name"):
+            raise ValueError(f"fixed: unknown parameter {name!r}; valid parameters are {', '.join(PARAMETER_TABLE)}.")
+    design = dataclasses.replace(design, **fixed)
+
+    variables_spec = data.get("variables", {"names": "paper"})
+    _check_keys("variables", variables_spec, ("names", "bounds"))
+    names = variables_spec.get("names", "paper")
+    paper = names == "paper"
+    names = paper_design_variables() if paper else list(names)
+    for name in names:
+        if name not in PARAMETER_TABLE:
+            raise ValueError(f"variables.names: unknown parameter {name!r}; valid parameters are {', '.join(PARAMETER_TABLE)}.")
+    if len(set(names)) != len(names):
+        raise ValueError(f"variables.names: repeated names in {names}.")
+    bounds = {n: (PAPER_VARIABLE_BOUNDS if paper else DESIGN_BOUNDS)[n] for n in names}
+    for name, pair in variables_spec.get("bounds", {}).items():
+        if name not in bounds:
+            raise ValueError(f"variables.bounds: {name!r} is not a variable; variables are {', '.join(names)}.")
+        low, high = (float(v) for v in pair)
+        table_low, table_high = DESIGN_BOUNDS[name]
+        if not table_low <= low < high <= table_high:
+            raise ValueError(
+                f"variables.bounds.{name} must satisfy {table_low:g} ≤ low < high ≤ {table_high:g} "
+                f"{PARAMETER_TABLE[name].unit}; got [{low:g}, {high:g}]."
+            )
+        bounds[name] = (low, high)
+
+    kind = data.get("formulation")
+    if kind is not None:
+        if kind not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {kind!r}.")
+        objective, constraints = formulation(kind, n_max=float(data.get("n_max", DEFAULT_N_MAX)))
+    else:
+        if "n_max" in data:
+            raise ValueError("n_max is only used with formulation = \"strain_uniformity\".")
+        objective, constraints = "load_factor", PAPER_CONSTRAINTS
+    if "objective" in data:
+        entry = data["objective"]
+        entry = {"metric": entry} if isinstance(entry, str) else entry
+        _check_keys("objective", entry, ("metric",))
+        objective = str(entry["metric"])
+    if "constraints" in data:
+        extra = [_constraint_from(f"constraints[{i}]", e) for i, e in enumerate(data["constraints"])]
+        keys = {(c.metric, c.expression) for c in extra}
+        constraints = tuple(c for c in constraints if (c.metric, c.expression) not in keys) + tuple(extra)
+
+    cases = []
+    for i, entry in enumerate(data.get("cases", [{}])):
+        allowed = [f.name for f in dataclasses.fields(DropCase)]
+        _check_keys(f"cases[{i}]", entry, allowed)
+        cases.append(DropCase(**entry))
+    optimizer = data.get("optimizer", {})
+    _check_keys("optimizer", optimizer, [f.name for f in dataclasses.fields(OptimizerSettings)])
+    settings = data.get("settings", {})
+    _check_keys("settings", settings, [f.name for f in dataclasses.fields(ModelSettings)])
+    return Problem(
+        name=str(data.get("name", Path(source).stem)),
+        start=design,
+        variables=tuple(names),
+        lower=np.array([bounds[n][0] for n in names]),
+        upper=np.array([bounds[n][1] for n in names]),
+        cases=tuple(cases),
+        objective=objective,
+        constraints=tuple(constraints),
+        model=str(data.get("model", "drop")),
+        settings=ModelSettings(**settings),
+        optimizer=OptimizerSettings(**optimizer),
+        source=source,
+    )
+
+
+def load_problem(path: str | Path, *, start: GearDesign | None = None) -> Problem:
+    """Read a problem TOML file (errors name the file and the offending key)."""
+    from mjgear.io import read_toml
+
+    path = Path(path)
+    return problem_from_dict(read_toml(path), source=str(path), base_dir=path.parent, start=start)
