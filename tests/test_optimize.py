@@ -6,7 +6,6 @@ constrained optimum is known in closed form; one runs the whole pipeline on real
 
 from __future__ import annotations
 
-import math
 import multiprocessing
 import os
 import signal
