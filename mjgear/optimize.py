@@ -218,13 +218,16 @@ class _Run:
     def outputs(self) -> list[str]:
         return [self.problem.objective] + [c.metric for c in self.problem.metric_constraints]
 
+    def output_values(self, d: DesignEvaluation) -> list[float]:
+        """The outputs of ``outputs()`` for one design: the objective, then each metric
+        constraint's worst value over the cases (largest for ≤, smallest for ≥)."""
+        return [d.objective] + [d.metric(c.metric, "max" if math.isfinite(c.upper) else "min")
+                                for c in self.problem.metric_constraints]
+
     def training_data(self) -> tuple[FloatArray, FloatArray]:
         usable = [d for d in self.evaluator.history if d.ok]
         u = np.array([self.problem.to_unit(d.x) for d in usable])
-        y = np.array([[d.metric(self.problem.objective)]
-                      + [d.metric(c.metric, "max" if math.isfinite(c.upper) else "min")
-                         for c in self.problem.metric_constraints] for d in usable])
-        return u, y
+        return u, np.array([self.output_values(d) for d in usable])
 
     def fit(self) -> list[Surrogate]:
         u, y = self.training_data()
@@ -354,12 +357,9 @@ def _measure_noise(run: _Run, u0: FloatArray, models: list[Surrogate] | None) ->
         run.noise["fd_step"] = FD_STEP_RANGE[1]
         return FD_STEP_RANGE[1]
     steps = []
+    table = np.array([run.output_values(r) for r in results])
     for j, name in enumerate(run.outputs()):
-        if j == 0:
-            values = np.array([r.objective for r in results])
-        else:
-            c = problem.metric_constraints[j - 1]
-            values = np.array([r.metric(c.metric, "max" if math.isfinite(c.upper) else "min") for r in results])
+        values = table[:, j]
         residual = values - np.polyval(np.polyfit(offsets, values, 2), offsets)
         noise = float(np.sqrt(np.sum(residual**2) / (len(offsets) - 3)))
         run.noise[f"{name}_noise"] = noise
