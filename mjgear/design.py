@@ -78,8 +78,8 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("rear_diameter_4", "m", 0.0718, 0.050, 0.120, "rear member outer diameter at the skid"),
     Parameter("inner_diameter", "m", 0.0635, 0.030, 0.110, "inner diameter shared by both cross members"),
     # rear reinforcement sleeve, centred on the rear member
-    Parameter("rear_sleeve_length", "m", 0.46, 0.0, 1.20, "total length of the riveted sleeve on the rear centre"),
-    Parameter("rear_sleeve_thickness", "m", 0.003, 0.0, 0.015, "wall thickness of the rear sleeve"),
+    Parameter("rear_sleeve_length", "m", 0.60, 0.0, 1.20, "total length of the riveted sleeve on the rear centre"),
+    Parameter("rear_sleeve_thickness", "m", 0.002, 0.0, 0.015, "wall thickness of the rear sleeve"),
     # skids
     Parameter("skid_outer_diameter", "m", 0.076, 0.040, 0.120, "skid tube outer diameter"),
     Parameter("skid_inner_diameter", "m", 0.068, 0.020, 0.110, "skid tube inner diameter"),

@@ -25,6 +25,7 @@ import numpy as np
 from mjgear.archive import Archive, Evaluation, evaluation_key
 from mjgear.design import GearDesign
 from mjgear.geometry import ModelSettings
+from mjgear.metrics import METRICS_VERSION
 from mjgear.problem import Problem
 from mjgear.simulate import DropCase, SimulationError
 
@@ -264,7 +265,7 @@ class Evaluator:
                 continue
             design_dict = design.to_dict()
             for case in self._cases:
-                jobs.append((i, evaluation_key(self.problem.model, design_dict, case, self._settings), design_dict, case))
+                jobs.append((i, evaluation_key(self.problem.model, design_dict, case, {**self._settings, "metrics_version": METRICS_VERSION}), design_dict, case))
         found: dict[str, Evaluation] = {}
         missing: list[tuple[int, str, dict, dict]] = []
         for job in jobs:

@@ -221,6 +221,18 @@ class HingeLaw:
         """Rotation at the failure curvature, θ_f = κ_f l [rad]."""
         return self.rotation_step * (self.n_points - 1)
 
+    def backbone_outer_strain(self, flexibility: npt.ArrayLike | None = None) -> FloatArray:
+        """Outer-fibre material strain at each backbone sample [-], shape (n_hinges, n_points).
+
+        The strain of a hinge loaded monotonically from the virgin state to the table's
+        moment ``moment_table[:, j]``. With a bend flexibility factor k the material
+        rotation is θ/k + (1 − 1/k) θ_p (as in :func:`mjgear.simulate.hinge_strain`).
+        """
+        k = np.ones(self.n_hinges) if flexibility is None else np.asarray(flexibility, dtype=float)
+        rotation = np.arange(self.n_points)[None, :] * self.rotation_step[:, None]
+        material = rotation / k[:, None] + (1.0 - 1.0 / k[:, None]) * self.plastic_table
+        return material / self.lengths[:, None] * self.outer_radius[:, None]
+
     def initial_state(self) -> HingeState:
         """A virgin state for these hinges."""
         return HingeState.zeros(self.n_hinges)

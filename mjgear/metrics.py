@@ -19,6 +19,10 @@ from mjgear.simulate import RESIDUAL_WINDOW, DropHistory
 
 FloatArray = npt.NDArray[np.float64]
 
+METRICS_VERSION = 2
+"""Version of the metric definitions, part of an optimization archive's keys so that drops
+archived under an older definition are not reused (2: max_strain and the strain
+distributions include the strains recovered at element edges)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 
@@ -66,10 +70,13 @@ class DropMetrics:
     residual_deflection_fwd, residual_deflection_rear : float
         Attachment deflection relative to the skids once unloaded [m] (nan without unloading).
     strain_fwd, strain_rear : ndarray
-        Max over time of the outer-fibre bending strain at each hinge of the left half,
-        centre to skid [-]; ``strain_fwd_arc_length`` / ``strain_rear_arc_length`` [m].
+        Max over time of the outer-fibre bending strain along the left half, centre to
+        skid [-], at each hinge and at each element edge (recovered from the moment,
+        :func:`edge_strains`), sorted by ``strain_fwd_arc_length`` /
+        ``strain_rear_arc_length`` [m].
     max_strain : float
-        Largest of all hinges' strains [-].
+        Largest strain of all hinges and element edges [-] (in practice at a sleeve
+        end, from the edge recovery).
     strain_average : float
         ε_AVE = (∫_FWD ε dl + ∫_REAR ε dl) / (L_FWD + L_REAR) over both full members [-].
     strain_variation : float
@@ -153,6 +160,116 @@ def deflections(history: DropHistory) -> tuple[FloatArray, FloatArray]:
     return 0.5 * (drop[:, 0] + drop[:, 1]), drop[:, 2]
 
 
+@dataclass(frozen=True, eq=False)
+class EdgeStrains:
+    """Peak strains recovered at the interior element edges of every member.
+
+    Attributes
+    ----------
+    member : ndarray of str, shape (n_edges,)
+    arc_length : ndarray, shape (n_edges,)
+        Edge position along its member [m].
+    hinges : ndarray of int, shape (n_edges, 2)
+        The hinges on either side (lower, higher arc length; −1 at a member end).
+    peak_moment : ndarray, shape (n_edges,)
+        Max over the rows given of the bending moment at the edge [N·m].
+    strain : ndarray, shape (n_edges,)
+        Outer-fibre strain that moment gives on the weaker side's backbone [-].
+    """
+
+    member: npt.NDArray[np.str_] = field(repr=False)
+    arc_length: FloatArray = field(repr=False)
+    hinges: npt.NDArray[np.intp] = field(repr=False)
+    peak_moment: FloatArray = field(repr=False)
+    strain: FloatArray = field(repr=False)
+
+
+def _element_edges(history: DropHistory) -> tuple[list[str], list[float], list[tuple[int, int]], list[tuple[int, int, float, float]]]:
+    """Every element edge of every member (member ends included) with its side hinges
+    (−1 where there is none) and the lines (a, b, w_a, w_b) that give its moment
+    w_a M_a + w_b M_b."""
+    members, positions, sides, lines = [], [], [], []
+    names = history.hinge_member.astype(str)
+    s, length = history.hinge_arc_length, history.hinge_length
+    for name in dict.fromkeys(names):
+        index = np.flatnonzero(names == name)
+        index_sorted = index[np.argsort(s[index])]
+        ends = [s[h] - 0.5 * length[h] for h in index_sorted] + [s[index_sorted[-1]] + 0.5 * length[index_sorted[-1]]]
+        n = index_sorted.size
+        for i, edge in enumerate(ends):
+            below = int(index_sorted[i - 1]) if i >= 1 else -1
+            above = int(index_sorted[i]) if i < n else -1
+            edge_id = len(members)
+            members.append(name)
+            positions.append(float(edge))
+            sides.append((below, above))
+
+            def line(a: int, b: int) -> None:
+                # the line through hinges a and b, evaluated at the edge
+                wb = (edge - s[a]) / (s[b] - s[a])
+                lines.append((edge_id, a, b, 1.0 - wb, wb))
+
+            if below >= 0 and above >= 0:
+                line(below, above)  # interpolation
+            if i >= 2:
+                line(int(index_sorted[i - 2]), below)  # from below
+            if i + 1 < n:
+                line(above, int(index_sorted[i + 1]))  # from above
+            if n == 1:
+                lines.append((edge_id, int(index_sorted[0]), int(index_sorted[0]), 1.0, 0.0))
+    return members, positions, sides, lines
+
+
+def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None) -> EdgeStrains:
+    """Peak strains at element edges, recovered from the moment (pure post-processing).
+
+    A hinge's strain is its element's mean curvature. Where the moment varies along
+    an element the curvature peaks at the element's ends, most of all where an
+    element ends at a step of section (a sleeve end): there the lumped strain falls
+    short of the beam's by the moment gradient over half an element, on the steep
+    plastic branch, and it converges only to first order with the element length
+    (reference drop: +9.3 % when the elements are halved).
+
+    The moment converges fast: it follows from equilibrium, and between load points
+    it varies linearly along a member. At each element edge the moment history is
+    taken as the largest of the linear interpolation between the two hinges beside
+    it and the linear extrapolations from the two hinges on either side (exact for
+    a piecewise-linear moment, with its kinks at the loads, which sit on edges);
+    member ends take the one-sided extrapolation. Its max over time is turned into
+    the outer-fibre strain by each adjacent hinge's monotonic backbone, and the
+    larger (the weaker section) is the edge's strain: the Bernoulli beam's strain
+    at that section, exact for loading that is monotonic up to the peak (the drop is
+    one loading cycle; isotropic hardening gives the same peak for a reversal).
+
+    Parameters
+    ----------
+    history : DropHistory
+    rows : ndarray of bool, optional
+        Samples to take the max over (default: the impact phase).
+    """
+    rows = history.phase == 0 if rows is None else rows
+    members, positions, sides, lines = _element_edges(history)
+    side = np.array(sides, dtype=np.intp).reshape(-1, 2)
+    if not lines:
+        empty = np.zeros(0)
+        return EdgeStrains(np.array([], dtype=str), empty, side, empty, empty)
+    line = np.array(lines)
+    edge_of_line = line[:, 0].astype(np.intp)
+    a, b = line[:, 1].astype(np.intp), line[:, 2].astype(np.intp)
+    moment = history.moment[rows]
+    along = np.maximum(line[:, 3] * moment[:, a] + line[:, 4] * moment[:, b], 0.0).max(axis=0)
+    peak = np.zeros(len(members))
+    np.maximum.at(peak, edge_of_line, along)
+    strain = np.zeros(peak.size)
+    for e in range(peak.size):
+        for h in side[e]:
+            if h >= 0:
+                table = np.maximum.accumulate(history.backbone_moment[h])
+                # beyond the table's last moment the section has failed: its last strain
+                strain[e] = max(strain[e], float(np.interp(peak[e], table, history.backbone_strain[h])))
+    return EdgeStrains(np.array(members), np.array(positions), side, peak, strain)
+
+
 def strain_statistics(history: DropHistory, peak_strain: FloatArray) -> tuple[float, float]:
     """(ε_AVE, f_Δε) of DESIGN.md §5 from each hinge's max-over-time strain [-]."""
     lengths = history.hinge_length
@@ -173,8 +290,16 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     d_fwd, d_rear = deflections(history)
     peak_strain = history.strain[impact].max(axis=0)
     average, variation = strain_statistics(history, peak_strain)
-    left = {p: _member_mask(history, f"{p}_L") for p in ("fwd", "rear")}
-    order = {p: np.argsort(history.hinge_arc_length[left[p]]) for p in left}
+    edges = edge_strains(history, impact)
+    distribution = {}
+    for p in ("fwd", "rear"):
+        hinge = _member_mask(history, f"{p}_L")
+        edge = np.char.startswith(edges.member.astype(str), f"{p}_L")
+        s = np.concatenate([history.hinge_arc_length[hinge], edges.arc_length[edge]])
+        e = np.concatenate([peak_strain[hinge], edges.strain[edge]])
+        order = np.argsort(s, kind="stable")
+        distribution[p] = (s[order], e[order])
+    max_strain = max(float(peak_strain.max()), float(edges.strain.max()) if edges.strain.size else 0.0)
     residual_fwd = residual_rear = math.nan
     unloading = history.phase == 1
     if unloading.any():
@@ -199,11 +324,11 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         clearance=float(history.belly_height.min()),
         residual_deflection_fwd=residual_fwd,
         residual_deflection_rear=residual_rear,
-        strain_fwd=peak_strain[left["fwd"]][order["fwd"]],
-        strain_rear=peak_strain[left["rear"]][order["rear"]],
-        strain_fwd_arc_length=history.hinge_arc_length[left["fwd"]][order["fwd"]],
-        strain_rear_arc_length=history.hinge_arc_length[left["rear"]][order["rear"]],
-        max_strain=float(peak_strain.max()),
+        strain_fwd=distribution["fwd"][1],
+        strain_rear=distribution["rear"][1],
+        strain_fwd_arc_length=distribution["fwd"][0],
+        strain_rear_arc_length=distribution["rear"][0],
+        max_strain=max_strain,
         strain_average=average,
         strain_variation=variation,
         efficiency=efficiency,

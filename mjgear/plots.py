@@ -176,11 +176,14 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     peak = int(np.argmax(np.where(impact, force, -np.inf)))
     instants = [(peak, f"at peak load, {t[peak]:.0f} ms"), (int(np.flatnonzero(impact)[-1]), "end of impact")]
-    for axis, prefix, name in ((axes[0], "fwd_L", "forward"), (axes[1], "rear_L", "rear")):
+    distributions = ((m.strain_fwd_arc_length, m.strain_fwd), (m.strain_rear_arc_length, m.strain_rear))
+    for axis, prefix, name, (s_peak, strain_peak) in zip(axes, ("fwd_L", "rear_L"), ("forward", "rear"), distributions):
         mask = h.hinge_member == prefix
         s = h.hinge_arc_length[mask]
         order = np.argsort(s)
-        axis.plot(s[order] * MM_PER_M, h.strain[impact][:, mask].max(axis=0)[order] * MICROSTRAIN_PER_STRAIN, "o-", label="max over time")
+        axis.plot(s_peak * MM_PER_M, strain_peak * MICROSTRAIN_PER_STRAIN, "-", color="C0", label="max over time (hinges and element edges)")
+        axis.plot(s[order] * MM_PER_M, h.strain[impact][:, mask].max(axis=0)[order] * MICROSTRAIN_PER_STRAIN, "o", color="C0",
+                  ms=4, label="  at hinges (element mean)")
         for index, label in instants:
             axis.plot(s[order] * MM_PER_M, h.strain[index, mask][order] * MICROSTRAIN_PER_STRAIN, ".--", label=label)
         axis.axhline(m.strain_average * MICROSTRAIN_PER_STRAIN, color="0.5", ls=":", label="ε_AVE (both members)")

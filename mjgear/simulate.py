@@ -322,6 +322,10 @@ class DropHistory:
         contact dissipation) [J].
     hinge_member, hinge_arc_length, hinge_length : arrays, shape (n_hinges,)
         Which member, where along it [m] and the lumped length l [m].
+    backbone_moment, backbone_strain : ndarray, shape (n_hinges, n_points)
+        Each hinge's monotonic moment–strain backbone: bending moment [N·m] and the
+        outer-fibre material strain [-] it gives (for strains recovered from moments,
+        :func:`mjgear.metrics.edge_strains`).
     weight : float
         W = drop mass × g [N] (the tubes' own mass is ``total_mass`` − drop mass).
     total_mass : float
@@ -353,6 +357,8 @@ class DropHistory:
     hinge_member: npt.NDArray[np.str_] = field(repr=False)
     hinge_arc_length: FloatArray = field(repr=False)
     hinge_length: FloatArray = field(repr=False)
+    backbone_moment: FloatArray = field(repr=False)
+    backbone_strain: FloatArray = field(repr=False)
     weight: float = 0.0
     total_mass: float = 0.0
     lift_ratio: float = 0.0
@@ -630,6 +636,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         hinge_member=np.array(generated.hinges.member),
         hinge_arc_length=generated.hinges.arc_length.copy(),
         hinge_length=generated.hinges.element_length.copy(),
+        backbone_moment=law.moment_table.copy(),
+        backbone_strain=law.backbone_outer_strain(controller.flexibility),
         weight=weight,
         total_mass=float(model.body_subtreemass[fuselage]),
         lift_ratio=case.lift_ratio,

@@ -241,3 +241,19 @@ def test_halving_the_time_step_changes_the_results_by_less_than_two_percent(refe
     for name in ("load_factor", "deflection_fwd", "deflection_rear", "max_strain"):
         coarse, refined = getattr(reference_drop.metrics, name), getattr(fine.metrics, name)
         assert abs(coarse / refined - 1.0) < 0.02, (name, coarse, refined)
+
+
+@pytest.mark.slow
+def test_halving_the_element_length_changes_the_results_by_less_than_two_percent(reference_drop):
+    """Issue bar: halving the element length (cross members 0.12 → 0.06 m, skids 0.8 →
+    0.4 m, the sleeve-end refinement kept at 4×) changes load factor, deflections and max
+    strain by < 2 %. The max strain converges through the edge recovery
+    (mjgear.metrics.edge_strains); the hinges' own strains alone change by ≈ 9 % here."""
+    from mjgear.geometry import ModelSettings
+
+    default = ModelSettings()
+    halved = ModelSettings(element_length=0.5 * default.element_length, skid_element_length=0.5 * default.skid_element_length)
+    fine = mjgear.drop(reference_drop.design, reference_drop.case, settings=halved)
+    for name in ("load_factor", "deflection_fwd", "deflection_rear", "max_strain"):
+        coarse, refined = getattr(reference_drop.metrics, name), getattr(fine.metrics, name)
+        assert abs(coarse / refined - 1.0) < 0.02, (name, coarse, refined)

@@ -1,0 +1,103 @@
+"""Strain recovery at element edges (mjgear.metrics.edge_strains) on synthetic histories.
+
+The moment fields below are piecewise linear in the arc length, the case the recovery is
+built for (a beam between point loads), so the recovered edge strains must equal the
+backbone strain at the exact moment to round-off (tolerance 1e-9 relative, interpolation
+of a 401-sample table is exact on its own samples and linear between them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mjgear.hinge import HingeLaw
+from mjgear.metrics import edge_strains
+from mjgear.section import TubeSection, moment_curvature
+from mjgear.simulate import DropHistory
+
+EDGES = np.array([0.0, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 1.0])  # [m]; a sleeve ends at 0.35
+STEP = 0.35
+
+
+def _history(al7075, moment_of_s, amplitudes) -> tuple[DropHistory, HingeLaw, np.ndarray]:
+    """A one-member history with hinges at element midpoints and moments M(s) · a(t)."""
+    s = 0.5 * (EDGES[:-1] + EDGES[1:])
+    lengths = np.diff(EDGES)
+    bare = TubeSection(0.0762, 0.0635)
+    sleeved = bare.with_sleeve(0.003)
+    curves = [moment_curvature(sleeved if x < STEP else bare, al7075) for x in s]
+    law = HingeLaw.from_curves(curves, lengths)
+    moment = np.outer(amplitudes, moment_of_s(s))
+    n_t, n_h = moment.shape
+    zeros = np.zeros(n_t)
+    history = DropHistory(
+        time=np.arange(n_t) * 1e-3, phase=np.zeros(n_t, dtype=np.int8), ground_force=zeros, ground_force_left=zeros,
+        ground_force_right=zeros, cg_height=zeros, cg_velocity=zeros, pitch=zeros, roll=zeros,
+        attachment_height=np.zeros((n_t, 3)), attachment_above_skid=np.zeros((n_t, 3)), belly_height=np.zeros((n_t, 4)),
+        damper_force=np.zeros((n_t, 0)), damper_velocity=np.zeros((n_t, 0)), lift=zeros, strain=np.zeros((n_t, n_h)),
+        moment=moment, penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)), energy={},
+        hinge_member=np.array(["fwd_L"] * n_h), hinge_arc_length=s, hinge_length=lengths,
+        backbone_moment=law.moment_table, backbone_strain=law.backbone_outer_strain(),
+    )
+    return history, law, s
+
+
+def _strain_on_backbone(law: HingeLaw, hinge: int, moment: float) -> float:
+    table = law.backbone_outer_strain()[hinge]
+    return float(np.interp(moment, np.maximum.accumulate(law.moment_table[hinge]), table))
+
+
+def test_backbone_strain_is_the_section_curve(al7075):
+    # monotonic loading: the hinge table's strain is the moment–curvature curve's κ·D/2
+    section = TubeSection(0.0762, 0.0635)
+    curve = moment_curvature(section, al7075)
+    law = HingeLaw.from_curves([curve], [0.1])
+    np.testing.assert_allclose(law.backbone_outer_strain()[0], curve.curvature * curve.outer_radius, rtol=1e-9, atol=1e-15)
+
+
+def test_linear_moment_at_a_sleeve_end_is_recovered_exactly(al7075):
+    # cantilever clamped at s = 0 with a tip load: M(s) = F (1 − s); yields past the sleeve end
+    bare = moment_curvature(TubeSection(0.0762, 0.0635), al7075)
+    force = float(np.interp(0.015, bare.curvature * bare.outer_radius, bare.moment)) / (1.0 - STEP)  # 15,000 µε at the step
+    history, law, s = _history(al7075, lambda x: force * (1.0 - x), np.array([0.0, 0.5, 1.0, 0.7]))
+    edges = edge_strains(history)
+    at_step = int(np.flatnonzero(np.isclose(edges.arc_length, STEP))[0])
+    weak = int(np.flatnonzero(s > STEP)[0])
+    assert edges.peak_moment[at_step] == pytest.approx(force * (1.0 - STEP), rel=1e-9)
+    expected = _strain_on_backbone(law, weak, force * (1.0 - STEP))
+    assert edges.strain[at_step] == pytest.approx(expected, rel=1e-9)
+    # the lumped hinge beside the step sees the moment half an element out: less strain
+    assert _strain_on_backbone(law, weak, float(history.moment[:, weak].max())) < 0.9 * expected
+    # member ends: one-sided extrapolation, exact for a linear field
+    assert edges.peak_moment[np.isclose(edges.arc_length, 0.0)][0] == pytest.approx(force, rel=1e-9)
+    assert edges.peak_moment[np.isclose(edges.arc_length, 1.0)][0] == pytest.approx(0.0, abs=1e-6 * force)
+
+
+def test_kink_under_a_point_load_on_an_edge_is_recovered(al7075):
+    # simply supported span with a point load at s = 0.45 (an element edge): M peaks there
+    load_at = 0.45
+    peak = 5.0e3
+    field = lambda x: np.where(x <= load_at, peak * x / load_at, peak * (1.0 - x) / (1.0 - load_at))  # noqa: E731
+    history, law, s = _history(al7075, field, np.array([1.0]))
+    edges = edge_strains(history)
+    at_load = int(np.flatnonzero(np.isclose(edges.arc_length, load_at))[0])
+    # interpolation alone would give less; the extrapolations from both sides meet at the peak
+    assert edges.peak_moment[at_load] == pytest.approx(peak, rel=1e-9)
+    assert history.moment.max() < peak
+
+
+def test_no_edge_strain_exceeds_its_neighbours_in_a_uniform_member(al7075):
+    # one section throughout (no step) and a linear moment: every interior edge lies
+    # between its hinges in moment, hence in strain
+    history, law, s = _history(al7075, lambda x: 4.0e3 * (1.0 - x), np.array([1.0]))
+    history = dataclasses.replace(history, backbone_moment=np.repeat(law.moment_table[-1:], s.size, axis=0),
+                                  backbone_strain=np.repeat(law.backbone_outer_strain()[-1:], s.size, axis=0))
+    edges = edge_strains(history)
+    hinge_strain = np.array([_strain_on_backbone(law, s.size - 1, m) for m in history.moment[0]])
+    interior = (edges.hinges >= 0).all(axis=1)
+    below, above = hinge_strain[edges.hinges[interior, 0]], hinge_strain[edges.hinges[interior, 1]]
+    assert np.all(edges.strain[interior] <= np.maximum(below, above) * (1 + 1e-9))
+    assert np.all(edges.strain[interior] >= np.minimum(below, above) * (1 - 1e-9))
