@@ -10,6 +10,10 @@ In one run, on the same compiled model and for the same number of steps:
 * (b) the raw ``mj_step`` loop of the same model with its native elastic joints, no
   callback and no recording, from the same initial state.
 
+From MuJoCo's own timers it also prints the constraint solver's share of (b) and the
+Newton iterations per step: what is left of (b) without the solver is the floor of any
+drop on this model and step.
+
 Prints medians over repeats (machines here are shared and noisy), the ratio
 (a)/(b), µs per step and wall time per drop. Targets (issue 4): ratio ≤ 1.5 and
 ≤ 0.5 s per drop on one core.
@@ -35,6 +39,7 @@ def main() -> None:
     design = mjgear.GearDesign.reference()
     case = mjgear.DropCase()
     drops, raws, steps = [], [], 0
+    solver_share, newton_iterations = [], []
     generated = gear_model(design, friction=case.friction)
     model = generated.compile()
     data = mujoco.MjData(model)
@@ -45,10 +50,17 @@ def main() -> None:
         steps = result.history.n_steps
         mujoco.mj_resetData(model, data)
         start_drop(model, data, generated, design, case)  # same touchdown state; controller unused
+        step_timer = data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
+        solver_timer = data.timer[int(mujoco.mjtTimer.mjTIMER_CONSTRAINT)]
+        step0, solver0 = step_timer.duration, solver_timer.duration
+        iterations = 0
         start = time.perf_counter()
         for _ in range(steps):
             mujoco.mj_step(model, data)
+            iterations += int(data.solver_niter[0])
         raws.append(time.perf_counter() - start)
+        solver_share.append((solver_timer.duration - solver0) / (step_timer.duration - step0))
+        newton_iterations.append(iterations / steps)
     drop_time, raw_time = float(np.median(drops)), float(np.median(raws))
     print(f"reference drop: {model.nv} dofs, {generated.hinges.n_hinges} hinges, {steps} steps of "
           f"{model.opt.timestep * 1e6:.1f} µs ({steps * model.opt.timestep:.3f} s simulated)")
@@ -56,6 +68,10 @@ def main() -> None:
     print(f"  (b) raw mj_step, same model  {raw_time:7.2f} s            {raw_time / steps * 1e6:7.1f} µs/step")
     print(f"  ratio (a)/(b)                {drop_time / raw_time:7.2f}   (target ≤ 1.5)")
     print(f"  wall time per drop           {drop_time:7.2f} s   (target ≤ 0.5 s)")
+    share = float(np.median(solver_share))
+    print(f"  in (b): constraint solver    {100 * share:7.1f} % of mj_step, {np.median(newton_iterations):.2f} Newton "
+          f"iterations per step; the rest of mj_step {raw_time * (1 - share) / steps * 1e6:.1f} µs/step, "
+          f"{raw_time * (1 - share):.2f} s per drop")
 
 
 if __name__ == "__main__":

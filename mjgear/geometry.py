@@ -70,10 +70,11 @@ class ModelSettings:
     n_curve_points : int
         Samples per moment–curvature curve.
     refine_factor : int
-        Elements next to a step change of section (sleeve ends) are this many times
-        shorter. The plastic hinge that forms where a sleeve ends needs it: with a 300 mm
-        rear sleeve, the peak strain of the reference drop changed by −0.1 % when the
-        elements were halved at 4, by +4.9 % at 2.
+        The two elements on either side of a step change of section (sleeve ends) are
+        this many times shorter; away from the step the sizes double back to
+        ``element_length`` (:func:`graded_sizes`). The plastic hinge that forms where a
+        sleeve ends needs it: without it the recovered peak strain of the reference drop
+        moved by 3 % when the elements were halved.
     """
 
     element_length: float = DEFAULT_ELEMENT_LENGTH
@@ -522,12 +523,42 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
     marks = sorted(set(marks))
     edges = [0.0]
     for a, b in zip(marks[:-1], marks[1:]):
-        target = element_length
-        if any(abs(a - x) < 1e-12 or abs(b - x) < 1e-12 for x in steps):
-            target = element_length / refine_factor
-        n = max(1, int(math.ceil((b - a) / target - 1e-9)))
-        edges.extend(np.linspace(a, b, n + 1)[1:])
+        at_a = any(abs(a - x) < 1e-12 for x in steps)
+        at_b = any(abs(b - x) < 1e-12 for x in steps)
+        sizes = graded_sizes(b - a, element_length, element_length / refine_factor, at_a, at_b)
+        edges.extend((a + np.cumsum(sizes))[:-1].tolist() + [b])
     return np.array(edges)
+
+
+def graded_sizes(length: float, element_length: float, smallest: float, at_start: bool, at_end: bool) -> list[float]:
+    """Element sizes of a piece ``length`` long [m]: uniform, at most ``element_length``,
+    except next to a step of section (``at_start`` / ``at_end``), where two elements of
+    ``smallest`` come first and the sizes then double until they reach ``element_length``.
+
+    Only the elements next to the step need to be short (the plastic zone and the
+    moment extrapolation of :func:`mjgear.metrics.edge_strains`); grading instead of
+    refining the whole piece keeps the degrees of freedom, whose cube sets the cost of
+    MuJoCo's solver, low.
+    """
+    if not (at_start or at_end) or smallest >= element_length:
+        n = max(1, int(math.ceil(length / (smallest if (at_start or at_end) else element_length) - 1e-9)))
+        return [length / n] * n
+    ladder = [smallest, smallest]
+    while 2.0 * ladder[-1] < element_length * (1.0 - 1e-9):
+        ladder.append(2.0 * ladder[-1])
+    start: list[float] = []
+    end: list[float] = []
+    remaining = length
+    for size in ladder:
+        for side, graded in ((start, at_start), (end, at_end)):
+            if graded and remaining - size >= size * (1.0 - 1e-9):  # leave at least one element as long
+                side.append(size)
+                remaining -= size
+    if (at_start and not start) or (at_end and not end):  # too short to grade: uniform at the smallest size
+        n = max(1, int(math.ceil(length / smallest - 1e-9)))
+        return [length / n] * n
+    n = max(1, int(math.ceil(remaining / element_length - 1e-9)))
+    return start + [remaining / n] * n + end[::-1]
 
 
 def discretize(

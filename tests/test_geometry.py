@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mjgear.design import GearDesign
-from mjgear.geometry import ModelSettings, TubeMember, discretize, element_edges, gear_geometry
+from mjgear.geometry import ModelSettings, TubeMember, discretize, element_edges, gear_geometry, graded_sizes
 from mjgear.section import TubeSection, bend_flexibility_factor
 
 
@@ -70,12 +70,30 @@ def test_features_are_edges_and_sleeve_ends_are_refined(al7075):
     )
     edges = element_edges(member, 0.1, refine_factor=2)
     assert np.any(np.isclose(edges, 0.3)) and np.any(np.isclose(edges, 0.55))
-    near_step = np.diff(edges)[np.isclose(edges[:-1], 0.3) | np.isclose(edges[1:], 0.3)]
-    assert near_step.max() <= 0.05 + 1e-12  # refined by 2 next to the sleeve end
+    sizes = np.diff(edges)
+    step = int(np.flatnonzero(np.isclose(edges, 0.3))[0])
+    # two elements of l/2 on either side of the sleeve end, then back to l: graded, not the whole piece
+    np.testing.assert_allclose(sizes[step - 2:step + 2], 0.05, rtol=1e-9)
+    assert sizes.max() <= 0.1 + 1e-12
+    assert np.all(np.delete(sizes, range(step - 2, step + 2)) > 0.05 + 1e-9)
     disc = discretize(member, ModelSettings(element_length=0.1))
     inside = disc.hinge_arc_length < 0.3
     assert all(s.sleeve_thickness == 0.003 for s, i in zip(disc.hinge_sections, inside) if i)
     assert all(s.sleeve_thickness == 0.0 for s, i in zip(disc.hinge_sections, inside) if not i)
+
+
+@pytest.mark.parametrize("length", [0.02, 0.05, 0.07, 0.1, 0.3, 0.5, 1.37])
+@pytest.mark.parametrize("at_start, at_end", [(True, False), (False, True), (True, True)])
+def test_graded_sizes_tile_the_piece_and_double_away_from_the_step(length, at_start, at_end):
+    l, smallest = 0.12, 0.03
+    sizes = np.array(graded_sizes(length, l, smallest, at_start, at_end))
+    assert sizes.sum() == pytest.approx(length, rel=1e-12)
+    assert sizes.max() <= l * (1 + 1e-12)
+    for graded, first in ((at_start, sizes[0]), (at_end, sizes[-1])):
+        if graded:
+            assert first <= smallest * (1 + 1e-12)  # the step's own element is at most l/r
+    # neighbours never grow by more than the ladder's factor of 2 (plus the uniform middle's rounding)
+    assert np.all(sizes[1:] / sizes[:-1] <= 2.0 + 1e-9) and np.all(sizes[:-1] / sizes[1:] <= 2.0 + 1e-9)
 
 
 def test_bends_carry_the_flexibility_factor(al7075):
