@@ -162,7 +162,7 @@ def deflections(history: DropHistory) -> tuple[FloatArray, FloatArray]:
 
 @dataclass(frozen=True, eq=False)
 class EdgeStrains:
-    """Peak strains recovered at the interior element edges of every member.
+    """Peak strains recovered at the element edges of every member (member ends included).
 
     Attributes
     ----------
@@ -173,51 +173,67 @@ class EdgeStrains:
         The hinges on either side (lower, higher arc length; −1 at a member end).
     peak_moment : ndarray, shape (n_edges,)
         Max over the rows given of the bending moment at the edge [N·m].
+    side_strain : ndarray, shape (n_edges, 2)
+        Outer-fibre strain that moment gives on either side of the edge (nan where there
+        is no hinge) [-]. At a step of section (``history.section_step_*``) each side's
+        backbone gives its own; elsewhere the section changes continuously (tapers) and
+        both are the interpolation between the two hinges' backbone strains.
     strain : ndarray, shape (n_edges,)
-        Outer-fibre strain that moment gives on the weaker side's backbone [-].
+        The larger of the two (the weaker section) [-].
     """
 
     member: npt.NDArray[np.str_] = field(repr=False)
     arc_length: FloatArray = field(repr=False)
     hinges: npt.NDArray[np.intp] = field(repr=False)
     peak_moment: FloatArray = field(repr=False)
+    side_strain: FloatArray = field(repr=False)
     strain: FloatArray = field(repr=False)
 
 
-def _element_edges(history: DropHistory) -> tuple[list[str], list[float], list[tuple[int, int]], list[tuple[int, int, float, float]]]:
-    """Every element edge of every member (member ends included) with its side hinges
-    (−1 where there is none) and the lines (a, b, w_a, w_b) that give its moment
-    w_a M_a + w_b M_b."""
-    members, positions, sides, lines = [], [], [], []
+@dataclass(frozen=True)
+class _Edge:
+    member: str
+    arc_length: float
+    below: int  # hinge below the edge, −1 at the member's start
+    above: int  # hinge above, −1 at its end
+    interpolation: tuple[int, int, float] | None  # (a, b, w): (1 − w) M_a + w M_b
+    from_below: tuple[int, int, float] | None  # the line through the two hinges below
+    from_above: tuple[int, int, float] | None  # the line through the two hinges above
+
+
+def _element_edges(history: DropHistory) -> list[_Edge]:
+    """Every element edge of every member, with the lines that give its moment."""
+    edges = []
     names = history.hinge_member.astype(str)
     s, length = history.hinge_arc_length, history.hinge_length
     for name in dict.fromkeys(names):
         index = np.flatnonzero(names == name)
-        index_sorted = index[np.argsort(s[index])]
-        ends = [s[h] - 0.5 * length[h] for h in index_sorted] + [s[index_sorted[-1]] + 0.5 * length[index_sorted[-1]]]
-        n = index_sorted.size
-        for i, edge in enumerate(ends):
-            below = int(index_sorted[i - 1]) if i >= 1 else -1
-            above = int(index_sorted[i]) if i < n else -1
-            edge_id = len(members)
-            members.append(name)
-            positions.append(float(edge))
-            sides.append((below, above))
+        order = index[np.argsort(s[index])]
+        n = order.size
+        positions = [s[h] - 0.5 * length[h] for h in order] + [s[order[-1]] + 0.5 * length[order[-1]]]
+        for i, edge in enumerate(positions):
 
-            def line(a: int, b: int) -> None:
-                # the line through hinges a and b, evaluated at the edge
-                wb = (edge - s[a]) / (s[b] - s[a])
-                lines.append((edge_id, a, b, 1.0 - wb, wb))
+            def line(a: int, b: int) -> tuple[int, int, float] | None:
+                a, b = int(order[a]), int(order[b])
+                return (a, b, float((edge - s[a]) / (s[b] - s[a]))) if a != b else None
 
-            if below >= 0 and above >= 0:
-                line(below, above)  # interpolation
-            if i >= 2:
-                line(int(index_sorted[i - 2]), below)  # from below
-            if i + 1 < n:
-                line(above, int(index_sorted[i + 1]))  # from above
-            if n == 1:
-                lines.append((edge_id, int(index_sorted[0]), int(index_sorted[0]), 1.0, 0.0))
-    return members, positions, sides, lines
+            edges.append(_Edge(
+                member=name,
+                arc_length=float(edge),
+                below=int(order[i - 1]) if i >= 1 else -1,
+                above=int(order[i]) if i < n else -1,
+                interpolation=line(i - 1, i) if 1 <= i < n else None,
+                from_below=line(i - 2, i - 1) if i >= 2 else None,
+                from_above=line(i, i + 1) if i + 1 < n else None,
+            ))
+    return edges
+
+
+def _line_moment(moment: FloatArray, line: tuple[int, int, float] | None) -> FloatArray | None:
+    if line is None:
+        return None
+    a, b, w = line
+    return (1.0 - w) * moment[:, a] + w * moment[:, b]
 
 
 def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None) -> EdgeStrains:
@@ -225,21 +241,30 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
 
     A hinge's strain is its element's mean curvature. Where the moment varies along
     an element the curvature peaks at the element's ends, most of all where an
-    element ends at a step of section (a sleeve end): there the lumped strain falls
-    short of the beam's by the moment gradient over half an element, on the steep
-    plastic branch, and it converges only to first order with the element length
-    (reference drop: +9.3 % when the elements are halved).
+    element ends at a step of section (a sleeve end) or under a point load (an
+    attachment): there the lumped strain falls short of the beam's by the moment
+    gradient over half an element, on the steep plastic branch, and it converges only
+    to first order with the element length (reference drop: +9 % when the elements
+    were halved).
 
     The moment converges fast: it follows from equilibrium, and between load points
-    it varies linearly along a member. At each element edge the moment history is
-    taken as the largest of the linear interpolation between the two hinges beside
-    it and the linear extrapolations from the two hinges on either side (exact for
-    a piecewise-linear moment, with its kinks at the loads, which sit on edges);
-    member ends take the one-sided extrapolation. Its max over time is turned into
-    the outer-fibre strain by each adjacent hinge's monotonic backbone, and the
-    larger (the weaker section) is the edge's strain: the Bernoulli beam's strain
-    at that section, exact for loading that is monotonic up to the peak (the drop is
-    one loading cycle; isotropic hardening gives the same peak for a reversal).
+    it varies linearly along a member. Point loads sit on element edges, so each side
+    of an edge is linear up to it, except that the line through the two hinges on
+    one side may straddle a load point one element away. At each edge and instant the
+    moment is therefore
+
+        M_e = max(interpolation between the two hinges beside it,
+                  min(extrapolation from the two hinges below, from the two above)),
+
+    exact for a piecewise-linear moment with a kink at the edge (both extrapolations
+    meet at the peak) or one element away (the other extrapolation is right).
+    Interior edges with one hinge on one side take the interpolation; member ends
+    take the one-sided extrapolation. The max over time of M_e is turned into the
+    outer-fibre strain by each adjacent hinge's monotonic backbone; at a step of
+    section the larger (the weaker section) is the edge's strain, elsewhere the two
+    are interpolated to the edge (tapers): the Bernoulli beam's strain at that
+    section, exact for loading that is monotonic up to the peak (the drop is one
+    loading cycle; isotropic hardening gives the same peak for a reversal).
 
     Parameters
     ----------
@@ -248,26 +273,39 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
         Samples to take the max over (default: the impact phase).
     """
     rows = history.phase == 0 if rows is None else rows
-    members, positions, sides, lines = _element_edges(history)
-    side = np.array(sides, dtype=np.intp).reshape(-1, 2)
-    if not lines:
-        empty = np.zeros(0)
-        return EdgeStrains(np.array([], dtype=str), empty, side, empty, empty)
-    line = np.array(lines)
-    edge_of_line = line[:, 0].astype(np.intp)
-    a, b = line[:, 1].astype(np.intp), line[:, 2].astype(np.intp)
+    edges = _element_edges(history)
     moment = history.moment[rows]
-    along = np.maximum(line[:, 3] * moment[:, a] + line[:, 4] * moment[:, b], 0.0).max(axis=0)
-    peak = np.zeros(len(members))
-    np.maximum.at(peak, edge_of_line, along)
-    strain = np.zeros(peak.size)
-    for e in range(peak.size):
-        for h in side[e]:
+    peak = np.zeros(len(edges))
+    for e, edge in enumerate(edges):
+        inner = _line_moment(moment, edge.interpolation)
+        below, above = _line_moment(moment, edge.from_below), _line_moment(moment, edge.from_above)
+        if inner is not None:
+            value = inner if below is None or above is None else np.maximum(inner, np.minimum(below, above))
+        else:  # a member end
+            value = below if below is not None else above
+        peak[e] = max(0.0, float(value.max())) if value is not None else float(moment[:, max(edge.below, edge.above)].max())
+    side = np.array([(edge.below, edge.above) for edge in edges], dtype=np.intp).reshape(-1, 2)
+    steps = set(zip(history.section_step_member.astype(str), np.round(history.section_step_arc_length, 9)))
+    side_strain = np.full(side.shape, np.nan)
+    for e, edge in enumerate(edges):
+        for k, h in enumerate(side[e]):
             if h >= 0:
                 table = np.maximum.accumulate(history.backbone_moment[h])
                 # beyond the table's last moment the section has failed: its last strain
-                strain[e] = max(strain[e], float(np.interp(peak[e], table, history.backbone_strain[h])))
-    return EdgeStrains(np.array(members), np.array(positions), side, peak, strain)
+                side_strain[e, k] = float(np.interp(peak[e], table, history.backbone_strain[h]))
+        if (edge.member, round(edge.arc_length, 9)) not in steps and (side[e] >= 0).all():
+            # a continuous change (taper): the section at the edge lies between its neighbours'
+            w = edge.interpolation[2] if edge.interpolation is not None else 0.5
+            side_strain[e, :] = (1.0 - w) * side_strain[e, 0] + w * side_strain[e, 1]
+    strain = np.nanmax(side_strain, axis=1) if peak.size else np.zeros(0)
+    return EdgeStrains(
+        member=np.array([edge.member for edge in edges]),
+        arc_length=np.array([edge.arc_length for edge in edges]),
+        hinges=side,
+        peak_moment=peak,
+        side_strain=side_strain,
+        strain=strain,
+    )
 
 
 def strain_statistics(history: DropHistory, peak_strain: FloatArray) -> tuple[float, float]:
@@ -295,9 +333,16 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     for p in ("fwd", "rear"):
         hinge = _member_mask(history, f"{p}_L")
         edge = np.char.startswith(edges.member.astype(str), f"{p}_L")
-        s = np.concatenate([history.hinge_arc_length[hinge], edges.arc_length[edge]])
-        e = np.concatenate([peak_strain[hinge], edges.strain[edge]])
-        order = np.argsort(s, kind="stable")
+        # an edge contributes each side's strain (two points at a step of section, the
+        # lower side first): the distribution then jumps where the section does
+        sides = edges.side_strain[edge]
+        two = np.isfinite(sides).all(axis=1) & ~np.isclose(sides[:, 0], sides[:, 1], rtol=1e-9, atol=0.0)
+        s_edge = np.concatenate([edges.arc_length[edge], edges.arc_length[edge][two]])
+        e_edge = np.concatenate([np.where(two, sides[:, 0], np.nanmax(sides, axis=1)), sides[two, 1]])
+        rank = np.concatenate([np.zeros(edge.sum()), np.ones(two.sum())])  # below side, then above side
+        s = np.concatenate([history.hinge_arc_length[hinge], s_edge])
+        e = np.concatenate([peak_strain[hinge], e_edge])
+        order = np.lexsort((np.concatenate([np.zeros(hinge.sum()), rank]), s))
         distribution[p] = (s[order], e[order])
     max_strain = max(float(peak_strain.max()), float(edges.strain.max()) if edges.strain.size else 0.0)
     residual_fwd = residual_rear = math.nan

@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear._validation import check_range
+from mjgear.geometry import MIN_EDGE_GAP
 from mjgear.hinge import HingeLaw, HingeState
 from mjgear.mjcf import GeneratedModel
 from mjgear.units import INCH, STANDARD_GRAVITY
@@ -322,6 +323,8 @@ class DropHistory:
         contact dissipation) [J].
     hinge_member, hinge_arc_length, hinge_length : arrays, shape (n_hinges,)
         Which member, where along it [m] and the lumped length l [m].
+    section_step_member, section_step_arc_length : arrays, shape (n_steps,)
+        Where the section changes by a step (sleeve ends): member and arc length [m].
     backbone_moment, backbone_strain : ndarray, shape (n_hinges, n_points)
         Each hinge's monotonic moment–strain backbone: bending moment [N·m] and the
         outer-fibre material strain [-] it gives (for strains recovered from moments,
@@ -357,6 +360,8 @@ class DropHistory:
     hinge_member: npt.NDArray[np.str_] = field(repr=False)
     hinge_arc_length: FloatArray = field(repr=False)
     hinge_length: FloatArray = field(repr=False)
+    section_step_member: npt.NDArray[np.str_] = field(repr=False)
+    section_step_arc_length: FloatArray = field(repr=False)
     backbone_moment: FloatArray = field(repr=False)
     backbone_strain: FloatArray = field(repr=False)
     weight: float = 0.0
@@ -600,6 +605,9 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
                 step += 1
                 advance(step, 1)
 
+    steps = [(name, float(x)) for name, disc in generated.discretizations.items()
+             for x in sorted({e for a, b, _ in disc.member.sleeves for e in (a, b)})
+             if MIN_EDGE_GAP < x < disc.member.length - MIN_EDGE_GAP]
     fz_left = np.array(rows["fz_left"])
     fz_right = np.array(rows["fz_right"])
     energy = {
@@ -636,6 +644,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         hinge_member=np.array(generated.hinges.member),
         hinge_arc_length=generated.hinges.arc_length.copy(),
         hinge_length=generated.hinges.element_length.copy(),
+        section_step_member=np.array([m for m, _ in steps], dtype=str),
+        section_step_arc_length=np.array([x for _, x in steps], dtype=float),
         backbone_moment=law.moment_table.copy(),
         backbone_strain=law.backbone_outer_strain(controller.flexibility),
         weight=weight,

@@ -22,8 +22,9 @@ EDGES = np.array([0.0, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 1.0])  # [m]; a sleeve en
 STEP = 0.35
 
 
-def _history(al7075, moment_of_s, amplitudes) -> tuple[DropHistory, HingeLaw, np.ndarray]:
-    """A one-member history with hinges at element midpoints and moments M(s) · a(t)."""
+def _history(al7075, moment_of_s, amplitudes, steps=(STEP,)) -> tuple[DropHistory, HingeLaw, np.ndarray]:
+    """A one-member history with hinges at element midpoints and moments M(s) · a(t);
+    ``steps`` are declared steps of section [m]."""
     s = 0.5 * (EDGES[:-1] + EDGES[1:])
     lengths = np.diff(EDGES)
     bare = TubeSection(0.0762, 0.0635)
@@ -40,6 +41,7 @@ def _history(al7075, moment_of_s, amplitudes) -> tuple[DropHistory, HingeLaw, np
         damper_force=np.zeros((n_t, 0)), damper_velocity=np.zeros((n_t, 0)), lift=zeros, strain=np.zeros((n_t, n_h)),
         moment=moment, penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)), energy={},
         hinge_member=np.array(["fwd_L"] * n_h), hinge_arc_length=s, hinge_length=lengths,
+        section_step_member=np.array(["fwd_L"] * len(steps)), section_step_arc_length=np.array(steps, dtype=float),
         backbone_moment=law.moment_table, backbone_strain=law.backbone_outer_strain(),
     )
     return history, law, s
@@ -69,6 +71,10 @@ def test_linear_moment_at_a_sleeve_end_is_recovered_exactly(al7075):
     assert edges.peak_moment[at_step] == pytest.approx(force * (1.0 - STEP), rel=1e-9)
     expected = _strain_on_backbone(law, weak, force * (1.0 - STEP))
     assert edges.strain[at_step] == pytest.approx(expected, rel=1e-9)
+    # the sleeved side of the same edge strains less; the weaker side governs
+    sleeved, bare_side = edges.side_strain[at_step]
+    assert bare_side == pytest.approx(expected, rel=1e-9)
+    assert sleeved < 0.8 * bare_side
     # the lumped hinge beside the step sees the moment half an element out: less strain
     assert _strain_on_backbone(law, weak, float(history.moment[:, weak].max())) < 0.9 * expected
     # member ends: one-sided extrapolation, exact for a linear field
@@ -87,6 +93,10 @@ def test_kink_under_a_point_load_on_an_edge_is_recovered(al7075):
     # interpolation alone would give less; the extrapolations from both sides meet at the peak
     assert edges.peak_moment[at_load] == pytest.approx(peak, rel=1e-9)
     assert history.moment.max() < peak
+    # every other edge too, although the line through the two hinges on one side of the
+    # edges next to the load straddles it (that extrapolation overshoots; the other side's
+    # does not)
+    np.testing.assert_allclose(edges.peak_moment, field(edges.arc_length), rtol=1e-9, atol=1e-9 * peak)
 
 
 def test_no_edge_strain_exceeds_its_neighbours_in_a_uniform_member(al7075):
@@ -101,3 +111,18 @@ def test_no_edge_strain_exceeds_its_neighbours_in_a_uniform_member(al7075):
     below, above = hinge_strain[edges.hinges[interior, 0]], hinge_strain[edges.hinges[interior, 1]]
     assert np.all(edges.strain[interior] <= np.maximum(below, above) * (1 + 1e-9))
     assert np.all(edges.strain[interior] >= np.minimum(below, above) * (1 - 1e-9))
+
+
+def test_a_section_change_that_is_not_a_step_is_interpolated(al7075):
+    # the same two sections, but the change at 0.35 m declared continuous (a taper): the
+    # edge's strain lies between the two sides' backbone strains, at the edge's position
+    history, law, s = _history(al7075, lambda x: 3.0e4 * (1.0 - x), np.array([1.0]), steps=())
+    edges = edge_strains(history)
+    e = int(np.flatnonzero(np.isclose(edges.arc_length, STEP))[0])
+    below, above = edges.hinges[e]
+    moment = edges.peak_moment[e]
+    w = (STEP - s[below]) / (s[above] - s[below])
+    expected = (1 - w) * _strain_on_backbone(law, below, moment) + w * _strain_on_backbone(law, above, moment)
+    assert edges.strain[e] == pytest.approx(expected, rel=1e-9)
+    assert edges.side_strain[e, 0] == edges.side_strain[e, 1]
+    assert _strain_on_backbone(law, below, moment) < edges.strain[e] < _strain_on_backbone(law, above, moment)
