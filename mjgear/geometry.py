@@ -532,11 +532,12 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
 
 def graded_sizes(length: float, element_length: float, smallest: float, at_start: bool, at_end: bool) -> list[float]:
     """Element sizes of a piece ``length`` long [m]: uniform, at most ``element_length``,
-    except next to a step of section (``at_start`` / ``at_end``), where two elements of
-    ``smallest`` come first and the sizes then double until they reach ``element_length``.
+    except next to a step of section (``at_start`` / ``at_end``), where up to two elements
+    of ``smallest`` come first and the sizes then at most double until they reach
+    ``element_length`` (a piece too short to grade is uniform at ``smallest``).
 
     Only the elements next to the step need to be short (the plastic zone and the
-    moment extrapolation of :func:`mjgear.metrics.edge_strains`); grading instead of
+    moment recovery of :func:`mjgear.metrics.edge_strains`); grading instead of
     refining the whole piece keeps the degrees of freedom, whose cube sets the cost of
     MuJoCo's solver, low.
     """
@@ -557,7 +558,9 @@ def graded_sizes(length: float, element_length: float, smallest: float, at_start
     if (at_start and not start) or (at_end and not end):  # too short to grade: uniform at the smallest size
         n = max(1, int(math.ceil(length / smallest - 1e-9)))
         return [length / n] * n
-    n = max(1, int(math.ceil(remaining / element_length - 1e-9)))
+    # the middle at most twice its graded neighbours, so that no size more than doubles
+    cap = min([element_length] + [2.0 * side[-1] for side in (start, end) if side])
+    n = max(1, int(math.ceil(remaining / cap - 1e-9)))
     return start + [remaining / n] * n + end[::-1]
 
 

@@ -19,10 +19,11 @@ from mjgear.simulate import RESIDUAL_WINDOW, DropHistory
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 2
+METRICS_VERSION = 3
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under an older definition are not reused (2: max_strain and the strain
-distributions include the strains recovered at element edges)."""
+distributions include the strains recovered at element edges; 3: lines through
+two hinges never cross a point load, free ends left out)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 
@@ -75,8 +76,8 @@ class DropMetrics:
         :func:`edge_strains`), sorted by ``strain_fwd_arc_length`` /
         ``strain_rear_arc_length`` [m].
     max_strain : float
-        Largest strain of all hinges and element edges [-] (in practice at a sleeve
-        end, from the edge recovery).
+        Largest strain of all hinges and element edges [-] (in practice at an edge: a
+        sleeve end, an attachment or the rear pin).
     strain_average : float
         ε_AVE = (∫_FWD ε dl + ∫_REAR ε dl) / (L_FWD + L_REAR) over both full members [-].
     strain_variation : float
@@ -162,7 +163,8 @@ def deflections(history: DropHistory) -> tuple[FloatArray, FloatArray]:
 
 @dataclass(frozen=True, eq=False)
 class EdgeStrains:
-    """Peak strains recovered at the element edges of every member (member ends included).
+    """Peak strains recovered at the element edges of every member (connected member ends
+    included, free ends left out).
 
     Attributes
     ----------
@@ -190,50 +192,48 @@ class EdgeStrains:
     strain: FloatArray = field(repr=False)
 
 
-@dataclass(frozen=True)
-class _Edge:
-    member: str
-    arc_length: float
-    below: int  # hinge below the edge, −1 at the member's start
-    above: int  # hinge above, −1 at its end
-    interpolation: tuple[int, int, float] | None  # (a, b, w): (1 − w) M_a + w M_b
-    from_below: tuple[int, int, float] | None  # the line through the two hinges below
-    from_above: tuple[int, int, float] | None  # the line through the two hinges above
+def _on(points: set[tuple[str, float]], member: str, arc_length: float) -> bool:
+    return any(m == member and abs(x - arc_length) < 1e-9 for m, x in points)
 
 
-def _element_edges(history: DropHistory) -> list[_Edge]:
-    """Every element edge of every member, with the lines that give its moment."""
-    edges = []
-    names = history.hinge_member.astype(str)
-    s, length = history.hinge_arc_length, history.hinge_length
-    for name in dict.fromkeys(names):
-        index = np.flatnonzero(names == name)
-        order = index[np.argsort(s[index])]
-        n = order.size
-        positions = [s[h] - 0.5 * length[h] for h in order] + [s[order[-1]] + 0.5 * length[order[-1]]]
-        for i, edge in enumerate(positions):
+def _member_edge_moments(moment: FloatArray, s: FloatArray, edge: FloatArray, load: list[bool],
+                         connected_ends: bool) -> list[FloatArray | None]:
+    """Moment histories at the N + 1 edges of one member (hinges at s, sorted) [N·m];
+    None at a free end.
 
-            def line(a: int, b: int) -> tuple[int, int, float] | None:
-                a, b = int(order[a]), int(order[b])
-                return (a, b, float((edge - s[a]) / (s[b] - s[a]))) if a != b else None
+    Between load points the moment is linear along a straight member. A line through two
+    hinges is used only where no load point lies between them.
+    """
+    n = s.size
 
-            edges.append(_Edge(
-                member=name,
-                arc_length=float(edge),
-                below=int(order[i - 1]) if i >= 1 else -1,
-                above=int(order[i]) if i < n else -1,
-                interpolation=line(i - 1, i) if 1 <= i < n else None,
-                from_below=line(i - 2, i - 1) if i >= 2 else None,
-                from_above=line(i, i + 1) if i + 1 < n else None,
-            ))
-    return edges
+    def line(a: int, b: int, at: float) -> FloatArray:
+        w = (at - s[a]) / (s[b] - s[a])
+        return (1.0 - w) * moment[:, a] + w * moment[:, b]
 
-
-def _line_moment(moment: FloatArray, line: tuple[int, int, float] | None) -> FloatArray | None:
-    if line is None:
-        return None
-    a, b, w = line
-    return (1.0 - w) * moment[:, a] + w * moment[:, b]
+    out: list[FloatArray | None] = [None] * (n + 1)
+    for i in range(1, n):
+        inner = line(i - 1, i, edge[i])
+        if not load[i]:
+            out[i] = inner  # no load at the edge: the moment is linear across it
+            continue
+        sides = []
+        if i >= 2 and not load[i - 1]:
+            sides.append(line(i - 2, i - 1, edge[i]))  # from below
+        if i + 1 < n and not load[i + 1]:
+            sides.append(line(i, i + 1, edge[i]))  # from above
+        # a kink under the load: each side's line meets the peak there
+        out[i] = np.maximum(inner, np.minimum.reduce(sides)) if sides else inner
+    if connected_ends:
+        for end, near, next_edge in ((0, 0, 1), (n, n - 1, n - 1)):
+            if n == 1:
+                out[end] = moment[:, 0].copy()
+            elif not load[next_edge]:
+                other = 1 if end == 0 else n - 2
+                out[end] = line(near, other, edge[end])
+            else:  # a load one element from the end: through the hinge and that edge's moment
+                w = (edge[end] - s[near]) / (edge[next_edge] - s[near])
+                out[end] = (1.0 - w) * moment[:, near] + w * out[next_edge]
+    return out
 
 
 def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None) -> EdgeStrains:
@@ -242,69 +242,90 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
     A hinge's strain is its element's mean curvature. Where the moment varies along
     an element the curvature peaks at the element's ends, most of all where an
     element ends at a step of section (a sleeve end) or under a point load (an
-    attachment): there the lumped strain falls short of the beam's by the moment
-    gradient over half an element, on the steep plastic branch, and it converges only
-    to first order with the element length (reference drop: +9 % when the elements
-    were halved).
+    attachment, a damper, a saddle, the rear pin): there the lumped strain falls
+    short of the beam's by the moment gradient over half an element, on the steep
+    plastic branch, and converges only to first order with the element length.
 
-    The moment converges fast: it follows from equilibrium, and between load points
-    it varies linearly along a member. Point loads sit on element edges, so each side
-    of an edge is linear up to it, except that the line through the two hinges on
-    one side may straddle a load point one element away. At each edge and instant the
-    moment is therefore
+    The moment converges fast: it follows from equilibrium, and along a straight
+    member between point loads it is linear. Point loads sit on element edges
+    (``history.load_point_*``; the ends of cross members are connections). At an
+    edge without a load the moment is the interpolation between the two hinges
+    beside it. At a load it peaks (a kink): the moment is the larger of that
+    interpolation and the smaller of the extrapolations from the two hinges on
+    either side, each used only if no other load lies between its hinges. A
+    connected member end takes the extrapolation from its two nearest hinges (or,
+    with a load one element in, the line through the end hinge and that edge's
+    moment); free ends (the skids') carry none and are left out. Exact for straight,
+    point-loaded members; distributed loads (tube inertia) and bends make it an
+    estimate, second order in the element length.
 
-        M_e = max(interpolation between the two hinges beside it,
-                  min(extrapolation from the two hinges below, from the two above)),
-
-    exact for a piecewise-linear moment with a kink at the edge (both extrapolations
-    meet at the peak) or one element away (the other extrapolation is right).
-    Interior edges with one hinge on one side take the interpolation; member ends
-    take the one-sided extrapolation. The max over time of M_e is turned into the
-    outer-fibre strain by each adjacent hinge's monotonic backbone; at a step of
-    section the larger (the weaker section) is the edge's strain, elsewhere the two
-    are interpolated to the edge (tapers): the Bernoulli beam's strain at that
-    section, exact for loading that is monotonic up to the peak (the drop is one
-    loading cycle; isotropic hardening gives the same peak for a reversal).
+    The max over time of each edge's moment is turned into the outer-fibre strain by
+    each adjacent hinge's monotonic backbone. At a step of section
+    (``history.section_step_*``) each side keeps its own and the larger (the weaker
+    section) governs; elsewhere (tapers) the two are interpolated to the edge. This is
+    the Bernoulli beam's nominal strain at that section (no stress concentration),
+    exact for loading that is monotonic up to the peak (the drop is one loading
+    cycle; isotropic hardening gives the same peak for a reversal). Moments are
+    magnitudes of the bending vector, so lines through a zero of one component read
+    high near it: only where the moment is small.
 
     Parameters
     ----------
     history : DropHistory
     rows : ndarray of bool, optional
         Samples to take the max over (default: the impact phase).
+
+    Raises
+    ------
+    ValueError
+        If ``rows`` selects no sample or the moments are not finite.
     """
     rows = history.phase == 0 if rows is None else rows
-    edges = _element_edges(history)
     moment = history.moment[rows]
-    peak = np.zeros(len(edges))
-    for e, edge in enumerate(edges):
-        inner = _line_moment(moment, edge.interpolation)
-        below, above = _line_moment(moment, edge.from_below), _line_moment(moment, edge.from_above)
-        if inner is not None:
-            value = inner if below is None or above is None else np.maximum(inner, np.minimum(below, above))
-        else:  # a member end
-            value = below if below is not None else above
-        peak[e] = max(0.0, float(value.max())) if value is not None else float(moment[:, max(edge.below, edge.above)].max())
-    side = np.array([(edge.below, edge.above) for edge in edges], dtype=np.intp).reshape(-1, 2)
-    steps = set(zip(history.section_step_member.astype(str), np.round(history.section_step_arc_length, 9)))
-    side_strain = np.full(side.shape, np.nan)
-    for e, edge in enumerate(edges):
-        for k, h in enumerate(side[e]):
-            if h >= 0:
-                table = np.maximum.accumulate(history.backbone_moment[h])
-                # beyond the table's last moment the section has failed: its last strain
-                side_strain[e, k] = float(np.interp(peak[e], table, history.backbone_strain[h]))
-        if (edge.member, round(edge.arc_length, 9)) not in steps and (side[e] >= 0).all():
-            # a continuous change (taper): the section at the edge lies between its neighbours'
-            w = edge.interpolation[2] if edge.interpolation is not None else 0.5
-            side_strain[e, :] = (1.0 - w) * side_strain[e, 0] + w * side_strain[e, 1]
-    strain = np.nanmax(side_strain, axis=1) if peak.size else np.zeros(0)
+    if moment.shape[0] == 0:
+        raise ValueError("rows selects no sample of the history; edge strains need at least one.")
+    if not np.isfinite(moment).all():
+        raise ValueError("the history's hinge moments are not finite: no edge strains can be recovered.")
+    steps = set(zip(history.section_step_member.astype(str), history.section_step_arc_length.astype(float)))
+    loads = set(zip(history.load_point_member.astype(str), history.load_point_arc_length.astype(float)))
+    names = history.hinge_member.astype(str)
+    members, positions, sides, peaks, side_strains = [], [], [], [], []
+    for name in dict.fromkeys(names):
+        index = np.flatnonzero(names == name)
+        order = index[np.argsort(history.hinge_arc_length[index])]
+        s, length = history.hinge_arc_length[order], history.hinge_length[order]
+        edge = np.concatenate([s - 0.5 * length, [s[-1] + 0.5 * length[-1]]])  # contiguous elements
+        load = [_on(loads, name, float(x)) for x in edge]
+        connected = _on(loads, name, float(edge[0])) and _on(loads, name, float(edge[-1]))
+        for i, m_edge in enumerate(_member_edge_moments(moment[:, order], s, edge, load, connected)):
+            if m_edge is None:
+                continue
+            below = int(order[i - 1]) if i >= 1 else -1
+            above = int(order[i]) if i < order.size else -1
+            peak = max(0.0, float(m_edge.max()))
+            strain = [np.nan, np.nan]
+            for k, h in enumerate((below, above)):
+                if h >= 0:
+                    table = np.maximum.accumulate(history.backbone_moment[h])
+                    # beyond the table's last moment the section has failed: its last strain
+                    strain[k] = float(np.interp(peak, table, history.backbone_strain[h]))
+            if below >= 0 and above >= 0 and not _on(steps, name, float(edge[i])):
+                # a continuous change (taper): the section at the edge lies between its neighbours'
+                w = (edge[i] - s[i - 1]) / (s[i] - s[i - 1])
+                strain = [(1.0 - w) * strain[0] + w * strain[1]] * 2
+            members.append(name)
+            positions.append(float(edge[i]))
+            sides.append((below, above))
+            peaks.append(peak)
+            side_strains.append(strain)
+    side_strain = np.array(side_strains, dtype=float).reshape(-1, 2)
     return EdgeStrains(
-        member=np.array([edge.member for edge in edges]),
-        arc_length=np.array([edge.arc_length for edge in edges]),
-        hinges=side,
-        peak_moment=peak,
+        member=np.array(members, dtype=str),
+        arc_length=np.array(positions, dtype=float),
+        hinges=np.array(sides, dtype=np.intp).reshape(-1, 2),
+        peak_moment=np.array(peaks, dtype=float),
         side_strain=side_strain,
-        strain=strain,
+        strain=np.nanmax(side_strain, axis=1) if side_strain.size else np.zeros(0),
     )
 
 

@@ -325,6 +325,10 @@ class DropHistory:
         Which member, where along it [m] and the lumped length l [m].
     section_step_member, section_step_arc_length : arrays, shape (n_steps,)
         Where the section changes by a step (sleeve ends): member and arc length [m].
+    load_point_member, load_point_arc_length : arrays, shape (n_loads,)
+        Where point loads act on a member: its features (attachments, dampers, saddles,
+        bend ends) and, for cross members, both ends (the centre joint or pin, the
+        saddle) [m].
     backbone_moment, backbone_strain : ndarray, shape (n_hinges, n_points)
         Each hinge's monotonic moment–strain backbone: bending moment [N·m] and the
         outer-fibre material strain [-] it gives (for strains recovered from moments,
@@ -362,6 +366,8 @@ class DropHistory:
     hinge_length: FloatArray = field(repr=False)
     section_step_member: npt.NDArray[np.str_] = field(repr=False)
     section_step_arc_length: FloatArray = field(repr=False)
+    load_point_member: npt.NDArray[np.str_] = field(repr=False)
+    load_point_arc_length: FloatArray = field(repr=False)
     backbone_moment: FloatArray = field(repr=False)
     backbone_strain: FloatArray = field(repr=False)
     weight: float = 0.0
@@ -608,6 +614,12 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     steps = [(name, float(x)) for name, disc in generated.discretizations.items()
              for x in sorted({e for a, b, _ in disc.member.sleeves for e in (a, b)})
              if MIN_EDGE_GAP < x < disc.member.length - MIN_EDGE_GAP]
+    loads = []
+    for name, disc in generated.discretizations.items():
+        ends = [] if name.startswith("skid") else [0.0, float(disc.element_edges[-1])]
+        inner = [float(x) for x in disc.member.features if MIN_EDGE_GAP < x < disc.member.length - MIN_EDGE_GAP]
+        # on the member's own element edges (features are edges by construction)
+        loads += [(name, float(disc.element_edges[np.argmin(np.abs(disc.element_edges - x))])) for x in ends + inner]
     fz_left = np.array(rows["fz_left"])
     fz_right = np.array(rows["fz_right"])
     energy = {
@@ -646,6 +658,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         hinge_length=generated.hinges.element_length.copy(),
         section_step_member=np.array([m for m, _ in steps], dtype=str),
         section_step_arc_length=np.array([x for _, x in steps], dtype=float),
+        load_point_member=np.array([m for m, _ in loads], dtype=str),
+        load_point_arc_length=np.array([x for _, x in loads], dtype=float),
         backbone_moment=law.moment_table.copy(),
         backbone_strain=law.backbone_outer_strain(controller.flexibility),
         weight=weight,

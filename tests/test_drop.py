@@ -256,7 +256,7 @@ def test_halving_the_element_length_changes_the_results_by_less_than_two_percent
     """Issue bar: halving the element length (cross members 0.12 → 0.06 m, skids 0.8 →
     0.4 m, the sleeve-end refinement kept at 4×) changes load factor, deflections and max
     strain by < 2 %. The max strain converges through the edge recovery
-    (mjgear.metrics.edge_strains); the hinges' own strains alone change by ≈ 9 % here."""
+    (mjgear.metrics.edge_strains); the hinges' own strains alone change by ≈ 5 % here."""
     from mjgear.geometry import ModelSettings
 
     default = ModelSettings()

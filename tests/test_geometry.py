@@ -82,7 +82,7 @@ def test_features_are_edges_and_sleeve_ends_are_refined(al7075):
     assert all(s.sleeve_thickness == 0.0 for s, i in zip(disc.hinge_sections, inside) if not i)
 
 
-@pytest.mark.parametrize("length", [0.02, 0.05, 0.07, 0.1, 0.3, 0.5, 1.37])
+@pytest.mark.parametrize("length", np.round(np.linspace(0.01, 1.5, 150), 4).tolist() + [0.179, 0.2995])
 @pytest.mark.parametrize("at_start, at_end", [(True, False), (False, True), (True, True)])
 def test_graded_sizes_tile_the_piece_and_double_away_from_the_step(length, at_start, at_end):
     l, smallest = 0.12, 0.03

@@ -22,9 +22,9 @@ EDGES = np.array([0.0, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 1.0])  # [m]; a sleeve en
 STEP = 0.35
 
 
-def _history(al7075, moment_of_s, amplitudes, steps=(STEP,)) -> tuple[DropHistory, HingeLaw, np.ndarray]:
+def _history(al7075, moment_of_s, amplitudes, steps=(STEP,), loads=(0.0, 1.0)) -> tuple[DropHistory, HingeLaw, np.ndarray]:
     """A one-member history with hinges at element midpoints and moments M(s) · a(t);
-    ``steps`` are declared steps of section [m]."""
+    ``steps`` are declared steps of section, ``loads`` point loads (the ends: connected) [m]."""
     s = 0.5 * (EDGES[:-1] + EDGES[1:])
     lengths = np.diff(EDGES)
     bare = TubeSection(0.0762, 0.0635)
@@ -42,6 +42,7 @@ def _history(al7075, moment_of_s, amplitudes, steps=(STEP,)) -> tuple[DropHistor
         moment=moment, penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)), energy={},
         hinge_member=np.array(["fwd_L"] * n_h), hinge_arc_length=s, hinge_length=lengths,
         section_step_member=np.array(["fwd_L"] * len(steps)), section_step_arc_length=np.array(steps, dtype=float),
+        load_point_member=np.array(["fwd_L"] * len(loads)), load_point_arc_length=np.array(loads, dtype=float),
         backbone_moment=law.moment_table, backbone_strain=law.backbone_outer_strain(),
     )
     return history, law, s
@@ -87,22 +88,53 @@ def test_kink_under_a_point_load_on_an_edge_is_recovered(al7075):
     load_at = 0.45
     peak = 5.0e3
     field = lambda x: np.where(x <= load_at, peak * x / load_at, peak * (1.0 - x) / (1.0 - load_at))  # noqa: E731
-    history, law, s = _history(al7075, field, np.array([1.0]))
+    history, law, s = _history(al7075, field, np.array([1.0]), loads=(0.0, load_at, 1.0))
     edges = edge_strains(history)
     at_load = int(np.flatnonzero(np.isclose(edges.arc_length, load_at))[0])
     # interpolation alone would give less; the extrapolations from both sides meet at the peak
     assert edges.peak_moment[at_load] == pytest.approx(peak, rel=1e-9)
     assert history.moment.max() < peak
-    # every other edge too, although the line through the two hinges on one side of the
-    # edges next to the load straddles it (that extrapolation overshoots; the other side's
-    # does not)
+    # every other edge too (no line through two hinges may straddle the load)
+    np.testing.assert_allclose(edges.peak_moment, field(edges.arc_length), rtol=1e-9, atol=1e-9 * peak)
+    # undeclared, the load is missed: interpolation across the kink reads low there
+    plain = edge_strains(_history(al7075, field, np.array([1.0]))[0])
+    assert plain.peak_moment[at_load] < 0.97 * peak
+
+
+@pytest.mark.parametrize("load_at", [0.2, 0.3])
+def test_a_load_one_element_from_a_connected_end_is_recovered(al7075, load_at):
+    # a load on the first or second interior edge: the end's extrapolation must not cross it
+    # (0.2: one element from the end; 0.3: two)
+    peak, end_moment = 6.0e3, 2.0e3
+    field = lambda x: np.where(x <= load_at, end_moment + (peak - end_moment) * x / load_at,  # noqa: E731
+                               peak * (1.0 - x) / (1.0 - load_at))
+    history, law, s = _history(al7075, field, np.array([0.3, 1.0]), loads=(0.0, load_at, 1.0))
+    edges = edge_strains(history)
     np.testing.assert_allclose(edges.peak_moment, field(edges.arc_length), rtol=1e-9, atol=1e-9 * peak)
 
 
+def test_free_ends_are_left_out(al7075):
+    # a member whose ends carry no connection (a skid's): no edge at either end
+    history, law, s = _history(al7075, lambda x: 1.0e3 * np.sin(np.pi * x), np.array([1.0]), loads=())
+    edges = edge_strains(history)
+    assert edges.arc_length.min() == pytest.approx(EDGES[1]) and edges.arc_length.max() == pytest.approx(EDGES[-2])
+
+
+def test_non_finite_moments_and_empty_rows_raise(al7075):
+    history, law, s = _history(al7075, lambda x: 1.0e3 * (1.0 - x), np.array([1.0, 1.0]))
+    with pytest.raises(ValueError, match="no sample"):
+        edge_strains(history, np.zeros(2, dtype=bool))
+    bad = history.moment.copy()
+    bad[1, 2] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        edge_strains(dataclasses.replace(history, moment=bad))
+
+
 def test_no_edge_strain_exceeds_its_neighbours_in_a_uniform_member(al7075):
-    # one section throughout (no step) and a linear moment: every interior edge lies
-    # between its hinges in moment, hence in strain
-    history, law, s = _history(al7075, lambda x: 4.0e3 * (1.0 - x), np.array([1.0]))
+    # one section throughout (no step), a curved moment (distributed load) and no point
+    # load inside: every interior edge lies between its hinges in moment, hence in
+    # strain (no extrapolation invents a peak)
+    history, law, s = _history(al7075, lambda x: 8.0e3 * np.sin(np.pi * x), np.array([1.0]))
     history = dataclasses.replace(history, backbone_moment=np.repeat(law.moment_table[-1:], s.size, axis=0),
                                   backbone_strain=np.repeat(law.backbone_outer_strain()[-1:], s.size, axis=0))
     edges = edge_strains(history)
