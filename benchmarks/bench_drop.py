@@ -39,7 +39,7 @@ def main() -> None:
     design = mjgear.GearDesign.reference()
     case = mjgear.DropCase()
     drops, raws, steps = [], [], 0
-    solver_share, newton_iterations = [], []
+    solver_share = []
     generated = gear_model(design, friction=case.friction)
     model = generated.compile()
     data = mujoco.MjData(model)
@@ -53,14 +53,19 @@ def main() -> None:
         step_timer = data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
         solver_timer = data.timer[int(mujoco.mjtTimer.mjTIMER_CONSTRAINT)]
         step0, solver0 = step_timer.duration, solver_timer.duration
-        iterations = 0
         start = time.perf_counter()
         for _ in range(steps):
             mujoco.mj_step(model, data)
-            iterations += int(data.solver_niter[0])
         raws.append(time.perf_counter() - start)
         solver_share.append((solver_timer.duration - solver0) / (step_timer.duration - step0))
-        newton_iterations.append(iterations / steps)
+    # Newton iterations per step, from an untimed run (counting them would load the raw loop)
+    mujoco.mj_resetData(model, data)
+    start_drop(model, data, generated, design, case)
+    iterations = 0
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+        iterations += int(data.solver_niter[0])
+    newton_iterations = iterations / steps
     drop_time, raw_time = float(np.median(drops)), float(np.median(raws))
     print(f"reference drop: {model.nv} dofs, {generated.hinges.n_hinges} hinges, {steps} steps of "
           f"{model.opt.timestep * 1e6:.1f} µs ({steps * model.opt.timestep:.3f} s simulated)")
@@ -69,7 +74,7 @@ def main() -> None:
     print(f"  ratio (a)/(b)                {drop_time / raw_time:7.2f}   (target ≤ 1.5)")
     print(f"  wall time per drop           {drop_time:7.2f} s   (target ≤ 0.5 s)")
     share = float(np.median(solver_share))
-    print(f"  in (b): constraint solver    {100 * share:7.1f} % of mj_step, {np.median(newton_iterations):.2f} Newton "
+    print(f"  in (b): constraint solver    {100 * share:7.1f} % of mj_step, {newton_iterations:.2f} Newton "
           f"iterations per step; the rest of mj_step {raw_time * (1 - share) / steps * 1e6:.1f} µs/step, "
           f"{raw_time * (1 - share):.2f} s per drop")
 

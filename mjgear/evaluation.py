@@ -237,6 +237,8 @@ class Evaluator:
         self.history: list[DesignEvaluation] = []
         self.stage = ""
         self._settings = dataclasses.asdict(problem.settings)
+        # the archive key also carries the metric definitions' version
+        self._key_settings = {**self._settings, "metrics_version": METRICS_VERSION}
         self._cases = [c.to_dict() for c in problem.cases]
 
     @property
@@ -265,7 +267,7 @@ class Evaluator:
                 continue
             design_dict = design.to_dict()
             for case in self._cases:
-                jobs.append((i, evaluation_key(self.problem.model, design_dict, case, {**self._settings, "metrics_version": METRICS_VERSION}), design_dict, case))
+                jobs.append((i, evaluation_key(self.problem.model, design_dict, case, self._key_settings), design_dict, case))
         found: dict[str, Evaluation] = {}
         missing: list[tuple[int, str, dict, dict]] = []
         for job in jobs:

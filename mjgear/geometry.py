@@ -374,6 +374,19 @@ class TubeMember:
         """Arc length of the axis [m]."""
         return float(self.arc_length[-1])
 
+    @property
+    def section_steps(self) -> list[float]:
+        """Arc lengths of the steps of section (sleeve ends) inside the member [m], sorted;
+        ends closer than MIN_EDGE_GAP to a member end are not steps."""
+        length = self.length
+        return sorted({float(e) for a, b, _ in self.sleeves for e in (a, b) if MIN_EDGE_GAP < e < length - MIN_EDGE_GAP})
+
+    @property
+    def inner_features(self) -> list[float]:
+        """``features`` inside the member (farther than MIN_EDGE_GAP from its ends) [m]."""
+        length = self.length
+        return [float(x) for x in self.features if MIN_EDGE_GAP < x < length - MIN_EDGE_GAP]
+
     def point_at(self, s: npt.ArrayLike) -> FloatArray:
         """Axis points at arc lengths s [m], shape (..., 3)."""
         s = np.asarray(s, dtype=float)
@@ -510,9 +523,8 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
     """
     length = member.length
     snap = 0.4 * element_length
-    gap = MIN_EDGE_GAP
-    steps = sorted({float(e) for a, b, _ in member.sleeves for e in (a, b) if gap < e < length - gap})
-    hard = sorted(set(steps) | {float(x) for x in member.features if gap < x < length - gap})
+    steps = member.section_steps
+    hard = sorted(set(steps) | set(member.inner_features))
     soft = [float(x) for a, b, _ in member.bends for x in (a, b)]
     if member.diameter_arc_length.size <= 8:  # explicit taper knots; a per-point polyline diameter adds none
         soft += [float(x) for x in member.diameter_arc_length]

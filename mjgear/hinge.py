@@ -48,6 +48,14 @@ FloatArray = npt.NDArray[np.float64]
 _TINY_ROTATION = 1e-300
 
 
+def material_rotation(rotation: FloatArray, plastic_rotation: FloatArray, flexibility: npt.ArrayLike) -> FloatArray:
+    """Material part θ_m of a hinge rotation θ [rad]: in a bend with flexibility factor k
+    the elastic rotation is k times the material one, so θ = θ_p + k (θ_m − θ_p), i.e.
+    θ_m = θ/k + (1 − 1/k) θ_p (θ_m = θ for k = 1). Arrays broadcast."""
+    k = np.asarray(flexibility, dtype=float)
+    return rotation / k + (1.0 - 1.0 / k) * plastic_rotation
+
+
 @dataclass
 class HingeState:
     """Mutable plastic state of all hinges (updated in place by :meth:`HingeLaw.update`).
@@ -226,11 +234,11 @@ class HingeLaw:
 
         The strain of a hinge loaded monotonically from the virgin state to the table's
         moment ``moment_table[:, j]``. With a bend flexibility factor k the material
-        rotation is θ/k + (1 − 1/k) θ_p (as in :func:`mjgear.simulate.hinge_strain`).
+        rotation is :func:`material_rotation`.
         """
         k = np.ones(self.n_hinges) if flexibility is None else np.asarray(flexibility, dtype=float)
         rotation = np.arange(self.n_points)[None, :] * self.rotation_step[:, None]
-        material = rotation / k[:, None] + (1.0 - 1.0 / k[:, None]) * self.plastic_table
+        material = material_rotation(rotation, self.plastic_table, k[:, None])
         return material / self.lengths[:, None] * self.outer_radius[:, None]
 
     def initial_state(self) -> HingeState:

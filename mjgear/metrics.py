@@ -289,6 +289,7 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
     steps = set(zip(history.section_step_member.astype(str), history.section_step_arc_length.astype(float)))
     loads = set(zip(history.load_point_member.astype(str), history.load_point_arc_length.astype(float)))
     names = history.hinge_member.astype(str)
+    backbone = np.maximum.accumulate(history.backbone_moment, axis=1)  # for np.interp
     members, positions, sides, peaks, side_strains = [], [], [], [], []
     for name in dict.fromkeys(names):
         index = np.flatnonzero(names == name)
@@ -305,10 +306,8 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
             peak = max(0.0, float(m_edge.max()))
             strain = [np.nan, np.nan]
             for k, h in enumerate((below, above)):
-                if h >= 0:
-                    table = np.maximum.accumulate(history.backbone_moment[h])
-                    # beyond the table's last moment the section has failed: its last strain
-                    strain[k] = float(np.interp(peak, table, history.backbone_strain[h]))
+                if h >= 0:  # beyond the table's last moment the section has failed: its last strain
+                    strain[k] = float(np.interp(peak, backbone[h], history.backbone_strain[h]))
             if below >= 0 and above >= 0 and not _on(steps, name, float(edge[i])):
                 # a continuous change (taper): the section at the edge lies between its neighbours'
                 w = (edge[i] - s[i - 1]) / (s[i] - s[i - 1])

@@ -23,8 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear._validation import check_range
-from mjgear.geometry import MIN_EDGE_GAP
-from mjgear.hinge import HingeLaw, HingeState
+from mjgear.hinge import HingeLaw, HingeState, material_rotation
 from mjgear.mjcf import GeneratedModel
 from mjgear.units import INCH, STANDARD_GRAVITY
 
@@ -128,11 +127,10 @@ class PlasticHingeController:
 def hinge_strain(law: HingeLaw, flexibility: FloatArray, theta: FloatArray, state: HingeState) -> FloatArray:
     """Outer-fibre bending strain ε = |θ_m| d / l of hinges [-], shape (n_hinges,).
 
-    θ_m is the material part of the hinge rotation ``theta`` (2, n) [rad]: in a bend
-    with flexibility factor k the elastic rotation is k times the material one, so
-    θ = θ_p + k (θ_m − θ_p), i.e. θ_m = θ/k + (1 − 1/k) θ_p (θ_m = θ for k = 1).
+    θ_m is the material part (:func:`mjgear.hinge.material_rotation`) of the hinge
+    rotation ``theta`` (2, n) [rad].
     """
-    material = theta / flexibility + (1.0 - 1.0 / flexibility) * state.plastic_rotation
+    material = material_rotation(theta, state.plastic_rotation, flexibility)
     return np.hypot(material[0], material[1]) / law.lengths * law.outer_radius
 
 
@@ -611,15 +609,12 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
                 step += 1
                 advance(step, 1)
 
-    steps = [(name, float(x)) for name, disc in generated.discretizations.items()
-             for x in sorted({e for a, b, _ in disc.member.sleeves for e in (a, b)})
-             if MIN_EDGE_GAP < x < disc.member.length - MIN_EDGE_GAP]
-    loads = []
-    for name, disc in generated.discretizations.items():
-        ends = [] if name.startswith("skid") else [0.0, float(disc.element_edges[-1])]
-        inner = [float(x) for x in disc.member.features if MIN_EDGE_GAP < x < disc.member.length - MIN_EDGE_GAP]
-        # on the member's own element edges (features are edges by construction)
-        loads += [(name, float(disc.element_edges[np.argmin(np.abs(disc.element_edges - x))])) for x in ends + inner]
+    members = generated.discretizations.items()
+    steps = [(name, x) for name, disc in members for x in disc.member.section_steps]
+    # features are element edges by construction; cross members are connected at both
+    # ends (centre joint or pin, saddle), the skids' ends are free
+    loads = [(name, x) for name, disc in members
+             for x in ([] if name.startswith("skid") else [0.0, disc.member.length]) + disc.member.inner_features]
     fz_left = np.array(rows["fz_left"])
     fz_right = np.array(rows["fz_right"])
     energy = {
