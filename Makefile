@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench paper-tasks ablation venv clean
+.PHONY: run test bench paper-tasks ablation venv clean mutants hand-mutants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -34,5 +34,25 @@ paper-tasks: $(STAMP)
 ablation: $(STAMP)
 	$(BIN)/python benchmarks/bench_ablation.py
 
+# Mutation testing (docs/mutation-testing.md): mutmut over hinge, section, materials, metrics
+# and archive with the fast tests ([tool.mutmut] in pyproject.toml). One worker: the machine
+# is shared. MUTANTS narrows the run, e.g. make mutants MUTANTS='mjgear.hinge*'; mutmut keeps
+# its results in mutants/ and reruns only what changed (rm -rf mutants for a fresh run).
+MUTANTS ?=
+MUTANTS_STAMP := $(VENV)/.mutants-installed
+
+$(MUTANTS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,mutants]"
+	touch $(MUTANTS_STAMP)
+
+mutants: $(MUTANTS_STAMP)
+	set -f; $(BIN)/mutmut run --max-children 1 $(MUTANTS); status=$$?; \
+	$(BIN)/python scripts/mutants_summary.py; exit $$status
+
+# the hand-made mutants of issue #11 and their kind (scripts/hand_mutants.py): each must be
+# killed by the tests; exit status = survivors. Edits the working tree: run nothing beside it.
+hand-mutants: $(STAMP)
+	$(BIN)/python scripts/hand_mutants.py
+
 clean:
-	rm -rf $(VENV) $(OUT) build *.egg-info
+	rm -rf $(VENV) $(OUT) build *.egg-info mutants

@@ -149,10 +149,13 @@ class Archive:
         return iter([_evaluation(r) for r in rows])
 
     def rows(self) -> list[tuple]:
-        """All rows in archive order, every column but the creation time (for comparisons)."""
+        """All rows in archive order (by ``sequence``), every column but the creation time
+        and the wall time (for comparisons): ``(key, model, design, drop_case, settings,
+        status, message, metrics, version, sequence)``. Two runs that archived the same
+        evaluations in the same order give equal lists."""
         return self._connection.execute(
-            "SELECT key, model, design, drop_case, settings, status, message, metrics, version "
-            "FROM evaluations ORDER BY key"
+            "SELECT key, model, design, drop_case, settings, status, message, metrics, version, sequence "
+            "FROM evaluations ORDER BY sequence"
         ).fetchall()
 
 

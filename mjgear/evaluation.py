@@ -118,7 +118,25 @@ def run_evaluation(model: str, design: dict, case: dict, settings: dict) -> dict
     return {"status": status, "message": message, "metrics": metrics, "wall_time": time.perf_counter() - start}
 
 
+def archive_key(model: str, design: dict, case: dict, settings: dict) -> str:
+    """The archive key of one evaluation, as :class:`Evaluator` builds it.
+
+    Everything that determines a result: the evaluation model, the design, the drop case,
+    the model settings and the version of the metric definitions (``METRICS_VERSION``), so
+    that archived metrics are never reused after the definitions change.
+    """
+    return evaluation_key(model, design, case, {**settings, "metrics_version": METRICS_VERSION})
+
+
 # --------------------------------------------------------------------------- results per design
+def _worst(values: Sequence[float], worst: str = "max") -> float:
+    """max or min of ``values``, nan if there are none or any is nan (Python's max/min
+    would drop a nan that is not first)."""
+    if not values or any(math.isnan(v) for v in values):
+        return math.nan
+    return float(max(values) if worst == "max" else min(values))
+
+
 @dataclass(frozen=True)
 class DesignEvaluation:
     """A design evaluated in every case of a problem.
@@ -130,7 +148,7 @@ class DesignEvaluation:
     evaluations : tuple of Evaluation
         One per drop case (empty if the design could not even be built).
     objective : float
-        Worst (largest) objective over the cases; nan if any case failed.
+        Worst (largest) objective over the cases; nan if any case failed or lacks it.
     margins : ndarray
         Normalized constraint margins (metric constraints, worst over the cases, then the
         geometry ones); ≥ 0 when satisfied, −inf for a failed evaluation.
@@ -160,10 +178,9 @@ class DesignEvaluation:
         return self.ok and bool(np.all(self.margins >= -FEASIBILITY_TOLERANCE))
 
     def metric(self, name: str, worst: str = "max") -> float:
-        values = [e.value(name) for e in self.evaluations]
-        if not values:
-            return math.nan
-        return float(max(values) if worst == "max" else min(values))
+        """Worst value of a metric over the cases: the largest (``worst="max"``) or the
+        smallest (``"min"``); nan if any case lacks it."""
+        return _worst([e.value(name) for e in self.evaluations], worst)
 
 
 def combine(problem: Problem, x: np.ndarray, evaluations: Sequence[Evaluation], message: str = "") -> DesignEvaluation:
@@ -173,7 +190,7 @@ def combine(problem: Problem, x: np.ndarray, evaluations: Sequence[Evaluation], 
     if message or failed:
         margins = np.full(len(problem.metric_constraints) + geometry.size, -np.inf)
         return DesignEvaluation(np.asarray(x, float), tuple(evaluations), math.nan, margins, message or failed[0])
-    objective = max(e.value(problem.objective) for e in evaluations)
+    objective = _worst([e.value(problem.objective) for e in evaluations])
     margins = []
     for c in problem.metric_constraints:
         values = [e.value(c.metric) for e in evaluations]
@@ -237,8 +254,6 @@ class Evaluator:
         self.history: list[DesignEvaluation] = []
         self.stage = ""
         self._settings = dataclasses.asdict(problem.settings)
-        # the archive key also carries the metric definitions' version
-        self._key_settings = {**self._settings, "metrics_version": METRICS_VERSION}
         self._cases = [c.to_dict() for c in problem.cases]
 
     @property
@@ -267,7 +282,7 @@ class Evaluator:
                 continue
             design_dict = design.to_dict()
             for case in self._cases:
-                jobs.append((i, evaluation_key(self.problem.model, design_dict, case, self._key_settings), design_dict, case))
+                jobs.append((i, archive_key(self.problem.model, design_dict, case, self._settings), design_dict, case))
         found: dict[str, Evaluation] = {}
         missing: list[tuple[int, str, dict, dict]] = []
         for job in jobs:

@@ -183,8 +183,11 @@ class HingeLaw:
                     "(build them with the same n_points)."
                 )
             step = np.diff(curve.curvature)
-            if not np.allclose(step, step[0], rtol=1e-9, atol=0.0):
-                raise ValueError(f"curves[{i}] is not on a uniform curvature grid (use moment_curvature()).")
+            # the tables are read by index, θ_j = j Δθ: the grid must start at 0 and be uniform
+            if curve.curvature[0] != 0.0 or not np.allclose(step, step[0], rtol=1e-9, atol=0.0):
+                raise ValueError(
+                    f"curves[{i}] is not on a uniform curvature grid from 0 (use moment_curvature())."
+                )
         if torsional_rigidity is None:
             gj = np.zeros(n_hinges)
         else:

@@ -15,15 +15,16 @@ import numpy as np
 import numpy.typing as npt
 from scipy.signal import filtfilt
 
-from mjgear.simulate import RESIDUAL_WINDOW, DropHistory
+from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 3
+METRICS_VERSION = 4
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under an older definition are not reused (2: max_strain and the strain
 distributions include the strains recovered at element edges; 3: lines through
-two hinges never cross a point load, free ends left out)."""
+two hinges never cross a point load, free ends left out; 4: the energy balance takes each
+force's work with the step's mean velocity and counts the welds' work on its own)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 
@@ -87,7 +88,7 @@ class DropMetrics:
     margin_of_safety : float
         δ_U/δ0 − 1 with δ_U from a static pushover (nan unless computed).
     energy_error : float
-        Largest |E_in − (E_kin + E_el + E_pl + E_damper + E_struct + E_contact)| / E_in [-].
+        Largest |E_in − (E_kin + E_el + E_pl + E_damper + E_struct + E_contact + E_constraint)| / E_in [-].
     peak_ground_force, peak_penetration, max_damper_force, max_roll, max_pitch, time_of_peak : float
         [N], [m], [N], [rad], [rad], [s].
     """
@@ -377,7 +378,7 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     work = float(np.trapezoid(force[: bottom + 1], stroke[: bottom + 1]))
     efficiency = work / (float(force[: bottom + 1].max()) * float(stroke[bottom])) if stroke[bottom] > 0 else math.nan
     e = history.energy
-    out = e["kinetic"] + e["elastic"] + e["plastic"] + e["damper"] + e["structural_damping"] + e["contact"]
+    out = sum(e[name] for name in ENERGY_TERMS)
     energy_error = float(np.max(np.abs(e["input"] - out) / np.maximum(e["input"], 1e-12)))
     max_deflection = max(float(d_fwd[impact].max()), float(d_rear[impact].max()))
     return DropMetrics(

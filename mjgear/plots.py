@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 
 from mjgear.io import atomic_open  # noqa: E402
 from mjgear.section import MomentCurvature  # noqa: E402
+from mjgear.simulate import ENERGY_TERMS  # noqa: E402
 from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN  # noqa: E402
 
 
@@ -193,7 +194,7 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
 
     figure, axis = plt.subplots(figsize=(8, 4.6))
     e = h.energy
-    parts = ["kinetic", "elastic", "plastic", "damper", "structural_damping", "contact"]
+    parts = list(ENERGY_TERMS)
     axis.stackplot(t, *[e[p] for p in parts], labels=parts, alpha=0.8)
     axis.plot(t, e["input"], "k", lw=1.5, label=f"input (error {100 * m.energy_error:.2f} %)")
     axis.set_xlabel("time [ms]")

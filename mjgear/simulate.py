@@ -156,6 +156,8 @@ LIFTOFF_TIME = 0.01
 """The impact is over once the skids have been off the ground this long after the rebound [s]."""
 ENERGY_ERROR_LIMIT = 0.10
 """An energy error beyond this fraction of the input stops the run as diverged."""
+ENERGY_TERMS = ("kinetic", "elastic", "plastic", "damper", "structural_damping", "contact", "constraint")
+"""Where the input energy goes (``DropHistory.energy``): their sum balances ``input``."""
 
 
 @dataclass(frozen=True)
@@ -316,9 +318,11 @@ class DropHistory:
     qpos : ndarray, shape (n, nq)
         The model's generalized positions at every sample (replay for animations).
     energy : dict of str -> ndarray, shape (n,)
-        ``input`` (½ m v0² + work of gravity and lift), ``kinetic``, ``elastic``,
-        ``plastic``, ``damper``, ``structural_damping``, ``contact`` (friction and
-        contact dissipation) [J].
+        ``input`` (½ m v0² + work of gravity and lift), and where it went
+        (ENERGY_TERMS): ``kinetic``, ``elastic``, ``plastic``, ``damper``,
+        ``structural_damping``, ``contact`` (work of the ground contacts, normal and
+        friction) and ``constraint`` (work of the welds that close the loops; ideal
+        welds do none, MuJoCo's soft ones a little) [J].
     hinge_member, hinge_arc_length, hinge_length : arrays, shape (n_hinges,)
         Which member, where along it [m] and the lumped length l [m].
     section_step_member, section_step_arc_length : arrays, shape (n_steps,)
@@ -481,6 +485,11 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     other_qadr = model.jnt_qposadr[other].astype(np.intp)
     other_stiffness = model.jnt_stiffness[other].copy()
     damping = model.dof_damping.copy()
+    contact_type = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)  # and the cones after it
+    if model.tendon_damping.any() or model.actuator_gainprm[:, 2].any() or model.actuator_biasprm[:, 2].any():
+        # the structural-damping work below assumes −D v_{n+1} is the step's only implicit force
+        raise ValueError("the drop model has tendon damping or velocity-dependent actuators: its energy "
+                         "balance would not close; the dampers are forces from the control callback.")
     record_every = max(1, int(round(RECORD_INTERVAL / dt)))
     force_buffer = np.zeros(6)
     qpos_pre = np.empty(model.nq)
@@ -489,10 +498,10 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     rows: dict[str, list] = {k: [] for k in (
         "time", "phase", "fz_left", "fz_right", "cg_z", "cg_vz", "pitch", "roll", "attach", "attach_skid", "belly",
         "damper_force", "damper_velocity", "lift", "strain", "moment", "penetration", "momentum", "qpos",
-        "e_input", "e_kinetic", "e_elastic", "e_plastic", "e_damper", "e_struct", "e_contact")}
+        "e_input", *(f"e_{term}" for term in ENERGY_TERMS))}
     kinetic0 = float(data.energy[1])
     potential0 = float(gravity * body_mass @ data.xipos[:, 2])
-    accumulated = {"damper": 0.0, "struct": 0.0, "contact": 0.0, "lift": 0.0}
+    accumulated = {"damper": 0.0, "struct": 0.0, "contact": 0.0, "constraint": 0.0, "lift": 0.0}
     lift_force = case.lift_ratio * weight
 
     def record(phase: int) -> None:
@@ -535,8 +544,9 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         rows["e_elastic"].append(elastic)
         rows["e_plastic"].append(plastic)
         rows["e_damper"].append(accumulated["damper"])
-        rows["e_struct"].append(accumulated["struct"])
+        rows["e_structural_damping"].append(accumulated["struct"])
         rows["e_contact"].append(accumulated["contact"])
+        rows["e_constraint"].append(accumulated["constraint"])
 
     def check(step: int) -> None:
         if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
@@ -545,7 +555,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         if bad:
             raise SimulationError(f"drop diverged at t = {data.time:.6g} s (step {step}): MuJoCo reports unstable accelerations.")
         e_in = rows["e_input"][-1]
-        e_out = sum(rows[k][-1] for k in ("e_kinetic", "e_elastic", "e_plastic", "e_damper", "e_struct", "e_contact"))
+        e_out = sum(rows[f"e_{term}"][-1] for term in ENERGY_TERMS)
         if e_in > 0 and abs(e_in - e_out) > ENERGY_ERROR_LIMIT * e_in:
             raise SimulationError(
                 f"drop lost its energy balance at t = {data.time:.6g} s (step {step}): error "
@@ -554,22 +564,36 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
 
     def advance(step: int, phase: int) -> None:
         recording = step % record_every == 0
+        np.copyto(qvel_pre, data.qvel)
         if recording:
             np.copyto(qpos_pre, data.qpos)
-            np.copyto(qvel_pre, data.qvel)
         mujoco.mj_step(model, data)
         if recording:
             # the state energies are those of q_n, v_n: record before adding step n's work
             record(phase)
             check(step)
-        # energy flows over the step: MuJoCo's semi-implicit Euler moves the positions with
-        # the velocity after the step, so a force f of step n does the work f·v_{n+1}·dt
-        v_new = data.qvel
+        # Energy flows over the step. The kinetic energy of MuJoCo's implicitfast step changes
+        # by h f·(v_n + v_{n+1})/2 for each force f of the step (exactly for a constant mass
+        # matrix; its change and Coriolis are 0.03 J over the reference drop), so that is the
+        # work each force does on the discrete system. With f·v_{n+1} instead, the stiff
+        # contact forces, whose impulse changes the light skids' velocity a lot in one step,
+        # were under-counted by ≈ h² fᵀM⁻¹f/2 a step: 2 % of the friction work, first order
+        # in h (0.6 % of the reference drop's input, 0.5 % with 10 m/s forward speed). The
+        # structural damping is implicit: its force is −D v_{n+1} (D = dof_damping, the only
+        # velocity derivative of these models: checked at the start of the run).
+        v_mid = 0.5 * (qvel_pre + data.qvel)
         h = model.opt.timestep
-        accumulated["struct"] += h * float(damping @ (v_new * v_new))
-        accumulated["contact"] -= h * float(data.qfrc_constraint @ v_new)
-        accumulated["damper"] -= h * float(data.qfrc_actuator @ v_new)
-        accumulated["lift"] += h * float(data.xfrc_applied[fuselage, 2]) * float(v_new[free_dof + 2])
+        accumulated["struct"] += h * float(damping @ (data.qvel * v_mid))
+        # constraint work per row, f_r (J v_mid)_r: the ground contacts' (normal and friction)
+        # apart from the welds' (ideally none: a weld's softness stores and loses a little)
+        row_velocity = np.empty(data.nefc)
+        mujoco.mj_mulJacVec(model, data, row_velocity, v_mid)
+        row_power = data.efc_force * row_velocity
+        on_ground = data.efc_type >= contact_type
+        accumulated["contact"] -= h * float(row_power[on_ground].sum())
+        accumulated["constraint"] -= h * float(row_power[~on_ground].sum())
+        accumulated["damper"] -= h * float(data.qfrc_actuator @ v_mid)
+        accumulated["lift"] += h * float(data.xfrc_applied[fuselage, 2]) * float(v_mid[free_dof + 2])
 
     step = 0
     t_end = case.duration if case.duration is not None else MAX_IMPACT_DURATION
@@ -617,15 +641,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
              for x in ([] if name.startswith("skid") else [0.0, disc.member.length]) + disc.member.inner_features]
     fz_left = np.array(rows["fz_left"])
     fz_right = np.array(rows["fz_right"])
-    energy = {
-        "input": np.array(rows["e_input"]),
-        "kinetic": np.array(rows["e_kinetic"]),
-        "elastic": np.array(rows["e_elastic"]),
-        "plastic": np.array(rows["e_plastic"]),
-        "damper": np.array(rows["e_damper"]),
-        "structural_damping": np.array(rows["e_struct"]),
-        "contact": np.array(rows["e_contact"]),
-    }
+    energy = {name: np.array(rows[f"e_{name}"]) for name in ("input", *ENERGY_TERMS)}
     return DropHistory(
         time=np.array(rows["time"]),
         phase=np.array(rows["phase"], dtype=np.int8),

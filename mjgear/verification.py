@@ -40,6 +40,24 @@ PLASTIC_TIP_DEFLECTION = 0.08  # [m]
 ARCH_PUSH = 0.004  # elastic push of the arch [m]
 ARCH_FRICTION = 0.35
 
+TOLERANCES: dict[tuple[str, str], float] = {
+    # Euler–Bernoulli closed forms; the hinge chain's discretization error is −1/(4N²)
+    # (−0.06 % at N = 20) on the stiffness
+    ("1 elastic cantilever", "tip stiffness"): 0.01,
+    ("1 elastic cantilever", "first frequency"): 0.01,
+    # the elastica with the fibre M(κ): the plastic zone is resolved by 20 hinges
+    ("2 plastic cantilever", "load at 0.08 m"): 0.02,
+    ("2 plastic cantilever", "permanent tip deflection"): 0.05,
+    # the linear curved frame: friction, contact compliance and discretization
+    ("3 arch on ground", "stiffness μ = 0, k = B31.3"): 0.02,
+    ("3 arch on ground", "stiffness μ = 0.35, k = B31.3"): 0.02,
+    ("3 arch on ground", "stiffness μ = 0, k = 1"): 0.02,
+    ("3 arch on ground", "stiffness μ = 0.35, k = 1"): 0.02,
+    ("3 arch on ground", "friction / frictionless stiffness"): 0.02,
+    ("3 arch on ground", "stiffness ratio k = B31.3 / k = 1"): 0.02,
+}
+"""Relative tolerance of every compared quantity, by (case, quantity)."""
+
 
 @dataclass(frozen=True)
 class VerificationRow:
@@ -51,6 +69,11 @@ class VerificationRow:
     reference: float
     tolerance: float  # relative
     unit: str = ""
+
+    @classmethod
+    def compared(cls, case: str, quantity: str, value: float, reference: float, unit: str = "") -> VerificationRow:
+        """A row with its tolerance from :data:`TOLERANCES`."""
+        return cls(case, quantity, float(value), float(reference), TOLERANCES[(case, quantity)], unit)
 
     @property
     def error(self) -> float:
@@ -86,10 +109,10 @@ def elastic_cantilever(material: Material | None = None) -> list[VerificationRow
     omega = float(hinge_frequencies(member_pushover_model(member, settings=settings))[0])
     mass_per_length = section.mass_per_length(material.density)
     return [
-        VerificationRow("1 elastic cantilever", "tip stiffness", stiffness, 3 * ei / length**3, 0.01, "N/m"),
-        VerificationRow(
+        VerificationRow.compared("1 elastic cantilever", "tip stiffness", stiffness, 3 * ei / length**3, "N/m"),
+        VerificationRow.compared(
             "1 elastic cantilever", "first frequency", omega / (2 * math.pi),
-            3.516 * math.sqrt(ei / (mass_per_length * length**4)) / (2 * math.pi), 0.01, "Hz",
+            3.516 * math.sqrt(ei / (mass_per_length * length**4)) / (2 * math.pi), "Hz",
         ),
     ]
 
@@ -106,10 +129,10 @@ def plastic_cantilever(material: Material | None = None) -> list[VerificationRow
     f = curve.force[curve.loading]
     load = float(np.interp(PLASTIC_TIP_DEFLECTION, d, f))
     return [
-        VerificationRow("2 plastic cantilever", "load at 0.08 m", load, reference.load, 0.02, "N"),
-        VerificationRow(
+        VerificationRow.compared("2 plastic cantilever", "load at 0.08 m", load, reference.load, "N"),
+        VerificationRow.compared(
             "2 plastic cantilever", "permanent tip deflection", curve.residual_deflection,
-            reference.residual_tip_deflection, 0.05, "m",
+            reference.residual_tip_deflection, "m",
         ),
     ]
 
@@ -189,18 +212,18 @@ def arch_on_ground(material: Material | None = None) -> list[VerificationRow]:
             f = curve.force[curve.loading]
             stiffness = float(f[-1] / d[-1])
             measured[(flexible, friction)] = stiffness
-            rows.append(VerificationRow(
+            rows.append(VerificationRow.compared(
                 "3 arch on ground", f"stiffness μ = {friction:g}, {label}", stiffness,
-                frame_ground_stiffness(flexibility, friction), 0.02, "N/m",
+                frame_ground_stiffness(flexibility, friction), "N/m",
             ))
     # the friction case is stiffer; bend flexibility softens the arch (both as in the frame solution)
-    rows.append(VerificationRow(
+    rows.append(VerificationRow.compared(
         "3 arch on ground", "friction / frictionless stiffness", measured[(True, ARCH_FRICTION)] / measured[(True, 0.0)],
-        frame_ground_stiffness(frames[True], ARCH_FRICTION) / frame_ground_stiffness(frames[True], 0.0), 0.02,
+        frame_ground_stiffness(frames[True], ARCH_FRICTION) / frame_ground_stiffness(frames[True], 0.0),
     ))
-    rows.append(VerificationRow(
+    rows.append(VerificationRow.compared(
         "3 arch on ground", "stiffness ratio k = B31.3 / k = 1", measured[(True, 0.0)] / measured[(False, 0.0)],
-        frame_ground_stiffness(frames[True], 0.0) / frame_ground_stiffness(frames[False], 0.0), 0.02,
+        frame_ground_stiffness(frames[True], 0.0) / frame_ground_stiffness(frames[False], 0.0),
     ))
     return rows
 

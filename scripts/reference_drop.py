@@ -32,8 +32,9 @@ def main() -> None:
             "python": platform.python_version(),
             "machine": platform.machine(),
             "date": datetime.date.today().isoformat(),
-            "tolerance": "tests compare with rel 2 % (load factor, strains, energies) and 1 mm (deflections): "
-                         "library versions change round-off, and contact noise feeds the peaks",
+            "tolerance": "tests compare with rel 1 % (load factor, strains, efficiency) and 1 mm (deflections, "
+                         "clearance, residuals, delta deflection): about twice what a 1e-9 change of the tread "
+                         "moves them through the skids' stick-slip (library versions change round-off likewise)",
         },
         "case": case.to_dict(),
         "metrics": result.metrics.to_dict(),

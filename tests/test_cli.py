@@ -58,7 +58,12 @@ def test_template_command_with_a_design_file(tmp_path):
     design.to_toml(design_path)
     out = io.StringIO()
     assert main(["template", "--design", str(design_path)], out=out) == 0
-    assert 'model name="light-drop"' in out.getvalue() or "light-drop" in out.getvalue()
+    # the printed MJCF is the design file's gear: its name, and its 2025 kg (the default is 2700 kg)
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(out.getvalue())
+    assert model.names.split(b"\0")[0] == b"light-drop"  # MuJoCo's names start with the model name
+    assert model.body("fuselage").mass[0] == pytest.approx(2025.0, rel=1e-12)
 
 
 def test_curve_command(tmp_path):

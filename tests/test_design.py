@@ -109,10 +109,17 @@ def test_geometry_that_cannot_close_names_the_parameters(change, message):
     assert "tread, height" in str(error.value)
 
 
-def test_wall_minimum_is_a_manufacturing_limit():
-    inner = GearDesign().inner_diameter
-    ok = dataclasses.replace(GearDesign(), rear_diameter_4=inner + 2 * MIN_WALL_THICKNESS + 1e-9)
-    assert ok.rear_diameter_4 > inner
+@pytest.mark.parametrize("name", [f"{m}_diameter_{k}" for m in ("fwd", "rear") for k in range(1, 5)] + ["skid_outer_diameter"])
+def test_wall_minimum_is_a_manufacturing_limit(name):
+    design = GearDesign()
+    inner = design.skid_inner_diameter if name == "skid_outer_diameter" else design.inner_diameter
+    # exactly the 1.5 mm minimum wall is accepted ...
+    at_minimum = dataclasses.replace(design, **{name: inner + 2 * MIN_WALL_THICKNESS})
+    assert 0.5 * (getattr(at_minimum, name) - inner) == pytest.approx(MIN_WALL_THICKNESS, rel=1e-12)
+    # ... 1 µm less is not, and the error names the diameter and the minimum
+    with pytest.raises(ValueError, match=rf"{name} = [0-9.]+ m and \w*inner_diameter = [0-9.]+ m leave a wall of "
+                                         r"1\.5 mm, below the manufacturing minimum 1\.5 mm"):
+        dataclasses.replace(design, **{name: inner + 2 * (MIN_WALL_THICKNESS - 1e-6)})
 
 
 @given(

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import mjgear
-from mjgear.metrics import cfc_filter, filtered_ground_force
-from mjgear.simulate import DropCase, SimulationError
+from mjgear.metrics import filtered_ground_force
+from mjgear.simulate import ENERGY_TERMS, DropCase, SimulationError
 from mjgear.units import INCH, STANDARD_GRAVITY
 
 
@@ -28,24 +28,75 @@ def test_drop_case_constructors_and_errors():
     assert DropCase.from_dict(limit.to_dict()) == limit
 
 
-def test_cfc60_filter_passes_low_and_stops_high_frequencies():
-    # SAE J211 CFC 60: flat to ~60 Hz, −3 dB near 100 Hz, strongly attenuated at 1 kHz
-    dt = 2e-4
-    t = np.arange(0, 1.0, dt)
-    for frequency, low, high in ((10.0, 0.99, 1.01), (100.0, 0.6, 0.8), (1000.0, 0.0, 0.01)):
-        y = cfc_filter(np.sin(2 * np.pi * frequency * t), dt)
-        amplitude = np.abs(y[1000:-1000]).max()
-        assert low <= amplitude <= high, (frequency, amplitude)
-
-
 def test_documented_example_and_exports():
     assert {"drop", "DropCase", "DropResult", "DropMetrics", "GearDesign"} <= set(mjgear.__all__)
 
 
 @pytest.mark.slow
 def test_energy_balance_closes(reference_drop):
-    # issue bar: energy_error < 1 % for the reference drop
+    # issue bar: energy_error < 1 % for the reference drop. Measured 0.07 % since each force's
+    # work is taken with the step's mean velocity (run_drop); taken with v_{n+1} (as before)
+    # the contact work was short by h² fᵀM⁻¹f/2 a step, 0.60 % of the input: 0.2 % tells the two
+    # apart (what remains: the springs' and gravity's energies are read from the states, their
+    # work in the kinetic energy goes with the mean velocity, an O(h) ripple of a few joules)
     assert reference_drop.metrics.energy_error < 0.01
+    assert reference_drop.metrics.energy_error < 0.002
+    # every term is there, and the welds do next to no work (ideal welds do none; measured
+    # 0.005 % of the input, bound 0.1 %): the contact term is the ground's alone
+    e = reference_drop.history.energy
+    assert set(e) == {"input", *ENERGY_TERMS}
+    assert np.abs(e["constraint"]).max() < 1e-3 * e["input"].max()
+
+
+def _damper_law_work(history, design) -> np.ndarray:
+    """Work dissipated by the dampers [J] from their law, F = −sign(v) min(c|v|, F_cut), on the
+    recorded stroke rates alone (trapezoid in time), independent of the forces MuJoCo applied."""
+    from scipy.integrate import cumulative_trapezoid
+
+    v = history.damper_velocity
+    power = np.minimum(design.damper_rate * v * v, design.damper_cutoff_force * np.abs(v)).sum(axis=1)
+    return cumulative_trapezoid(power, history.time, initial=0.0)
+
+
+def test_dampers_follow_their_law_in_a_drop():
+    """The first 30 ms of the reference drop: the recorded damper force is −c v below the
+    cut-off and −sign(v) F_cut above it (both regimes occur), the dampers' work never
+    decreases, and the work MuJoCo's actuators did matches the law's on the recorded stroke
+    rates (1 %: the 4.5 kHz trapezoid against the 13.6 kHz steps, measured 0.1 %). A damper
+    whose sign is flipped pumps energy in and fails all three."""
+    design = mjgear.GearDesign.reference()
+    history = mjgear.drop(design, DropCase(duration=0.03, unload=False)).history
+    v, force = history.damper_velocity, history.damper_force
+    c, cutoff = design.damper_rate, design.damper_cutoff_force
+    # exact: the history records the force the callback computed from that velocity
+    np.testing.assert_allclose(force, -np.sign(v) * np.minimum(c * np.abs(v), cutoff), rtol=1e-12, atol=1e-9)
+    assert (c * np.abs(v) < cutoff).any() and (c * np.abs(v) > cutoff).any()
+    applied = history.energy["damper"]
+    # at a reversal of the stroke the step's force and mean velocity may differ in sign:
+    # c v² h ≈ 12,000 · (1e-3)² · 7e-5 ≈ 1e-6 J; 1e-4 J is far below any real pumping
+    assert np.diff(applied).min() > -1e-4
+    law = _damper_law_work(history, design)
+    assert law[-1] > 10.0  # the dampers did work: tens of joules in 30 ms
+    assert applied[-1] == pytest.approx(law[-1], rel=0.01)
+
+
+@pytest.mark.slow
+def test_energy_balances_with_the_damper_work_from_its_law(reference_drop):
+    """The balance with the dampers' work from their law on the recorded stroke rates
+    instead of the work MuJoCo's actuators did (the hinge terms are the hinge law's
+    already): within 0.2 % of the input at every sample (measured 0.07 %; the dampers do
+    217 J of 6.8 kJ, so a damper 5 % off shows). The dissipative terms never decrease from
+    one sample to the next (plastic and damper work by their laws; the structural damping
+    D v_{n+1}·v_mid could dip for one step where a mode reverses, measured ≥ +1e-4 J a
+    sample here)."""
+    h = reference_drop.history
+    e = h.energy
+    law = _damper_law_work(h, reference_drop.design)
+    out = sum(e[k] for k in ENERGY_TERMS if k != "damper") + law
+    assert np.max(np.abs(e["input"] - out)) < 0.002 * e["input"].max()
+    for dissipated in (e["plastic"], law, e["structural_damping"]):
+        assert np.diff(dissipated).min() >= -1e-9 * dissipated[-1]
+    assert e["plastic"][-1] > 0.1 * e["input"][0]  # the gear yielded: 891 J of 6.8 kJ measured
 
 
 @pytest.mark.slow
@@ -76,18 +127,37 @@ def test_level_drop_is_symmetric(reference_drop):
 def test_reference_drop_metrics_are_physical(reference_drop):
     m = reference_drop.metrics
     h = reference_drop.history
-    assert 2.0 < m.load_factor < 8.0
-    assert 0.0 < m.deflection_fwd < 0.3 and 0.0 < m.deflection_rear < 0.3
-    assert 0.0 < m.peak_penetration < 0.005  # soft contact: millimetres, not centimetres
-    assert m.max_damper_force <= mjgear.GearDesign.reference().damper_cutoff_force * (1 + 1e-9)
-    assert m.residual_deflection_fwd > 0 and m.residual_deflection_rear > 0
-    assert m.residual_deflection_fwd < m.deflection_fwd
-    assert 0.3 < m.efficiency < 1.0
+    design = reference_drop.design
+    # work–energy over the compression stroke: the ground force's work on the CG's descent
+    # δ, which the efficiency states as η F_max δ, equals ½ M v₀² + (M g − L) δ for a rigid
+    # body M (the whole model). Tolerance 1 %: the tubes (1.2 % of M) do not move with the
+    # CG, and F is CFC 60 filtered (measured +0.15 %; +1.8 % with the drop mass alone)
+    impact = h.phase == 0
+    bottom = int(np.argmin(np.where(impact, h.cg_height, np.inf)))
+    stroke = h.cg_height[0] - h.cg_height[bottom]
+    weight = design.mass * STANDARD_GRAVITY
+    absorbed = 0.5 * h.total_mass * h.sink_speed**2 + (h.total_mass * STANDARD_GRAVITY - h.lift_ratio * weight) * stroke
+    peak_to_bottom = float(filtered_ground_force(h)[: bottom + 1].max())  # η's F_max
+    assert m.efficiency * peak_to_bottom * stroke == pytest.approx(absorbed, rel=0.01)
+    assert m.peak_ground_force == pytest.approx(peak_to_bottom, rel=1e-12)  # the peak comes before the bottom
+    # between a linear spring (½) and a rectangle (1): the elastic–plastic arch's force–stroke
+    # curve is concave, which puts η in [½, 1] (measured 0.56)
+    assert 0.5 <= m.efficiency <= 1.0
+    assert m.load_factor == pytest.approx(m.ground_load_factor + h.lift_ratio, rel=1e-12)
+    # the contact's compliance stays small beside the stroke (< 5 mm, 3 % of 150 mm)
+    assert 0.0 < m.peak_penetration < 0.005
+    assert m.max_damper_force <= design.damper_cutoff_force * (1 + 1e-9)
+    assert m.max_damper_force == pytest.approx(design.damper_cutoff_force, rel=1e-9)  # the 2 m/s stroke saturates
+    # the gear yielded (plastic work) and sprang back part of the way
+    assert 0.0 < m.residual_deflection_fwd < m.deflection_fwd
+    assert 0.0 < m.residual_deflection_rear < m.deflection_rear
     # the filtered peak is below the raw one (filtering removes step-to-step noise)
     assert filtered_ground_force(h).max() <= h.ground_force.max()
     json.dumps(m.to_dict())  # serializable
     again = mjgear.DropMetrics.from_dict(m.to_dict())
-    assert again.load_factor == m.load_factor
+    for name in mjgear.DropMetrics.SCALARS:
+        value = getattr(m, name)
+        assert getattr(again, name) == value or (math.isnan(value) and math.isnan(getattr(again, name))), name
 
 
 @pytest.mark.slow
@@ -109,13 +179,19 @@ def test_diverging_run_raises_simulation_error():
 
 @pytest.mark.slow
 def test_reference_drop_regression(reference_drop):
-    # data/reference/prototype-2700kg-drop.json (scripts/reference_drop.py, provenance inside)
+    """data/reference/prototype-2700kg-drop.json (scripts/reference_drop.py, provenance inside).
+
+    The run is deterministic, but through the skids' stick–slip a 1e-9 change of the tread
+    (or of round-off, with another library version) moves it: measured +0.26 % load factor,
+    +0.4 % max strain, +0.44 mm deflection, +0.37 mm residual and +0.52 mm Δδ. Tolerances
+    are about twice that: 1 % on ratios and strains, 1 mm on deflections (0.7 % of them),
+    clearance and residuals (8 %), and Δδ (a difference of two deflections: 32 % of 3.1 mm)."""
     from mjgear.io import read_json, resource_path
 
     stored = read_json(resource_path("data", "reference", "prototype-2700kg-drop.json"))["metrics"]
     m = reference_drop.metrics
     for name in ("load_factor", "ground_load_factor", "max_strain", "strain_average", "strain_variation", "efficiency"):
-        assert getattr(m, name) == pytest.approx(stored[name], rel=0.02), name
+        assert getattr(m, name) == pytest.approx(stored[name], rel=0.01), name
     for name in ("deflection_fwd", "deflection_rear", "delta_deflection", "clearance",
                  "residual_deflection_fwd", "residual_deflection_rear"):
         assert getattr(m, name) == pytest.approx(stored[name], abs=1e-3), name
@@ -265,3 +341,134 @@ def test_halving_the_element_length_changes_the_results_by_less_than_two_percent
     for name in ("load_factor", "deflection_fwd", "deflection_rear", "max_strain"):
         coarse, refined = getattr(reference_drop.metrics, name), getattr(fine.metrics, name)
         assert abs(coarse / refined - 1.0) < 0.02, (name, coarse, refined)
+
+
+@pytest.mark.slow
+def test_a_drop_that_does_not_yield_is_elastic_and_a_single_spring():
+    """A 0.3 m/s frictionless drop without dampers: no hinge yields (strains ≤ 3,000 µε, the
+    yield strain is ≈ 7,000), so the plastic model must give the elastic (plastic=False)
+    run to round-off (measured 4e-15 in qpos, which holds rotations of ~1e-2 rad, metres
+    and quaternions; bound 1e-9). Its ground load factor then matches a single spring of
+    the gear's pushover stiffness k carrying the drop mass m against W − L:
+    x_max = x_s + √(x_s² + m v₀²/k), x_s = (W − L)/k, n_ground = k x_max / W.
+    Tolerance 3 %: the secant stiffness falls 4 % between 12 and 41 mm (a softening arch
+    peaks ~2 % lower than its initial stiffness says), the tubes are 1.2 % of the mass, and
+    the contact's millimetre of compliance is in series (measured −0.3 %)."""
+    from mjgear.static import initial_stiffness, pushover
+
+    design = dataclasses.replace(mjgear.GearDesign.reference(), damper_rate=0.0)
+    case = DropCase(sink_speed=0.3, friction=0.0, duration=0.25, unload=False)
+    plastic = mjgear.drop(design, case)
+    elastic = mjgear.drop(design, dataclasses.replace(case, plastic=False))
+    # no hinge yields: Ramberg–Osgood's 0.002 (σ/Fty)^n is a plastic strain at any stress, but
+    # at σ < 0.45 Fty it dissipates 3e-11 J here, 1e-13 of the input
+    assert plastic.history.energy["plastic"][-1] < 1e-9 * plastic.history.energy["input"].max()
+    assert plastic.history.qpos.shape == elastic.history.qpos.shape
+    np.testing.assert_allclose(plastic.history.qpos, elastic.history.qpos, rtol=0.0, atol=1e-9)
+    assert plastic.metrics.load_factor == pytest.approx(elastic.metrics.load_factor, rel=1e-9)
+
+    curve = pushover(design, 0.05, member="gear", friction=0.0, plastic=False)
+    k = initial_stiffness(curve.displacement, curve.force)
+    m, weight = design.mass, design.mass * STANDARD_GRAVITY
+    x_s = (1.0 - case.lift_ratio) * weight / k
+    x_max = x_s + math.sqrt(x_s**2 + m * case.sink_speed**2 / k)
+    assert plastic.metrics.time_of_peak < 0.2  # the peak, at 0.15 s for this spring, is inside the run
+    assert plastic.metrics.ground_load_factor == pytest.approx(k * x_max / weight, rel=0.03)
+
+
+def _mirrored(history, name: str) -> np.ndarray:
+    """The history's ``name`` with left and right swapped (the mirror image about x–z)."""
+    value = getattr(history, name)
+    swap = {"ground_force_left": "ground_force_right", "ground_force_right": "ground_force_left"}
+    if name in swap:
+        return getattr(history, swap[name])
+    if name == "roll":
+        return -value
+    columns = {"attachment_height": [1, 0, 2], "attachment_above_skid": [1, 0, 2], "belly_height": [1, 0, 3, 2],
+               "damper_force": [1, 0], "damper_velocity": [1, 0]}
+    if name in columns:
+        return value[:, columns[name]]
+    if name in ("strain", "moment"):
+        # hinges are stored member by member in arc-length order: each member's columns are
+        # replaced by its mirror partner's (fwd_L ↔ fwd_R, skid_L ↔ skid_R, ...)
+        member = history.hinge_member.astype(str)
+        index = np.empty(member.size, dtype=int)
+        for own in dict.fromkeys(member):
+            partner = own.replace("_L", "_x").replace("_R", "_L").replace("_x", "_R")
+            index[member == own] = np.flatnonzero(member == partner)
+        return value[:, index]
+    return value
+
+
+@pytest.mark.slow
+def test_roll_drops_mirror_each_other():
+    """A roll of +5° (left side down) and −5° are mirror images: every history with left and
+    right swapped, the roll with its sign flipped. The model is mirror-symmetric, so only
+    the order of MuJoCo's operations (left and right bodies are different rows) separates
+    the runs: measured 1e-12 relative; 1e-6 leaves room for round-off growth through the
+    skids' stick–slip. Also: the drop is really asymmetric (the left skid carries more)."""
+    design = mjgear.GearDesign.reference()
+    left_down = mjgear.drop(design, DropCase(roll=math.radians(5)))
+    right_down = mjgear.drop(design, DropCase(roll=math.radians(-5)))
+    a, b = left_down.history, right_down.history
+    assert a.time.size == b.time.size
+    for name in ("ground_force_left", "ground_force_right", "roll", "pitch", "cg_height", "attachment_height",
+                 "attachment_above_skid", "belly_height", "damper_force", "strain", "moment"):
+        got, mirrored = getattr(a, name), _mirrored(b, name)
+        scale = np.abs(got).max()
+        np.testing.assert_allclose(got, mirrored, rtol=1e-6, atol=1e-6 * scale, err_msg=name)
+    for name in ("load_factor", "max_strain", "clearance", "deflection_fwd", "deflection_rear", "energy_error"):
+        assert getattr(left_down.metrics, name) == pytest.approx(getattr(right_down.metrics, name), rel=1e-6), name
+    assert a.ground_force_left.max() > 1.1 * a.ground_force_right.max()
+    assert a.roll[0] == pytest.approx(math.radians(5), abs=1e-5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", [DropCase(pitch=math.radians(5)), DropCase(forward_speed=10.0, unload=False)],
+                         ids=["pitch 5°", "forward 10 m/s"])
+def test_pitched_and_forward_speed_drops_keep_energy_and_impulse(case):
+    """The energy and impulse bars of the level drop hold for a pitched drop and a drop
+    with 10 m/s forward speed (the skids slide: 39 kJ of friction work against 7 kJ of
+    vertical energy). The energy error is taken against the vertical energy (the input less
+    the forward ½ M u₀², which the friction draws on): < 0.2 % (measured 0.05 % pitched,
+    0.09 % sliding; 10 % sliding before each force's work was taken with the step's mean
+    velocity). ∫(F_z − W_total + L) dt = Δ(M v_z) over the impact within 0.5 % (measured
+    0.17 %: trapezoid of the 4.5 kHz samples and the first sample's contact spike)."""
+    design = mjgear.GearDesign.reference()
+    result = mjgear.drop(design, case)
+    h = result.history
+    e = h.energy
+    vertical = e["input"].max() - 0.5 * h.total_mass * case.forward_speed**2
+    assert np.max(np.abs(e["input"] - sum(e[k] for k in ENERGY_TERMS))) < 0.002 * vertical
+    impact = h.phase == 0
+    impulse = np.trapezoid(h.ground_force[impact] - h.total_mass * STANDARD_GRAVITY + h.lift[impact], h.time[impact])
+    change = h.momentum[impact][-1] - h.momentum[impact][0]
+    assert impulse == pytest.approx(change, rel=5e-3)
+
+
+@pytest.mark.slow
+def test_sliding_skids_dissipate_what_coulomb_friction_says():
+    """Friction from its law, independently of MuJoCo's contact forces' work: skids sliding
+    at 10 m/s dissipate μ ∫ (F_L |u_L| + F_R |u_R|) dt, with F the skid's normal load and u
+    its forward slip speed (from the recorded positions). The ground's recorded work must
+    match within 2 %: each skid's mean speed stands for all its contacts (the skids bend and
+    pitch a little), and the contacts' normal work is in the recorded term too (15 J in the
+    same drop without friction). Measured +0.8 %."""
+    import mujoco
+
+    case = DropCase(forward_speed=10.0, unload=False)
+    result = mjgear.drop(mjgear.GearDesign.reference(), case)
+    h = result.history
+    model = mujoco.MjModel.from_xml_string(result.xml)
+    data = mujoco.MjData(model)
+    bodies = {side: [b for b in range(model.nbody) if model.body(b).name.startswith(f"skid_{side}")] for side in "LR"}
+    x = {side: np.empty(h.time.size) for side in "LR"}
+    for i, q in enumerate(h.qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        for side in "LR":
+            x[side][i] = data.xipos[bodies[side], 0].mean()
+    slip = {side: np.abs(np.gradient(x[side], h.time)) for side in "LR"}
+    assert slip["L"].min() > 5.0  # sliding throughout (the skids slow from 10 to 8 m/s)
+    coulomb = case.friction * np.trapezoid(h.ground_force_left * slip["L"] + h.ground_force_right * slip["R"], h.time)
+    assert h.energy["contact"][-1] == pytest.approx(coulomb, rel=0.02)

@@ -171,14 +171,51 @@ def test_reference_case_satisfies_arc_length_kinematics(curve, reference):
     np.testing.assert_allclose(reference.curvature_max, kappa, rtol=0, atol=1e-6 * reference.curvature_max[0])
 
 
-def test_load_deflection_curve_matches_single_solves(curve):
-    deflections = np.array([0.01, 0.04, DEFLECTION, 0.1])
+def elastic_alpha(deflection_ratio: float) -> float:
+    """α = P L²/EI of the elastic elastica with tip deflection δ/L (inverts the closed form)."""
+    return brentq(lambda alpha: elliptic_elastica(alpha)[0] - deflection_ratio, 1e-6, 10.0, xtol=1e-14)
+
+
+def test_load_deflection_curve_is_the_elastic_elastica_below_yield(curve, reference_tube, al7075):
+    """The 7075-T6 tube's load–deflection curve against the closed forms of an elastic beam
+    while the outer fibre stays below 0.51 Fty: there the Ramberg–Osgood plastic strain
+    0.002 (σ/Fty)^30.6 is below 2e-12, 5e-10 of the elastic strain, far under the
+    quadrature error."""
+    deflections = np.array([0.0008, 0.002, 0.005, 0.01, 0.02])  # δ/L = 0.001 … 0.025
     loads = cantilever_load_deflection(curve, LENGTH, deflections)
-    assert loads.shape == (4,)
+    ei = curve.bending_stiffness
+    root_stress = loads[-1] * LENGTH * curve.outer_radius / reference_tube.second_moment
+    assert root_stress < 0.51 * al7075.yield_stress  # still elastic
+    # the elliptic-integral elastica with the tube's EI: measured 6e-8 (trapezoid O(n⁻²))
+    exact = np.array([elastic_alpha(d / LENGTH) for d in deflections]) * ei / LENGTH**2
+    np.testing.assert_allclose(loads, exact, rtol=1e-6)
+    # small deflections: P = 3EIδ/L³, stiffened by the geometric nonlinearity O((δ/L)²)
+    # (measured +1.03 (δ/L)²) plus the quadrature's 6e-8
+    linear = 3.0 * ei * deflections / LENGTH**3
+    ratio = deflections / LENGTH
+    assert np.all(np.abs(loads / linear - 1.0) <= 1.5 * ratio**2 + 1e-7)
+    assert loads[0] == pytest.approx(linear[0], rel=2e-6)
+
+
+def test_load_deflection_curve_of_a_linear_backbone_is_the_large_deflection_elastica():
+    # large deflections (δ/L up to 0.7) on a purely linear backbone: the elliptic closed form
+    bending_stiffness, length = 1.0e4, 1.0
+    alphas = np.array([0.25, 1.0, 2.0, 5.0])
+    deflections = [elliptic_elastica(alpha)[0] * length for alpha in alphas]
+    loads = cantilever_load_deflection(linear_curve(bending_stiffness, 20.0), length, deflections)
+    # Brief bar 1e-4 relative; measured ≤ 1.3e-7 (trapezoid O(n⁻²) at 2001 nodes).
+    np.testing.assert_allclose(loads * length**2 / bending_stiffness, alphas, rtol=1e-4)
+
+
+def test_plasticity_softens_the_load_deflection_curve(curve):
+    # past yield the tube carries less than the elastic elastica with its EI, and the
+    # secant stiffness P/δ falls as the plastic zone grows
+    deflections = np.array([0.04, 0.06, DEFLECTION, 0.1])
+    loads = cantilever_load_deflection(curve, LENGTH, deflections)
+    elastic = np.array([elastic_alpha(d / LENGTH) for d in deflections]) * curve.bending_stiffness / LENGTH**2
     assert np.all(np.diff(loads) > 0.0)
-    for deflection, load in zip(deflections, loads):
-        # The same solver path: equal to brentq tolerance (4 eps relative, 1e-14 of the bracket).
-        assert load == pytest.approx(cantilever_tip_load(curve, LENGTH, deflection).load, rel=1e-12)
+    assert np.all(loads < elastic)
+    assert np.all(np.diff(loads / deflections) < 0.0)
 
 
 # --------------------------------------------------------------------------- 4. bad input

@@ -82,18 +82,40 @@ def test_features_are_edges_and_sleeve_ends_are_refined(al7075):
     assert all(s.sleeve_thickness == 0.0 for s, i in zip(disc.hinge_sections, inside) if not i)
 
 
-@pytest.mark.parametrize("length", np.round(np.linspace(0.01, 1.5, 150), 4).tolist() + [0.179, 0.2995])
-@pytest.mark.parametrize("at_start, at_end", [(True, False), (False, True), (True, True)])
+# Lengths where the grading of l = 0.12 m, smallest = 0.03 m changes, each taken just below
+# and just above the change, where an element is at its longest or shortest relative to its
+# neighbours. graded_sizes' ladder is 0.03, 0.03, 0.06 m; a ladder step is taken while it
+# leaves a remainder at least as long, so one graded end takes its 1st, 2nd and 3rd steps at
+# 0.06, 0.09 and 0.18 m, two graded ends (start first) at 0.06/0.09, 0.12/0.15 and
+# 0.24/0.30 m; the uniform middle gains an element each time the remainder passes a multiple
+# of its cap (0.06 m until both ladders are complete, then 0.12 m: 0.24 m for one end, 0.36 m
+# for two). 0.01 and 0.0299 are shorter than one smallest element, 1.5 m a long piece;
+# 0.179 m was graded 30, 30, 119 mm before the middle was capped at twice its neighbours,
+# and 0.2995 m is the same for two graded ends (30, 30, 60, 119.5, 30, 30 mm). These 17
+# lengths kill every hand-made mutant of graded_sizes (the middle's cap, the ladder, the
+# remainder rule, the short-piece fallback, the end's order, the middle's count) that the
+# 152 evenly spaced lengths of the earlier version killed, in 68 cases instead of 456.
+GRADING_LENGTHS = [0.01, 0.0299, 0.0599, 0.0601, 0.0899, 0.0901, 0.1199, 0.1201, 0.1499, 0.179, 0.1801,
+                   0.2399, 0.2401, 0.2995, 0.3001, 0.3601, 1.5]
+
+
+@pytest.mark.parametrize("length", GRADING_LENGTHS)
+@pytest.mark.parametrize("at_start, at_end", [(True, False), (False, True), (True, True), (False, False)])
 def test_graded_sizes_tile_the_piece_and_double_away_from_the_step(length, at_start, at_end):
     l, smallest = 0.12, 0.03
     sizes = np.array(graded_sizes(length, l, smallest, at_start, at_end))
-    assert sizes.sum() == pytest.approx(length, rel=1e-12)
+    assert sizes.sum() == pytest.approx(length, rel=1e-12)  # round-off of the sum only
     assert sizes.max() <= l * (1 + 1e-12)
-    for graded, first in ((at_start, sizes[0]), (at_end, sizes[-1])):
+    for graded, first, second in ((at_start, sizes[0], sizes[1:2]), (at_end, sizes[-1], sizes[-2:-1])):
         if graded:
             assert first <= smallest * (1 + 1e-12)  # the step's own element is at most l/r
+            if length >= 5 * smallest:  # room for both ends' two smallest elements
+                assert second[0] <= smallest * (1 + 1e-12)  # and so is its neighbour
     # neighbours never grow by more than the ladder's factor of 2 (plus the uniform middle's rounding)
     assert np.all(sizes[1:] / sizes[:-1] <= 2.0 + 1e-9) and np.all(sizes[:-1] / sizes[1:] <= 2.0 + 1e-9)
+    # grading is cheap: each graded end costs at most two elements more than a uniform mesh at l
+    # (its ladder 0.03 + 0.03 + 0.06 m spans one l in three elements)
+    assert sizes.size <= math.ceil(length / l - 1e-9) + 2 * (at_start + at_end)
 
 
 def test_bends_carry_the_flexibility_factor(al7075):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -10,6 +11,11 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from mjgear.materials import Material, get_material, material_names
+
+
+def exactly(message: str) -> str:
+    """A pattern for pytest.raises(match=...) that matches the whole message, not a part."""
+    return f"^{re.escape(message)}$"
 
 
 def test_library_has_the_required_materials_with_provenance():
@@ -53,6 +59,7 @@ def test_inverse_law_keeps_the_input_shape(al7075):
 def test_the_law_passes_through_yield_and_ultimate(al7075):
     # 0.2 % offset definition of Fty, and n chosen through (failure strain, Ftu).
     assert al7075.strain(al7075.yield_stress) == pytest.approx(al7075.yield_stress / al7075.youngs_modulus + 0.002, rel=1e-15)
+    assert al7075.yield_strain == pytest.approx(503e6 / 71e9 + 0.002, rel=1e-15)
     assert al7075.strain(al7075.ultimate_stress) == pytest.approx(al7075.failure_strain, rel=1e-12)
     n_expected = math.log((0.11 - 572e6 / 71e9) / 0.002) / math.log(572 / 503)
     assert al7075.ramberg_osgood_n == pytest.approx(n_expected, rel=1e-12)
@@ -139,3 +146,185 @@ def test_inverse_property_any_ramberg_osgood_material(failure_strain, ratio, str
     assert float(m.stress(-strain)) == -sigma  # odd
     if abs(strain) < m.failure_strain:
         assert float(m.strain(sigma)) == pytest.approx(strain, rel=1e-9, abs=1e-300)
+
+
+# --------------------------------------------------------------------------- Ramberg–Osgood construction
+RO = dict(youngs_modulus=70e9, poisson_ratio=0.3, density=2800.0, yield_stress=400e6, ultimate_stress=480e6)
+
+
+def test_exponent_through_the_failure_point():
+    # n = ln(ε_pu/0.002)/ln(Ftu/Fty), ε_pu = ε_f − Ftu/E (MIL-HDBK-5H one-point estimate);
+    # the law then passes through (ε_f, Ftu). Closed form and Newton inverse: 1e-12.
+    m = Material.ramberg_osgood("x", **RO, failure_strain=0.08, basis="typical", source="test")
+    expected = math.log((0.08 - 480e6 / 70e9) / 0.002) / math.log(480 / 400)
+    assert m.ramberg_osgood_n == pytest.approx(expected, rel=1e-12)
+    assert float(m.strain(480e6)) == pytest.approx(0.08, rel=1e-12)
+    assert (m.name, m.basis, m.source, m.failure_strain) == ("x", "typical", "test", 0.08)
+    default = Material.ramberg_osgood("y", **RO, ramberg_osgood_n=15.0)
+    assert (default.name, default.basis, default.source) == ("y", "", "")
+
+
+def test_a_low_exponent_sets_the_failure_strain():
+    # n = 1.5 (inside the law's (1, 1000]): ε_f = Ftu/E + 0.002 (Ftu/Fty)^n, closed form.
+    m = Material.ramberg_osgood("x", **RO, ramberg_osgood_n=1.5)
+    assert m.failure_strain == pytest.approx(480e6 / 70e9 + 0.002 * 1.2**1.5, rel=1e-14)
+
+
+@pytest.mark.parametrize("n", [1.05, 1.5, 1000.0])
+def test_inverse_law_is_accurate_over_the_whole_exponent_range(n):
+    # The docstring's ~1e-14 relative accuracy for any n in (1, 1000] and any strain, down
+    # to 1e-30: Newton's stopping test must be relative to σ/Fty, however small. 1e-12.
+    m = Material.ramberg_osgood("x", **RO, ramberg_osgood_n=n, failure_strain=0.5)
+    at_ultimate = float(m.strain(m.ultimate_stress))  # beyond it the stress is capped at Ftu
+    strain = np.concatenate([np.geomspace(1e-30, 1e-6, 25), np.geomspace(1e-6, at_ultimate, 2001)])
+    np.testing.assert_allclose(m.strain(m.stress(strain)), strain, rtol=1e-12, atol=0.0)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        # each out-of-range input is named before n or ε_f is derived from it (a zero
+        # would divide by zero, a stress beyond its bound would be blamed on ε_f)
+        ({"youngs_modulus": 0.0}, r"youngs_modulus must be in (0, 1e+13] Pa; got 0."),
+        ({"youngs_modulus": float(np.nextafter(1e13, np.inf)), "failure_strain": 0.002},
+         r"youngs_modulus must be in (0, 1e+13] Pa; got 1e+13."),
+        ({"yield_stress": 0.0}, r"yield_stress must be in (0, 1e+11] Pa; got 0."),
+        ({"yield_stress": float(np.nextafter(1e11, np.inf))}, r"yield_stress must be in (0, 1e+11] Pa; got 1e+11."),
+        ({"ultimate_stress": 400e6}, r"ultimate_stress must be in (4e+08, 1e+11] Pa; got 4e+08."),
+        ({"ultimate_stress": float(np.nextafter(1e11, np.inf))},
+         r"ultimate_stress must be in (4e+08, 1e+11] Pa; got 1e+11."),
+        ({"failure_strain": None, "ramberg_osgood_n": 1e6}, r"ramberg_osgood_n must be in (1, 1000]; got 1e+06."),
+        ({"failure_strain": None, "ramberg_osgood_n": 1000.5, "ultimate_stress": 840e6},
+         r"ramberg_osgood_n must be in (1, 1000]; got 1000.5."),
+        ({"failure_strain": None}, r"material 'x': give ramberg_osgood_n, failure_strain or both."),
+        # Ftu/E = 0.008: ε_f = 0.01 leaves exactly the 0.2 % offset, no exponent
+        ({"ultimate_stress": 560e6, "failure_strain": 0.01},
+         r"failure_strain must exceed ultimate_stress/youngs_modulus + 0.002 to define a Ramberg–Osgood exponent; got 0.01."),
+    ],
+)
+def test_bad_ramberg_osgood_input_names_the_parameter(change, message):
+    arguments = {**RO, "failure_strain": 0.08, **change}
+    with pytest.raises(ValueError, match=exactly(message)):
+        Material.ramberg_osgood("x", **arguments)
+
+
+# --------------------------------------------------------------------------- tabulated curves
+COUPON = dict(poisson_ratio=0.3, density=2800.0)
+
+
+def test_table_yield_is_the_first_crossing_of_the_offset_line():
+    # E = 280 MPa / 0.004 = 70 GPa. The curve comes within 0.5 Pa of the 0.2 % offset line
+    # at 0.006 without crossing it and crosses on the next segment: Fty is that segment's
+    # intersection with σ = E (ε − 0.002), by hand. Exact arithmetic: 1e-15.
+    strain, stress = [0.0, 0.004, 0.006, 0.01], [0.0, 280e6, 280e6 + 0.5, 300e6]
+    m = Material.from_table("c", strain, stress, **COUPON)
+    e = 70e9
+    gap = [s - e * (x - 0.002) for x, s in zip(strain, stress)]  # 1.4e8, 0.5, −2.6e8 Pa
+    t = gap[2] / (gap[2] - gap[3])
+    assert m.yield_stress == pytest.approx(stress[2] + t * (stress[3] - stress[2]), rel=1e-15)
+    assert m.youngs_modulus == pytest.approx(e, rel=1e-15)
+    assert (m.ultimate_stress, m.failure_strain) == (300e6, 0.01)
+    assert (m.name, m.basis, m.source) == ("c", "test data", "")
+    named = Material.from_table("d", strain, stress, **COUPON, basis="A-basis", source="lab")
+    assert (named.basis, named.source) == ("A-basis", "lab")
+
+
+def test_a_table_ending_on_the_offset_line_yields_there():
+    # σ = 560 MPa at ε = 0.01 is exactly on E (ε − 0.002) (70 GPa · 0.008): Fty = Ftu, a
+    # perfectly plastic end; n is unbounded and reported as the cap 1000.
+    m = Material.from_table("c", [0.0, 0.004, 0.01], [0.0, 280e6, 560e6], **COUPON)
+    assert m.yield_stress == 560e6 and m.ramberg_osgood_n == 1000.0
+
+
+def test_table_exponent_estimate_and_its_cap():
+    # The one-point estimate from a table sampled from 7075-T6's own law recovers its n:
+    # Fty comes within 5e-6 (measured), so n within 5e-6/ln(572/503) = 4e-5; bar 1e-4.
+    ref = get_material("Al7075-T6")
+    stress = np.concatenate([[0.0], np.linspace(300e6, 572e6, 400)])
+    table = Material.from_table("coupon", ref.strain(stress), stress, **COUPON)
+    assert table.ramberg_osgood_n == pytest.approx(ref.ramberg_osgood_n, rel=1e-4)
+    # Ftu 0.28 % above Fty: the estimate (1091) is beyond the law's range, capped at 1000
+    nearly_flat = Material.from_table("c", [0.0, 0.004, 0.01, 0.05], [0.0, 280e6, 281e6, 281.1405e6], **COUPON)
+    assert nearly_flat.ramberg_osgood_n == 1000.0
+    # the last point has exactly 0.2 % plastic strain (0.01 − 560 MPa/70 GPa): no estimate
+    stiff_end = Material.from_table("c", [0.0, 0.004, 0.008, 0.01], [0.0, 280e6, 300e6, 560e6], **COUPON)
+    assert stiff_end.ramberg_osgood_n == 1000.0 and stiff_end.yield_stress < 300e6
+
+
+def test_tabulated_material_round_trip_through_plain_data():
+    m = Material.from_table("c", [0.0, 0.004, 0.006, 0.01], [0.0, 280e6, 290e6, 300e6], **COUPON)
+    data = m.to_dict()
+    assert data["schema_version"] == 1
+    assert data["table_strain"] == [0.0, 0.004, 0.006, 0.01]
+    assert data["table_stress"] == [0.0, 280e6, 290e6, 300e6]
+    back = Material.from_dict(data)  # lists from JSON become the tuples the dataclass holds
+    assert back == m and isinstance(back.table_strain, tuple) and isinstance(back.table_stress, tuple)
+    assert Material.from_dict(get_material("Al7075-T6").to_dict()).table_strain is None
+
+
+@pytest.mark.parametrize(
+    ("strain", "stress", "message"),
+    [
+        ([0.0, -0.001, 0.01], [0.0, 1e8, 2e8], "strain[1] must be in [0, 1]; got -0.001."),
+        ([0.0, 0.004, 1.5], [0.0, 1e8, 2e8], "strain[2] must be in [0, 1]; got 1.5."),
+        ([[0.0, 0.004, 0.01]], [0.0, 1e8, 2e8], "strain must be an array with 1 dimension(s); got shape (1, 3)."),
+        ([0.0, 0.004], [0.0, 1e8, 2e8], "strain must have at least 3 element(s); got 2."),
+        ([0.0, 0.004, 0.01], [0.0, -1.0, 2e8], "stress[1] must be in [0, 1e+11] Pa; got -1."),
+        ([0.0, 0.004, 0.01], [0.0, 1e8, float(np.nextafter(1e11, np.inf))], "stress[2] must be in [0, 1e+11] Pa; got 1e+11."),
+        ([0.0, 0.004, 0.01], [[0.0, 1e8, 2e8]], "stress must be an array with 1 dimension(s); got shape (1, 3)."),
+        ([0.0, 0.004, 0.01], [0.0, 1e8], "stress must have at least 3 element(s); got 2."),
+        ([0.0, 0.004, 0.01, 0.02], [0.0, 1e8, 2e8], "strain and stress must be equally long and start at (0, 0)."),
+        ([0.0, 0.004, 0.01], [1.0, 1e8, 2e8], "strain and stress must be equally long and start at (0, 0)."),
+        ([0.001, 0.004, 0.01], [0.0, 1e8, 2e8], "strain and stress must be equally long and start at (0, 0)."),
+        ([0.0, 0.004, 0.004, 0.01], [0.0, 1e8, 2e8, 3e8], "strain must be strictly increasing."),
+        ([0.0, 0.001, 0.002], [0.0, 7e7, 1.4e8], "the tabulated curve never reaches the 0.2 % offset line: extend it."),
+    ],
+)
+def test_bad_table_names_the_problem(strain, stress, message):
+    with pytest.raises(ValueError, match=exactly(message)):
+        Material.from_table("c", strain, stress, **COUPON)
+
+
+TABLE = dict(BASE, name="t", ultimate_stress=400e6, failure_strain=0.01)
+
+
+@pytest.mark.parametrize(
+    ("strain", "stress", "message"),
+    [
+        ((0.0, 0.004, 0.01), None, "table_strain and table_stress must be given together."),
+        ((0.0, -0.001, 0.01), (0.0, 1e8, 2e8), "table_strain[1] must be in [0, 1]; got -0.001."),
+        ((0.0, 0.004, 1.5), (0.0, 1e8, 2e8), "table_strain[2] must be in [0, 1]; got 1.5."),
+        (((0.0, 0.004, 0.01),), (0.0, 1e8, 2e8), "table_strain must be an array with 1 dimension(s); got shape (1, 3)."),
+        ((0.0, 0.004), (0.0, 1e8), "table_strain must have at least 3 element(s); got 2."),
+        ((0.0, 0.004, 0.01), (0.0, -1.0, 2e8), "table_stress[1] must be in [0, 1e+11] Pa; got -1."),
+        ((0.0, 0.004, 0.01), (0.0, 1e8, float(np.nextafter(1e11, np.inf))), "table_stress[2] must be in [0, 1e+11] Pa; got 1e+11."),
+        ((0.0, 0.004, 0.01), ((0.0, 1e8, 2e8),), "table_stress must be an array with 1 dimension(s); got shape (1, 3)."),
+        ((0.0, 0.004, 0.01), (0.0, 1e8), "table_stress must have at least 3 element(s); got 2."),
+        ((0.0, 0.004, 0.01, 0.02), (0.0, 1e8, 2e8), "table_strain and table_stress must have the same length; got 4 and 3."),
+        ((0.001, 0.004, 0.01), (0.0, 1e8, 2e8), "the tabulated curve must start at (0, 0)."),
+        ((0.0, 0.004, 0.01), (1.0, 1e8, 2e8), "the tabulated curve must start at (0, 0)."),
+        ((0.0, 0.004, 0.004), (0.0, 1e8, 2e8), "table_strain must be strictly increasing."),
+        ((0.0, 0.004, 0.01), (0.0, 2e8, 1e8), "table_stress must be non-decreasing."),
+    ],
+)
+def test_bad_table_fields_name_the_problem(strain, stress, message):
+    with pytest.raises(ValueError, match=exactly(message)):
+        Material(**TABLE, table_strain=strain, table_stress=stress)
+
+
+@pytest.mark.parametrize(
+    ("name", "change", "message"),
+    [
+        ("youngs_modulus", {"youngs_modulus": 1e13}, "youngs_modulus must be in (0, 1e+13] Pa; got 1e+13."),
+        # Fty = Ftu = 1e11 Pa needs a tabulated (perfectly plastic) curve and E = 1e13 Pa
+        ("yield_stress", {"youngs_modulus": 1e13, "yield_stress": 1e11, "ultimate_stress": 1e11,
+                          "table_strain": (0.0, 0.01, 0.1), "table_stress": (0.0, 1e11, 1e11)},
+         "yield_stress must be in (0, 1e+11] Pa; got 1e+11."),
+        ("ultimate_stress", {"ultimate_stress": 1e11}, "ultimate_stress must be in (4e+08, 1e+11] Pa; got 1e+11."),
+    ],
+)
+def test_upper_bounds_are_inclusive(name, change, message):
+    # at the bound itself the material is accepted; the next float beyond it is not
+    Material(**{**BASE, **change})
+    with pytest.raises(ValueError, match=exactly(message)):
+        Material(**{**BASE, **change, name: float(np.nextafter(change[name], np.inf))})

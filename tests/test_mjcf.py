@@ -11,6 +11,7 @@ import pytest
 from mjgear.design import GearDesign
 from mjgear.geometry import TubeMember
 from mjgear.mjcf import SCENES, gear_model, member_pushover_model, template_text
+from mjgear.simulate import hinge_frequencies
 
 
 @pytest.fixture(scope="module")
@@ -65,16 +66,67 @@ def test_standalone_member_models_compile(al7075):
         member_pushover_model(member, load="wind")
 
 
+def hinge_dofs(generated, model) -> tuple[list[int], list[int]]:
+    """Joint ids and dof addresses of every hinge joint (in-plane, out-of-plane, torsion)."""
+    joints = [model.joint(name) for triple in generated.hinges.joint_names for name in triple]
+    return [j.id for j in joints], [int(j.dofadr[0]) for j in joints]
+
+
+def test_structural_damping_is_two_zeta_over_the_first_hinge_frequency(al7075):
+    """Stiffness-proportional damping C = β K gives mode i the damping ratio β ω_i / 2, so
+    β = 2ζ/ω₁ puts ζ on the first mode; ω₁ here is the model's own first hinge frequency
+    (K φ = ω² M φ with MuJoCo's mass matrix), not the closed form the generator uses."""
+    member = TubeMember.straight(0.8, 0.0762, 0.0635, al7075)
+    zeta = 0.02
+    generated = member_pushover_model(member, damping_ratio=zeta)
+    model = generated.compile()
+    ids, dofs = hinge_dofs(generated, model)
+    stiffness, damping = model.jnt_stiffness[ids], model.dof_damping[dofs]
+    omega_1 = float(hinge_frequencies(generated)[0])
+    # one β for every hinge joint, bending and torsion: the 9 significant digits of the MJCF
+    beta = damping / stiffness
+    np.testing.assert_allclose(beta, beta[0], rtol=1e-8)
+    # ζ on the model's first mode: the generator takes ω₁ from the continuous cantilever,
+    # 3.516 √(EI/(m L⁴)), which the 7-element hinge chain's own ω₁ undercuts by 0.6 %
+    # (0.18 % at N = 20, verification case 1); 1 % bounds that
+    np.testing.assert_allclose(damping, 2.0 * zeta / omega_1 * stiffness, rtol=1e-2)
+    assert beta[0] * omega_1 / 2.0 == pytest.approx(zeta, rel=1e-2)
+
+
 def test_joints_carry_the_elastic_hinge_stiffness_and_structural_damping(drop_model):
     model = drop_model.compile()
     discs = drop_model.discretizations
-    beta = drop_model.damping_coefficient
-    k = discs["fwd_L"].bending_stiffness()
-    ids = [model.joint(f"fwd_L_j{i:02d}_in").id for i in range(discs["fwd_L"].n_hinges)]
-    np.testing.assert_allclose(model.jnt_stiffness[ids], k, rtol=1e-8)
-    np.testing.assert_allclose(model.dof_damping[model.jnt_dofadr[ids]], beta * k, rtol=1e-8)
-    # the same joints open in MuJoCo's viewer as an elastic gear: nothing needs mjgear
-    assert np.all(model.jnt_stiffness[ids] > 0)
+    fwd = discs["fwd_L"]
+    ids = [model.joint(f"fwd_L_j{i:02d}_in").id for i in range(fwd.n_hinges)]
+    np.testing.assert_allclose(model.jnt_stiffness[ids], fwd.bending_stiffness(), rtol=1e-8)
+    twist = [model.joint(f"fwd_L_j{i:02d}_tw").id for i in range(fwd.n_hinges)]
+    np.testing.assert_allclose(model.jnt_stiffness[twist], fwd.torsional_stiffness(), rtol=1e-8)
+    # β = 2ζ/ω on the forward member's first mode as a clamped cantilever (README: "1 % on
+    # the first member mode"): ω = 3.516 √(EI/(m L⁴)) with its mean hinge EI and mass per length
+    ei = np.mean([fwd.member.material.youngs_modulus * s.second_moment for s in fwd.hinge_sections])
+    mass_per_length = fwd.body_mass.sum() / fwd.member.length
+    omega = 3.516 * np.sqrt(ei / (mass_per_length * fwd.member.length**4))
+    beta = 2.0 * GearDesign().structural_damping_ratio / omega
+    all_ids, dofs = hinge_dofs(drop_model, model)
+    assert len(all_ids) == 3 * sum(d.n_hinges for d in discs.values())  # skids included
+    # every hinge joint of every member: 9 significant digits in the MJCF
+    np.testing.assert_allclose(model.dof_damping[dofs], beta * model.jnt_stiffness[all_ids], rtol=1e-8)
+    axial = model.joint("fwd_L_axial")  # the forward span's axial spring, 6 digits
+    assert model.dof_damping[axial.dofadr[0]] == pytest.approx(beta * model.jnt_stiffness[axial.id], rel=1e-5)
+
+
+def test_mujoco_applies_the_elastic_hinge_law_natively(drop_model):
+    # opened without mjgear (no control callback) a joint is the elastic hinge with its
+    # damping: MuJoCo's passive force is −k θ − β k θ̇ (round-off only)
+    model = drop_model.compile()
+    data = mujoco.MjData(model)
+    joint = model.joint("fwd_L_j03_in")
+    data.qpos[joint.qposadr[0]] = 0.01  # [rad], from the unloaded reference configuration
+    data.qvel[joint.dofadr[0]] = 0.5  # [rad/s]
+    mujoco.mj_forward(model, data)
+    k = drop_model.discretizations["fwd_L"].bending_stiffness()[3]
+    c = model.dof_damping[joint.dofadr[0]]
+    assert data.qfrc_passive[joint.dofadr[0]] == pytest.approx(-k * 0.01 - c * 0.5, rel=1e-8)
 
 
 def test_the_model_mass_is_the_drop_mass_plus_the_tubes(drop_model):

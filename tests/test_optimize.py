@@ -6,19 +6,29 @@ constrained optimum is known in closed form; one runs the whole pipeline on real
 
 from __future__ import annotations
 
+import concurrent.futures
+import dataclasses
+import json
+import math
 import multiprocessing
 import os
 import signal
 import sqlite3
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from mjgear.archive import Archive, evaluation_key
-from mjgear.evaluation import analytic_metrics
+from mjgear.archive import Archive, Evaluation, evaluation_key
+from mjgear.design import PARAMETERS, GearDesign, paper_design_variables
+from mjgear.evaluation import Evaluator, analytic_metrics, archive_key, combine
+from mjgear.geometry import ModelSettings
+from mjgear.metrics import METRICS_VERSION
 from mjgear.optimize import optimize
 from mjgear.problem import PAPER_CONSTRAINTS, evaluate_expression, load_problem, problem_from_dict
+from mjgear.simulate import DropCase
 from mjgear.surrogate import Surrogate
 
 REPO = Path(__file__).resolve().parents[1]
@@ -124,7 +134,12 @@ def test_resume_after_a_killed_process(tmp_path):
     context = multiprocessing.get_context("spawn")
     child = context.Process(target=_killed_run, args=(str(tmp_path),))
     child.start()
-    child.join(120)
+    try:
+        child.join(120)
+    finally:
+        if child.is_alive():  # stuck: never leave it running
+            child.kill()
+            child.join()
     assert child.exitcode == -signal.SIGKILL
     with sqlite3.connect(tmp_path / "archive.sqlite") as connection:  # not corrupted
         assert connection.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
@@ -160,7 +175,241 @@ def test_archive_key_is_a_hash_of_design_case_and_settings():
     assert len(key) == 64
 
 
+def _another(name: str, value):
+    """A different valid value of a design, case or settings field."""
+    special = {"duration": 0.5, "timestep": 5e-5, "moment_curvature_method": "cozzone", "attachment": "clamped",
+               "material": "Al2024-T3", "skid_material": "Al2024-T3"}
+    if name in special:
+        return special[name]
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return value + 1
+    if isinstance(value, float):
+        return value * 1.01 if value else 0.01
+    if isinstance(value, str):
+        return value + "-changed"
+    raise AssertionError(f"no other value for {name} = {value!r}")
+
+
+def _changed_design(name: str) -> GearDesign:
+    """The reference design with one parameter moved by 1e-6 relative (up, or down if up is invalid)."""
+    value = getattr(GearDesign(), name)
+    if isinstance(value, str):
+        return dataclasses.replace(GearDesign(), **{name: _another(name, value)})
+    for factor in (1.0 + 1e-6, 1.0 - 1e-6):
+        try:
+            return dataclasses.replace(GearDesign(), **{name: value * factor if value else 1e-6})
+        except ValueError:
+            continue
+    raise AssertionError(f"{name} = {value} cannot move by 1e-6")
+
+
+def test_any_change_of_design_case_settings_or_metrics_version_gives_a_new_key(monkeypatch):
+    """``archive_key`` is what the Evaluator hashes: every field of the design (each of its
+    parameters moved by 1e-6, and its names), of the drop case and of the model settings,
+    the evaluation model and METRICS_VERSION enter the key."""
+    from mjgear import evaluation
+
+    design, case, settings = GearDesign().to_dict(), DropCase().to_dict(), dataclasses.asdict(ModelSettings())
+    keys = {"baseline": archive_key("drop", design, case, settings), "model": archive_key("analytic", design, case, settings)}
+    names = [p.name for p in PARAMETERS] + ["name", "material", "skid_material", "attachment"]
+    for name in names:
+        keys[f"design.{name}"] = archive_key("drop", _changed_design(name).to_dict(), case, settings)
+    for field in dataclasses.fields(DropCase):
+        changed = dataclasses.replace(DropCase(), **{field.name: _another(field.name, getattr(DropCase(), field.name))})
+        keys[f"case.{field.name}"] = archive_key("drop", design, changed.to_dict(), settings)
+    for field in dataclasses.fields(ModelSettings):
+        changed = dataclasses.replace(ModelSettings(), **{field.name: _another(field.name, getattr(ModelSettings(), field.name))})
+        keys[f"settings.{field.name}"] = archive_key("drop", design, case, dataclasses.asdict(changed))
+    monkeypatch.setattr(evaluation, "METRICS_VERSION", METRICS_VERSION + 1)
+    keys["metrics_version"] = archive_key("drop", design, case, settings)
+    # every variant has its own key: none collides with the baseline or with another
+    repeated = {k: v for k, v in keys.items() if list(keys.values()).count(v) > 1}
+    assert not repeated, sorted(repeated)
+    assert len(keys) == 2 + len(names) + len(dataclasses.fields(DropCase)) + len(dataclasses.fields(ModelSettings)) + 1
+
+
+def test_the_evaluator_runs_a_design_again_after_any_change_of_what_determines_it(tmp_path, monkeypatch):
+    """Through the Evaluator (the key it builds itself): the same problem is served from the
+    archive; a changed design, drop case, model setting or METRICS_VERSION is run again (the
+    evaluation model is in the key test above: a "drop" here would be a real drop)."""
+    from mjgear import evaluation
+
+    base = {"name": "analytic", "model": "analytic", "variables": {"names": ["tread", "height"]}}
+    x = np.array([2.2, 0.45])
+
+    with Archive(tmp_path / "archive.sqlite") as archive:
+        def new_drops(changes: dict, point: np.ndarray = x) -> int:
+            evaluator = Evaluator(problem_from_dict({**base, **changes}), archive)
+            evaluator.evaluate([point])
+            return evaluator.new_evaluations
+
+        assert new_drops({}) == 1
+        assert new_drops({}) == 0  # identical: from the archive
+        assert new_drops({}, np.array([2.2, 0.46])) == 1  # a design variable
+        assert new_drops({"fixed": {"mass": 2025.0}}) == 1  # a fixed design parameter
+        assert new_drops({"cases": [{"sink_speed": 2.2}]}) == 1  # the drop case
+        assert new_drops({"cases": [{"friction": 0.3}]}) == 1
+        assert new_drops({"settings": {"element_length": 0.06}}) == 1  # the model settings
+        rows = archive.rows()
+        # the archived key is archive_key of the archived model, design, case and settings
+        for key, model, design, case, settings, *_ in rows:
+            assert key == archive_key(model, json.loads(design), json.loads(case), json.loads(settings))
+        monkeypatch.setattr(evaluation, "METRICS_VERSION", METRICS_VERSION + 1)
+        assert new_drops({}) == 1  # new metric definitions: archived metrics are not reused
+        assert len(archive) == len(rows) + 1
+
+
+# --------------------------------------------------------------------------- several drop cases
+def three_case_problem():
+    """strain_uniformity over three drop cases: objective strain_variation, constraints
+    clearance ≥ 0.37 (a min), Δδ ≤ 0.025, ε_max ≤ 0.022, n ≤ 3.5 (max) and tread·height ≤ 1."""
+    return problem_from_dict({
+        "model": "analytic", "formulation": "strain_uniformity", "variables": {"names": ["tread", "height"]},
+        "cases": [{"sink_speed": 2.0}, {"sink_speed": 2.4}, {"sink_speed": 1.6, "roll": 0.05}],
+    })
+
+
+def case_evaluation(case: DropCase, **metrics) -> Evaluation:
+    return Evaluation(key=str(case), status="ok", message="", metrics=metrics, wall_time=1.0, design={},
+                      case=case.to_dict())
+
+
+# each metric is worst in a different case: the worst of one case must not stand for another's
+THREE_CASES = {
+    "strain_variation": (0.004, 0.003, 0.002),  # largest in case 0
+    "clearance": (0.40, 0.375, 0.39),  # smallest in case 1
+    "delta_deflection": (0.010, 0.012, 0.024),  # largest in case 2
+    "max_strain": (0.015, 0.021, 0.018),  # largest in case 1
+    "load_factor": (3.45, 3.2, 3.3),  # largest in case 0
+}
+
+
+def three_case_evaluations(problem, values=THREE_CASES):
+    return [case_evaluation(case, **{m: v[i] for m, v in values.items()}) for i, case in enumerate(problem.cases)]
+
+
+def test_several_cases_take_the_worst_objective_and_the_worst_margin_of_each_constraint():
+    problem = three_case_problem()
+    assert [c.metric for c in problem.metric_constraints] == ["clearance", "delta_deflection", "max_strain", "load_factor"]
+    x = np.array([2.2, 0.45])
+    result = combine(problem, x, three_case_evaluations(problem))
+    assert result.ok and result.feasible
+    assert result.objective == 0.004  # the largest strain variation (case 0), not the smallest 0.002
+    expected = [
+        (0.375 - 0.37) / 0.37,  # min constraint: the smallest clearance (case 1)
+        (0.025 - 0.024) / 0.025,  # max constraint: the largest Δδ (case 2)
+        (0.022 - 0.021) / 0.022,  # the largest ε_max (case 1)
+        (3.5 - 3.45) / 3.5,  # the largest load factor (case 0)
+        1.0 - 2.2 * 0.45,  # geometry: tread · height ≤ 1 m², no case
+    ]
+    # the margins are these differences divided by the bound: a few ulps of round-off
+    np.testing.assert_allclose(result.margins, expected, rtol=1e-12)
+    assert result.metric("clearance", "min") == 0.375 and result.metric("clearance") == 0.40
+    assert result.metric("max_strain") == 0.021 and result.metric("max_strain", "min") == 0.015
+    assert result.metric("load_factor") == 3.45
+
+
+def test_one_violating_case_makes_the_design_infeasible():
+    problem = three_case_problem()
+    for metric, case, value in (("clearance", 2, 0.36), ("delta_deflection", 0, 0.026), ("load_factor", 1, 3.6)):
+        values = {m: list(v) for m, v in THREE_CASES.items()}
+        values[metric][case] = value
+        result = combine(problem, np.array([2.2, 0.45]), three_case_evaluations(problem, values))
+        assert result.ok and not result.feasible, metric
+        index = [c.metric for c in problem.metric_constraints].index(metric)
+        margin = problem.metric_constraints[index].margin(value)
+        assert margin < 0 and result.margins[index] == margin
+        assert result.violation == pytest.approx(-margin, rel=1e-12)  # the only violated constraint
+
+
+def test_a_failed_case_fails_the_design():
+    problem = three_case_problem()
+    evaluations = three_case_evaluations(problem)
+    evaluations[1] = dataclasses.replace(evaluations[1], status="failed", metrics=None,
+                                         message="SimulationError: diverged at t = 0.2 s")
+    result = combine(problem, np.array([2.2, 0.45]), evaluations)
+    assert math.isnan(result.objective)
+    assert result.margins.shape == (5,) and np.all(result.margins == -np.inf)  # geometry included
+    assert not result.ok and not result.feasible and result.violation == math.inf
+    assert result.message == "SimulationError: diverged at t = 0.2 s"
+    # a metric missing from one case (None: not finite in the drop) is unknown, not skipped,
+    # whichever case lacks it
+    for case in range(3):
+        values = {m: list(v) for m, v in THREE_CASES.items()}
+        values["strain_variation"][case] = None
+        values["clearance"][case] = None
+        result = combine(problem, np.array([2.2, 0.45]), three_case_evaluations(problem, values))
+        assert math.isnan(result.objective), case
+        assert math.isnan(result.metric("strain_variation")) and math.isnan(result.metric("clearance", "min"))
+        assert result.margins[0] == -np.inf and not result.feasible
+
+
+def test_the_evaluator_runs_every_case_of_every_design(tmp_path):
+    problem = three_case_problem()
+    with Archive(tmp_path / "archive.sqlite") as archive:
+        evaluator = Evaluator(problem, archive)
+        results = evaluator.evaluate([np.array([2.2, 0.45]), np.array([2.0, 0.4])])
+        assert evaluator.new_evaluations == 6 and len(archive) == 6
+        for result in results:
+            assert [e.case for e in result.evaluations] == [c.to_dict() for c in problem.cases]
+
+
 # --------------------------------------------------------------------------- parallel paths
+class ReverseCompletingExecutor(concurrent.futures.Executor):
+    """An executor whose futures complete in the reverse of their submission order.
+
+    Each submission runs in its own thread; future i completes only after future i + 1,
+    and the last of a batch of ``batch`` submissions 0.2 s after it was submitted (time for
+    the caller to start waiting, so that a caller that took results in completion order,
+    e.g. ``as_completed``, would see them last to first).
+    """
+
+    def __init__(self, batch: int) -> None:
+        self.batch = batch
+        self.completed: list[int] = []  # submission indices in completion order
+        self._done = [threading.Event() for _ in range(batch)]
+        self._submitted = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        index = self._submitted
+        self._submitted += 1
+        future: concurrent.futures.Future = concurrent.futures.Future()
+
+        def work() -> None:
+            result = fn(*args, **kwargs)
+            if index + 1 < self.batch:
+                released = self._done[index + 1].wait(30.0)
+            else:
+                time.sleep(0.2)
+                released = True
+            if not released:
+                future.set_exception(RuntimeError(f"submission {index + 1} of {self.batch} never came"))
+            else:
+                self.completed.append(index)
+                future.set_result(result)
+            self._done[index].set()
+
+        threading.Thread(target=work, daemon=True).start()
+        return future
+
+
+def test_archive_follows_the_submission_order_when_futures_complete_in_reverse(tmp_path):
+    problem = analytic_problem()
+    treads = [1.9, 2.0, 2.1, 2.2, 2.3]  # one drop case: one evaluation per point, all new
+    executor = ReverseCompletingExecutor(batch=len(treads))
+    with Archive(tmp_path / "archive.sqlite") as archive:
+        Evaluator(problem, archive, executor=executor).evaluate([np.array([t, 0.45]) for t in treads])
+        rows = archive.rows()
+        iterated = [e.sequence for e in archive]
+    assert executor.completed == [4, 3, 2, 1, 0]  # the stub did finish them last to first
+    # rows() and iteration are in archive order: the sequence column counts 1, 2, ... in the
+    # order the designs were submitted, whatever order they finished in
+    assert [r[9] for r in rows] == iterated == [1, 2, 3, 4, 5]
+    assert [json.loads(r[2])["parameters"]["tread"]["value"] for r in rows] == treads
+
+
 def test_process_pool_writes_the_same_archive_as_in_process(tmp_path):
     problem = analytic_problem(doe_size=6, sqp_iterations=4)
     local = optimize(problem, run_dir=tmp_path / "local", workers=1)
@@ -204,16 +453,50 @@ def test_exact_leave_one_out_matches_refitting_without_each_point():
 
 
 # --------------------------------------------------------------------------- problems
-def test_paper_tasks_load():
-    for name in ("task1-2025kg-n_min", "task2-2025kg-strain_uniformity", "task3-3375kg-n_min"):
+# DESIGN.md §8 and the README's task table: mass [kg], objective, load-factor cap (None for
+# n_min). Task 4's cap is 3.6, not the paper's 3.5: the README explains that 3.5 g is below
+# every feasible 3375 kg design task 3 found (3.57 g).
+PAPER_TASKS = {
+    "task1-2025kg-n_min": (2025.0, "load_factor", None),
+    "task2-2025kg-strain_uniformity": (2025.0, "strain_variation", 3.5),
+    "task3-3375kg-n_min": (3375.0, "load_factor", None),
+    "task4-3375kg-strain_uniformity": (3375.0, "strain_variation", 3.6),
+}
+
+
+def fake_task3_run(directory: Path) -> GearDesign:
+    """A task 3 result where `mjgear optimize data/problems/task3-...toml` puts it
+    (out/optimize/<problem file stem>/best_design.toml, cli.py) below ``directory``."""
+    best = dataclasses.replace(GearDesign(), mass=3375.0, tread=2.05, height=0.47, name="task3-best")
+    run = directory / "out" / "optimize" / "task3-3375kg-n_min"
+    run.mkdir(parents=True)
+    best.to_toml(run / "best_design.toml")
+    return best
+
+
+def test_paper_tasks_load(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # task 4 reads task 3's result relative to the working directory
+    best3 = fake_task3_run(tmp_path)
+    assert sorted(p.stem for p in (REPO / "data" / "problems").glob("task*.toml")) == sorted(PAPER_TASKS)
+    for name, (mass, objective, n_max) in PAPER_TASKS.items():
         problem = load_problem(REPO / "data" / "problems" / f"{name}.toml")
-        assert problem.dimension == 18
+        assert problem.name == name
+        assert problem.dimension == 18 and problem.variables == tuple(paper_design_variables())
+        assert problem.start.mass == mass and problem.objective == objective
         assert set(PAPER_CONSTRAINTS) <= set(problem.constraints)
-    task2 = load_problem(REPO / "data" / "problems" / "task2-2025kg-strain_uniformity.toml")
-    assert task2.objective == "strain_variation"
-    assert any(c.metric == "load_factor" and c.upper == 3.5 for c in task2.constraints)
-    task3 = load_problem(REPO / "data" / "problems" / "task3-3375kg-n_min.toml")
-    assert task3.start.mass == 3375.0
+        caps = [c.upper for c in problem.constraints if c.metric == "load_factor"]
+        assert caps == ([] if n_max is None else [n_max])
+        # the paper's drop: 2 m/s, lift 2/3 of the weight, friction 0.35 (DESIGN.md §8)
+        assert problem.cases == (DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35),)
+        # tasks 1–3 start from the prototype with the mass changed, task 4 from task 3's best
+        start = best3 if name.startswith("task4") else dataclasses.replace(GearDesign.reference(), mass=mass)
+        assert problem.start == start, name
+
+
+def test_task4_needs_task3_run_first(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # no out/ here
+    with pytest.raises(ValueError, match=r"start.run = 'out/optimize/task3-3375kg-n_min'.*run that problem first"):
+        load_problem(REPO / "data" / "problems" / "task4-3375kg-strain_uniformity.toml")
 
 
 def test_a_problem_can_start_from_another_runs_result(tmp_path):
@@ -266,6 +549,7 @@ def test_analytic_model_matches_its_docstring():
 
 
 # --------------------------------------------------------------------------- real drops, end to end
+@pytest.mark.slow  # real drops (the smoke problem) on two workers, a resume and a `drop`
 def test_optimize_cli_end_to_end_with_real_drops(tmp_path):
     """The smoke problem (3 variables, 4 LHS points, 1 infill round, 1 SQP iteration) through
     the CLI, with real drops on two workers, then resumed: nothing is re-run."""

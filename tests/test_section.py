@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -11,7 +12,12 @@ from hypothesis import strategies as st
 
 from conftest import elastic_perfectly_plastic
 from mjgear.materials import Material, get_material
-from mjgear.section import TubeSection, cozzone_moment, fiber_moment, moment_curvature
+from mjgear.section import TubeSection, bend_flexibility_factor, cozzone_moment, cozzone_stress, fiber_moment, moment_curvature
+
+
+def exactly(message: str) -> str:
+    """A pattern for pytest.raises(match=...) that matches the whole message, not a part."""
+    return f"^{re.escape(message)}$"
 
 
 def brute_force_moment(section: TubeSection, material: Material, curvature: float, n: int = 400) -> float:
@@ -59,6 +65,8 @@ def test_sleeve_acts_as_a_thicker_tube(al7075):
     sleeved = TubeSection(0.07, 0.06, sleeve_thickness=0.003)
     plain = TubeSection(0.076, 0.06)
     assert sleeved.second_moment == pytest.approx(plain.second_moment, rel=1e-15)
+    assert sleeved.area == pytest.approx(plain.area, rel=1e-14)
+    assert sleeved.mass_per_length(2810.0) == pytest.approx(2810.0 * math.pi / 4 * (0.076**2 - 0.06**2), rel=1e-14)
     assert sleeved.outer_radius == pytest.approx(0.038, rel=1e-15)
     a = moment_curvature(sleeved, al7075)
     b = moment_curvature(plain, al7075)
@@ -197,3 +205,95 @@ def test_bad_wall_and_method(al7075, reference_tube):
         moment_curvature(reference_tube, al7075, "exact")
     with pytest.raises(ValueError, match=r"n_points must be in \[3, 100000\]; got 2\."):
         moment_curvature(reference_tube, al7075, n_points=2)
+
+
+def test_bend_flexibility_factor_is_asme_b31_3(reference_tube):
+    # k = 1.65/h, h = t R_b / r_m² (ASME B31.3 Appendix D): 76.2 × 6.35 mm, R_b = 150 mm,
+    # t = 6.35 mm, r_m = 34.925 mm gives h = 0.7809, k = 2.113. Closed form: round-off only.
+    t, r_m = 0.00635, 0.0381 - 0.5 * 0.00635
+    assert bend_flexibility_factor(reference_tube, 0.15) == pytest.approx(1.65 * r_m**2 / (t * 0.15), rel=1e-12)
+    assert bend_flexibility_factor(reference_tube, 0.15) == pytest.approx(2.113, abs=5e-4)
+    # a gentle bend (h > 1.65) is no more flexible than a straight tube
+    assert bend_flexibility_factor(reference_tube, 1.0) == 1.0
+    with pytest.raises(ValueError, match=exactly("bend_radius must be in (0, 1000] m; got 0.")):
+        bend_flexibility_factor(reference_tube, 0.0)
+
+
+def test_a_bend_curve_is_k_times_more_flexible_elastically(reference_tube, al7075):
+    # κ_eff = κ + (k − 1) M/EI: the elastic slope is EI/k, the moments (yield, ultimate) are
+    # the straight tube's, and at any moment the material strain is the straight tube's.
+    # Linear interpolation on matching segments: round-off only (1e-9, 1e-12); the elastic
+    # checks at 1 % of yield carry the Ramberg–Osgood plastic strain, ~0 (1e-6 as above).
+    k = 2.0
+    straight = moment_curvature(reference_tube, al7075)
+    bend = straight.with_flexibility(k)
+    ei = straight.bending_stiffness
+    assert bend.flexibility_factor == k
+    assert bend.bending_stiffness == pytest.approx(ei / k, rel=1e-15)
+    assert bend.curvature.size == straight.curvature.size
+    np.testing.assert_allclose(np.diff(bend.curvature), bend.curvature[1], rtol=1e-9)
+    assert bend.curvature[0] == 0.0
+    assert bend.failure_curvature == pytest.approx(straight.failure_curvature + (k - 1) * straight.ultimate_moment / ei, rel=1e-12)
+    assert bend.curvature[-1] == bend.failure_curvature
+    assert bend.ultimate_moment == pytest.approx(straight.ultimate_moment, rel=1e-12)
+    assert bend.yield_moment == straight.yield_moment
+    assert bend.yield_curvature == pytest.approx(straight.yield_curvature + (k - 1) * straight.yield_moment / ei, rel=1e-12)
+    assert bend.outer_radius == straight.outer_radius and bend.method == straight.method
+    # elastic: M = (EI/k) κ_eff and the material strain is κ_eff d / k
+    small = 0.01 * straight.yield_curvature
+    assert float(bend.moment_at(small)) == pytest.approx(ei / k * small, rel=1e-6)
+    assert float(bend.outer_strain(small)) == pytest.approx(small * straight.outer_radius / k, rel=1e-6)
+    # plastic: the same moment at the material curvature κ_eff − (k − 1) M/EI, at the
+    # bend's samples (between them two interpolations of the curve differ by ~1e-5)
+    kappa_eff = bend.curvature[::20]
+    material = bend.outer_strain(kappa_eff) / straight.outer_radius
+    np.testing.assert_allclose(straight.moment_at(material), bend.moment_at(kappa_eff), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(straight.outer_strain(kappa_eff), kappa_eff * straight.outer_radius, rtol=1e-15)
+
+
+def test_with_flexibility_errors_and_identity(reference_tube, al7075):
+    straight = moment_curvature(reference_tube, al7075, n_points=101)
+    assert straight.with_flexibility(1.0) is straight
+    with pytest.raises(ValueError, match=exactly("flexibility_factor must be in [1, 100]; got 0.5.")):
+        straight.with_flexibility(0.5)
+    with pytest.raises(ValueError, match=exactly(
+            "with_flexibility() applies to a straight-tube curve (flexibility_factor = 1).")):
+        straight.with_flexibility(2.0).with_flexibility(1.5)
+
+
+@pytest.mark.parametrize("method", ["fiber", "cozzone"])
+def test_the_curve_is_the_chosen_method_on_its_grid(method, reference_tube, al7075):
+    # each sample of the curve is the method's own moment at that curvature (same code
+    # path, round-off only: 1e-14)
+    curve = moment_curvature(reference_tube, al7075, method, n_points=101)
+    assert curve.method == method
+    d = reference_tube.outer_radius
+    if method == "fiber":
+        expected = fiber_moment(reference_tube, al7075, curve.curvature)
+    else:
+        expected = cozzone_moment(al7075, curve.curvature * d, second_moment=reference_tube.second_moment,
+                                  outer_radius=d, shape_factor=reference_tube.shape_factor)
+    np.testing.assert_allclose(curve.moment, expected, rtol=1e-14, atol=0.0)
+    # and the two methods differ in the plastic range (Cozzone below fibre, see above)
+    other = moment_curvature(reference_tube, al7075, "cozzone" if method == "fiber" else "fiber", n_points=101)
+    assert abs(other.ultimate_moment / curve.ultimate_moment - 1.0) > 1e-3
+
+
+def test_cozzone_stress_of_integer_strains(al7075):
+    # array_like input: integers are strains like any other (0 and 1, the latter beyond
+    # failure where σ = Ftu); σ0 = 0 in the elastic range
+    np.testing.assert_array_equal(cozzone_stress(al7075, [0, 1]), cozzone_stress(al7075, [0.0, 1.0]))
+    assert float(cozzone_stress(al7075, 1)) > 0.0
+    # at half the elastic yield strain the Ramberg–Osgood plastic strain is ~1e-12: σ0 ≈ 0.2 Pa
+    elastic = 0.5 * al7075.yield_stress / al7075.youngs_modulus
+    assert float(cozzone_stress(al7075, elastic)) == pytest.approx(0.0, abs=1e-6 * al7075.yield_stress)
+
+
+def test_from_wall_checks_the_diameter_first_and_keeps_the_sleeve():
+    # the diameter is named even where it would also make the wall bound meaningless
+    for diameter, wall, text in ((-0.05, 0.003, "-0.05"), (0.0, 0.003, "0"), (1.5, 0.8, "1.5")):
+        with pytest.raises(ValueError, match=exactly(f"outer_diameter must be in (0, 1] m; got {text}.")):
+            TubeSection.from_wall(diameter, wall)
+    sleeved = TubeSection.from_wall(0.07, 0.005, sleeve_thickness=0.003)
+    assert sleeved == TubeSection(0.07, 0.07 - 2 * 0.005, 0.003)
+    assert sleeved.outer_radius == pytest.approx(0.038, rel=1e-15)

@@ -1,0 +1,135 @@
+"""Hand-made mutants: break the physics on purpose, one change at a time, and check that the
+tests catch each one (``make hand-mutants``).
+
+Each mutant is a textual replacement in one module, applied to the working tree, tested,
+then reverted (the file is restored byte for byte even on Ctrl-C). The list holds every bug
+that a review of the suite found to slip through it (issue #11: the damper's sign, CFC 60's
+constant and phase, the archive key's case and metrics version, the archive's order, the
+plastic torque, the hinge energy's quadrature) and others of the same kind; mutmut
+(``make mutants``) covers the rest. A mutant is *killed* when at least one of its tests
+fails. The exit status is the number of survivors, so the script can gate a change. It
+edits the working tree: run no other tests beside it.
+
+Run: ``.venv/bin/python scripts/hand_mutants.py [NAME ...]`` (default: all).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    path: str
+    old: str
+    new: str
+    tests: tuple[str, ...]  # pytest node ids or files; slow tests included where they are the killers
+
+
+MUTANTS = (
+    Mutant("damper pumps energy (sign flipped)", "mjgear/simulate.py",
+           "np.multiply(data.ten_velocity[self.damper_tendons], -self.rate, out=self.damper_force)",
+           "np.multiply(data.ten_velocity[self.damper_tendons], self.rate, out=self.damper_force)",
+           ("tests/test_controller.py", "tests/test_drop.py::test_dampers_follow_their_law_in_a_drop")),
+    Mutant("damper cut-off doubled", "mjgear/simulate.py",
+           "np.clip(self.damper_force, -self.cutoff, self.cutoff, out=self.damper_force)",
+           "np.clip(self.damper_force, -2.0 * self.cutoff, 2.0 * self.cutoff, out=self.damper_force)",
+           ("tests/test_controller.py", "tests/test_drop.py::test_dampers_follow_their_law_in_a_drop")),
+    Mutant("plastic torque x 1.05", "mjgear/simulate.py",
+           "np.multiply(self._k, plastic, out=torque)",
+           "np.multiply(1.05 * self._k, plastic, out=torque)",
+           ("tests/test_controller.py",)),
+    Mutant("plastic torque on the elastic run too", "mjgear/simulate.py",
+           "        if not self.plastic:\n            return\n        qpos = data.qpos",
+           "        qpos = data.qpos",
+           ("tests/test_controller.py",)),
+    Mutant("works taken with v_{n+1} (the old bookkeeping)", "mjgear/simulate.py",
+           "v_mid = 0.5 * (qvel_pre + data.qvel)",
+           "v_mid = data.qvel.copy()",
+           ("tests/test_drop.py::test_energy_balance_closes",)),
+    *(Mutant(f"CFC 60 constant x {factor}", "mjgear/metrics.py",
+             "wd = 2.0 * math.pi * cfc * 2.0775", f"wd = 2.0 * math.pi * cfc * 2.0775 * {factor}",
+             ("tests/test_metrics_known.py",)) for factor in (1.05, 0.95, 1.10, 0.90)),
+    Mutant("CFC 60 as a causal filter applied twice", "mjgear/metrics.py",
+           'return filtfilt([a0, 2.0 * a0, a0], [1.0, -b1, -b2], x, padtype="odd", padlen=min(x.size - 1, 3 * 20))',
+           "from scipy.signal import lfilter\n"
+           "    return lfilter([a0, 2.0 * a0, a0], [1.0, -b1, -b2], lfilter([a0, 2.0 * a0, a0], [1.0, -b1, -b2], x))",
+           ("tests/test_metrics_known.py",)),
+    Mutant("drop case left out of the archive key", "mjgear/archive.py",
+           'text = _canonical({"model": model, "design": design, "case": case, "settings": settings})',
+           'text = _canonical({"model": model, "design": design, "settings": settings})',
+           ("tests/test_optimize.py", "-m", "not slow")),
+    Mutant("METRICS_VERSION left out of the archive key", "mjgear/evaluation.py",
+           'return evaluation_key(model, design, case, {**settings, "metrics_version": METRICS_VERSION})',
+           "return evaluation_key(model, design, case, settings)",
+           ("tests/test_optimize.py", "-m", "not slow")),
+    Mutant("archive rows sorted by key", "mjgear/archive.py",
+           '"SELECT key, model, design, drop_case, settings, status, message, metrics, version, sequence "\n'
+           '            "FROM evaluations ORDER BY sequence"',
+           '"SELECT key, model, design, drop_case, settings, status, message, metrics, version, sequence "\n'
+           '            "FROM evaluations ORDER BY key"',
+           ("tests/test_optimize.py", "-m", "not slow")),
+    Mutant("pool results archived in reverse order", "mjgear/evaluation.py",
+           "for (_, key, design, case), output in zip(missing, outputs):",
+           "for (_, key, design, case), output in zip(reversed(missing), reversed(list(outputs))):",
+           ("tests/test_optimize.py", "-m", "not slow")),
+    Mutant("hinge plastic work: rectangle for trapezoid inside a segment", "mjgear/hinge.py",
+           "plastic = self.work_table[rows, j] + 0.5 * (alpha - alpha_j) * (m_j + m)",
+           "plastic = self.work_table[rows, j] + (alpha - alpha_j) * m_j",
+           ("tests/test_hinge.py",)),
+)
+
+
+def _drop_bytecode(path: Path) -> None:
+    """Remove the module's cached bytecode: a mutant of the same size written within the
+    same second as the original would otherwise be served from the stale .pyc."""
+    for cached in (path.parent / "__pycache__").glob(f"{path.stem}.*.pyc"):
+        cached.unlink(missing_ok=True)
+
+
+def run(mutant: Mutant) -> tuple[bool, float, str]:
+    """Apply, test, revert. Returns (killed, seconds, the last line pytest printed)."""
+    path = REPO / mutant.path
+    original = path.read_bytes()
+    text = original.decode("utf-8")
+    if text.count(mutant.old) != 1:
+        raise SystemExit(f"mutant {mutant.name!r}: its target text occurs {text.count(mutant.old)} times in {mutant.path}")
+    start = time.perf_counter()
+    try:
+        path.write_text(text.replace(mutant.old, mutant.new), encoding="utf-8")
+        _drop_bytecode(path)
+        result = subprocess.run([sys.executable, "-B", "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *mutant.tests],
+                                cwd=REPO, capture_output=True, text=True, timeout=1800,
+                                env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
+    finally:
+        path.write_bytes(original)
+        _drop_bytecode(path)
+    lines = [line for line in result.stdout.splitlines() if line.strip()]
+    return result.returncode != 0, time.perf_counter() - start, lines[-1] if lines else ""
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", help="substrings of mutant names to run (default: all)")
+    args = parser.parse_args(argv)
+    chosen = [m for m in MUTANTS if not args.names or any(n in m.name for n in args.names)]
+    survivors = 0
+    for mutant in chosen:
+        killed, seconds, last = run(mutant)
+        survivors += not killed
+        print(f"{'killed  ' if killed else 'SURVIVED'} {seconds:6.1f} s  {mutant.name}  [{last}]", flush=True)
+    print(f"{len(chosen) - survivors} of {len(chosen)} hand-made mutants killed")
+    return survivors
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,394 @@
+"""Drop metrics with known answers: the CFC 60 filter against SAE J211's design, and
+:func:`mjgear.metrics.compute_metrics` on synthetic histories whose metrics follow by hand.
+
+The histories are built by :func:`synthetic_history` on the recording grid of
+:mod:`mjgear.simulate` (``RECORD_INTERVAL``): an impact phase of 0.1 s and an unloading
+phase to 0.22 s. Profiles are piecewise linear between knots that lie on samples, so a max
+or min over the samples is the value at a knot, known exactly; such metrics are checked
+to round-off (atol 1e-12 m on values of order 0.1 m, a few ulps times the number of
+operations).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from mjgear.metrics import GROUND_LOAD_CFC, cfc_filter, compute_metrics
+from mjgear.simulate import ENERGY_TERMS, RECORD_INTERVAL, RESIDUAL_WINDOW, DropHistory
+from mjgear.units import STANDARD_GRAVITY
+
+DT = RECORD_INTERVAL  # [s]
+N_IMPACT = 501  # samples 0 … 500: t = 0 … 0.1 s
+N_SAMPLES = 1101  # unloading t = 0.1002 … 0.22 s; t_end − RESIDUAL_WINDOW falls on a sample
+T_IMPACT_END = (N_IMPACT - 1) * DT
+MASS = 2700.0  # [kg]
+WEIGHT = MASS * STANDARD_GRAVITY  # [N]
+LIFT_RATIO = 2.0 / 3.0
+CG_HEIGHT = 1.2  # [m]
+ATTACHMENT_HEIGHT = np.array([0.90, 0.92, 0.85])  # fwd-left, fwd-right, rear at touchdown [m]
+ATTACHMENT_ABOVE_SKID = np.array([0.55, 0.56, 0.50])  # [m]
+BELLY_HEIGHT = np.array([0.40, 0.38, 0.45, 0.42])  # [m]
+# (member, lengths [m]): unequal lengths within and between members, and skids, which the
+# strain statistics leave out
+HINGES = (
+    ("fwd_L", (0.10, 0.30)),
+    ("fwd_R", (0.10, 0.30)),
+    ("rear_L", (0.25, 0.15)),
+    ("rear_R", (0.25, 0.15)),
+    ("skid_L", (0.50, 0.50)),
+    ("skid_R", (0.50, 0.50)),
+)
+# CFC 60 design (SAE J211-1 Appendix C): 2-pole Butterworth corner at 2.0775 · CFC, run
+# forward and backward, so |H(f)| = 1/(1 + (f/f_d)^4): −3 dB (1/√2) at 100 Hz
+DESIGN_CORNER = 2.0775 * GROUND_LOAD_CFC  # [Hz]
+
+
+def _time() -> np.ndarray:
+    return np.arange(N_SAMPLES) * DT
+
+
+def _knots(knots: dict[float, float | tuple[float, ...]]) -> np.ndarray:
+    """Piecewise-linear profile through ``{time [s]: value(s)}`` on the sample grid,
+    shape (N_SAMPLES,) or (N_SAMPLES, n_values)."""
+    t = np.array(list(knots), dtype=float)
+    v = np.array(list(knots.values()), dtype=float).reshape(t.size, -1)
+    out = np.column_stack([np.interp(_time(), t, v[:, j]) for j in range(v.shape[1])])
+    return out[:, 0] if out.shape[1] == 1 else out
+
+
+def synthetic_history(**fields: Any) -> DropHistory:
+    """A complete :class:`~mjgear.simulate.DropHistory` with every array of its documented
+    shape: a gear at rest (constant heights, no force, no strain) unless ``fields`` give
+    other histories.
+
+    Parameters
+    ----------
+    **fields
+        :class:`DropHistory` fields that replace the defaults (``energy`` may give only
+        some terms: the others stay at their default share of the input).
+
+    Returns
+    -------
+    DropHistory
+        ``N_SAMPLES`` samples every ``RECORD_INTERVAL``, phase 0 (impact) for the first
+        ``N_IMPACT``; hinges as in ``HINGES``, two dampers, four belly points.
+    """
+    time = _time()
+    n = time.size
+    members = [name for name, lengths in HINGES for _ in lengths]
+    lengths = np.array([x for _, ls in HINGES for x in ls])
+    arc_length = np.concatenate([np.cumsum(ls) - 0.5 * np.array(ls) for _, ls in HINGES])
+    n_hinges = lengths.size
+    e_input = np.full(n, 0.5 * MASS * 2.0**2)  # ½ m v0², v0 = 2 m/s [J]
+    energy = {"input": e_input}
+    # balanced: every term carries a share (shares sum to 1), so none can be left out unseen
+    shares = np.arange(1, len(ENERGY_TERMS) + 1, dtype=float)
+    energy.update({name: e_input * share / shares.sum() for name, share in zip(ENERGY_TERMS, shares)})
+    energy.update(fields.pop("energy", {}))
+    history = DropHistory(
+        time=time,
+        phase=(np.arange(n) >= N_IMPACT).astype(np.int8),
+        ground_force=np.zeros(n),
+        ground_force_left=np.zeros(n),
+        ground_force_right=np.zeros(n),
+        cg_height=np.full(n, CG_HEIGHT),
+        cg_velocity=np.zeros(n),
+        pitch=np.zeros(n),
+        roll=np.zeros(n),
+        attachment_height=np.tile(ATTACHMENT_HEIGHT, (n, 1)),
+        attachment_above_skid=np.tile(ATTACHMENT_ABOVE_SKID, (n, 1)),
+        belly_height=np.tile(BELLY_HEIGHT, (n, 1)),
+        damper_force=np.zeros((n, 2)),
+        damper_velocity=np.zeros((n, 2)),
+        lift=np.full(n, LIFT_RATIO * WEIGHT),
+        strain=np.zeros((n, n_hinges)),
+        moment=np.zeros((n, n_hinges)),
+        penetration=np.zeros(n),
+        momentum=np.zeros(n),
+        qpos=np.zeros((n, 7)),
+        energy=energy,
+        hinge_member=np.array(members),
+        hinge_arc_length=arc_length,
+        hinge_length=lengths,
+        section_step_member=np.array([], dtype=str),
+        section_step_arc_length=np.array([], dtype=float),
+        load_point_member=np.array([], dtype=str),
+        load_point_arc_length=np.array([], dtype=float),
+        # a linear backbone, 0–2 % strain up to 2 kN·m (no moment here: edge strains are 0)
+        backbone_moment=np.tile(np.linspace(0.0, 2.0e3, 5), (n_hinges, 1)),
+        backbone_strain=np.tile(np.linspace(0.0, 0.02, 5), (n_hinges, 1)),
+        weight=WEIGHT,
+        total_mass=MASS + 60.0,
+        lift_ratio=LIFT_RATIO,
+        sink_speed=2.0,
+        n_steps=n,
+        timestep=DT,
+    )
+    return dataclasses.replace(history, **fields)
+
+
+def _steady_amplitude(frequency: float) -> tuple[float, float]:
+    """Amplitude and phase [rad] of a unit sine after ``cfc_filter`` at 5 kHz, by least
+    squares on a·sin + b·cos over the middle half of a 1 s record (the filter's transients,
+    decaying as exp(−ζ ω_d t) with ζ ω_d ≈ 550 s⁻¹, are gone there)."""
+    t = np.arange(5001) * DT
+    filtered = cfc_filter(np.sin(2.0 * math.pi * frequency * t), DT)
+    middle = (t >= 0.25) & (t <= 0.75)
+    basis = np.column_stack([np.sin(2.0 * math.pi * frequency * t[middle]), np.cos(2.0 * math.pi * frequency * t[middle])])
+    (a, b), *_ = np.linalg.lstsq(basis, filtered[middle], rcond=None)
+    return math.hypot(a, b), math.atan2(b, a)
+
+
+# ====================================================================== CFC 60 filter
+
+
+def test_cfc60_magnitude_has_the_sae_j211_design_values():
+    # J211's CFC 60: −3 dB at 100 Hz; tolerance ±0.005, i.e. the corner to ±0.6 %
+    # (d|H|/d ln f_d = 0.83 there: a 5 % error of the constant 2.0775 moves |H(100 Hz)| by
+    # ±0.04). The bilinear transform's warping at 5 kHz adds only 7e-4 to the analog 0.7071.
+    np.testing.assert_allclose(_steady_amplitude(100.0)[0], 1.0 / math.sqrt(2.0), rtol=0.0, atol=0.005)
+    # flat at low frequency: 1 − (10/124.65)^4 = 1 − 4.1e-5 by design
+    np.testing.assert_allclose(_steady_amplitude(10.0)[0], 1.0, rtol=0.0, atol=1e-3)
+    # strongly attenuated a decade up: (124.65/1000)^4 = 2.4e-4 by design (−72 dB)
+    assert _steady_amplitude(1000.0)[0] < 1e-3
+
+
+@pytest.mark.parametrize("frequency", [1.0, 10.0, 50.0, 100.0, 200.0, 1000.0])
+def test_cfc60_magnitude_is_the_prewarped_butterworth(frequency):
+    # the digital filter: the bilinear transform maps f to tan(π f T), and J211 prewarps
+    # the corner the same way, so forward + backward gives exactly
+    # |H| = 1/(1 + (tan(π f T)/tan(π f_d T))^4). The least-squares amplitude is exact
+    # to about 1e-12 (round-off of 2500 samples); 1e-9 relative leaves room.
+    expected = 1.0 / (1.0 + (math.tan(math.pi * frequency * DT) / math.tan(math.pi * DESIGN_CORNER * DT)) ** 4)
+    amplitude, phase = _steady_amplitude(frequency)
+    np.testing.assert_allclose(amplitude, expected, rtol=1e-9, atol=0.0)
+    # zero phase: forward and backward passes cancel (a causal 2-pole lags by up to π)
+    np.testing.assert_allclose(phase, 0.0, rtol=0.0, atol=1e-9)
+
+
+def test_cfc60_keeps_a_symmetric_pulse_in_place():
+    # a 5 ms Gaussian load pulse at t = 0.1 s: zero lag leaves its filtered peak on the
+    # same sample and the filtered pulse symmetric about it. A causal filter applied
+    # twice delays it by twice the group delay √2/ω_d ≈ 1.8 ms, i.e. 18 samples.
+    t = np.arange(1001) * DT
+    centre = 500
+    pulse = np.exp(-0.5 * ((t - t[centre]) / 5e-3) ** 2)
+    filtered = cfc_filter(pulse, DT)
+    assert int(np.argmax(filtered)) == centre
+    # the filter does act on it (its spectrum reaches ~30 Hz): the peak drops 1.1 %
+    assert 0.95 < filtered[centre] < 0.999
+    # symmetric to round-off (measured 3e-15; 1e-12): the record's ends, where the padding
+    # breaks the symmetry, are 60 ms (30 decay times) beyond the samples compared
+    k = np.arange(1, 200)
+    np.testing.assert_allclose(filtered[centre + k], filtered[centre - k], rtol=0.0, atol=1e-12)
+
+
+# ======================================================================== efficiency
+
+
+def test_rectangular_force_stroke_has_unit_efficiency():
+    # constant force F0 during the compression: constant deceleration a from v0 = 2 m/s,
+    # bottom at 0.05 s (stroke 0.05 m, samples unevenly spaced in stroke); the skids leave at
+    # 0.1 s. η = F0 · S / (F0 · S) = 1: trapezoid rule exact for a constant integrand, the
+    # filter leaves a constant unchanged (odd padding) and its ringing at the 0.1 s step has
+    # decayed by exp(−27) at the bottom, 50 ms earlier; 1e-9 covers round-off.
+    t = _time()
+    v0, t_bottom = 2.0, 0.05
+    a = v0 / t_bottom
+    stroke = np.where(t <= T_IMPACT_END, v0 * t - 0.5 * a * t**2, 0.0)
+    force0 = MASS * a + (1.0 - LIFT_RATIO) * WEIGHT
+    force = np.where(t <= T_IMPACT_END, force0, 0.0)
+    metrics = compute_metrics(synthetic_history(ground_force=force, cg_height=CG_HEIGHT - stroke))
+    np.testing.assert_allclose(metrics.efficiency, 1.0, rtol=0.0, atol=1e-9)
+
+
+def test_linear_spring_has_efficiency_one_half():
+    # F = k · stroke with the CG on a 5 Hz sine (bottom at 0.05 s): ∫ k s ds / (k S · S) = ½.
+    # The trapezoid rule is exact for an integrand linear in the stroke, however uneven
+    # the steps. The filter scales a 5 Hz sine by 1 − 2.6e-6 (|H| of the design), which
+    # cancels in the ratio, and its response to the kink at lift-off (0.1 s) has decayed by
+    # exp(−27) at the bottom; what is left is its start-up transient (60 samples of odd
+    # padding, initial state set for a constant): up to 1e-5 of the peak force over the
+    # first 10 ms, measured 3.5e-7 in η. Tolerance 5e-6.
+    t = _time()
+    stroke = 0.08 * np.sin(2.0 * math.pi * 5.0 * t)
+    force = 3.0e5 * np.maximum(stroke, 0.0)  # k = 300 kN/m; no pull after lift-off
+    # while unloading (from 0.16 s, 60 ms after the impact) the CG is put lower than at
+    # the bottom: the compression stroke is the impact's
+    stroke = np.where(t >= 0.16, 0.1, stroke)
+    metrics = compute_metrics(synthetic_history(ground_force=force, cg_height=CG_HEIGHT - stroke))
+    np.testing.assert_allclose(metrics.efficiency, 0.5, rtol=0.0, atol=5e-6)
+
+
+# ============================================================================ strains
+
+# peak strain of each hinge (same order as HINGES) [-]; the skids' are the largest
+PEAK_STRAIN = np.array([0.010, 0.002, 0.008, 0.004, 0.004, 0.006, 0.005, 0.003, 0.02, 0.02, 0.02, 0.02])
+
+
+def _strain_history() -> np.ndarray:
+    """Each hinge's strain: a triangle (±20 ms) peaking at PEAK_STRAIN on its own sample
+    between 0.01 and 0.09 s; while unloading 1.5 times as much, which the metrics of the
+    impact must not see."""
+    sample = np.arange(N_SAMPLES)[:, None]
+    peak_sample = np.linspace(50, 450, PEAK_STRAIN.size).round()[None, :]
+    shape = np.clip(1.0 - np.abs(sample - peak_sample) / 100.0, 0.0, None)
+    return PEAK_STRAIN * np.where(sample < N_IMPACT, shape, 1.5)
+
+
+def test_strain_average_and_variation_are_length_weighted():
+    metrics = compute_metrics(synthetic_history(strain=_strain_history()))
+    # by hand over fwd_L, fwd_R, rear_L, rear_R (skids left out), lengths sum to 1.6 m:
+    # ∫ε dl = (0.001 + 0.0006) + (0.0008 + 0.0012) + (0.001 + 0.0009) + (0.00125 + 0.00045)
+    #       = 0.0072 m → ε_AVE = 0.0045
+    # (the unweighted mean is 0.00525; the left halves alone give 0.004375; with the skids 0.0131)
+    # ∫(ε − ε_AVE)² dl = 4.9e-6 + 1.3e-6 + 4e-7 + 4e-7 = 7.0e-6 m → f_Δε = √(7.0e-6 / 1.6)
+    # exact arithmetic on a dozen numbers: round-off, 1e-12 relative
+    np.testing.assert_allclose(metrics.strain_average, 0.0045, rtol=1e-12, atol=0.0)
+    np.testing.assert_allclose(metrics.strain_variation, math.sqrt(4.375e-6), rtol=1e-12, atol=0.0)
+
+
+# ================================================================= deflections etc.
+
+# knots of the impact: 0.02 s steps, the last at the end of the impact (0.1 s)
+IMPACT_KNOTS = (0.0, 0.02, 0.04, 0.06, 0.08, 0.10)
+DEFLECTION_FWD_L = (0.0, 0.080, 0.060, 0.030, 0.010, 0.010)  # [m]
+DEFLECTION_FWD_R = (0.0, 0.080, 0.080, 0.010, 0.010, 0.010)
+DEFLECTION_REAR = (0.0, 0.030, 0.090, 0.120, 0.015, 0.010)
+RESIDUAL = np.array([0.004, 0.002, 0.006])  # fwd-left, fwd-right, rear [m]
+
+
+def _deflection_history() -> DropHistory:
+    """Attachments that sink as the knots say during the impact, with the skids on the
+    ground: the height lost and the loss of height above the skids are the same, so the
+    deflections hold for either reading of DESIGN.md §5 (the code takes the height lost
+    since contact, §5 the compression in the fuselage frame). While unloading, larger
+    values that only a metric reading the unloading would see."""
+    t_unload = T_IMPACT_END + DT
+    t_end = (N_SAMPLES - 1) * DT
+    t_window = t_end - RESIDUAL_WINDOW
+    drop = {t: values for t, values in zip(IMPACT_KNOTS, zip(DEFLECTION_FWD_L, DEFLECTION_FWD_R, DEFLECTION_REAR))}
+    # unloading: forward 0.15 m throughout, rear 0 → 0.3 m (|δ_fwd − δ_rear| ≤ 0.15 m)
+    drop.update({t_unload: (0.15, 0.15, 0.0), t_end: (0.15, 0.15, 0.3)})
+    drop = _knots(drop)
+    above = ATTACHMENT_ABOVE_SKID - drop
+    # residuals: a transient (20–30 mm) up to the window, then RESIDUAL ± 1 mm, linear
+    # across the window (mean RESIDUAL)
+    unloading = _time() > T_IMPACT_END
+    window = _time() >= t_window
+    above[unloading & ~window] = ATTACHMENT_ABOVE_SKID - np.array([0.02, 0.02, 0.03])
+    spread = np.linspace(-1.0, 1.0, int(window.sum()))[:, None] * np.array([1e-3, 1e-3, 1e-3])
+    above[window] = ATTACHMENT_ABOVE_SKID - RESIDUAL + spread
+    belly = _knots({0.0: BELLY_HEIGHT, 0.04: BELLY_HEIGHT - (0.0, 0.15, 0.0, 0.05), 0.06: BELLY_HEIGHT - (0.0, 0.10, 0.25, 0.05),
+                    0.1: BELLY_HEIGHT - 0.01, t_end: BELLY_HEIGHT + 0.05})
+    return synthetic_history(attachment_height=ATTACHMENT_HEIGHT - drop, attachment_above_skid=above, belly_height=belly)
+
+
+def test_deflections_are_the_largest_over_the_impact():
+    metrics = compute_metrics(_deflection_history(), failure_deflection=0.3)
+    # knots on samples, values exact to round-off (atol 1e-12 m)
+    # δ_fwd = mean of both forward attachments, largest at 0.02 s (both 80 mm there)
+    np.testing.assert_allclose(metrics.deflection_fwd, 0.080, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(metrics.deflection_rear, 0.120, rtol=0.0, atol=1e-12)
+    # δ_fwd − δ_rear at the knots: 0, +50, −20, −100, −5, 0 mm → 100 mm at 0.06 s, where the
+    # forward attachments differ (the left alone would give 90, the right 110 mm)
+    np.testing.assert_allclose(metrics.delta_deflection, 0.100, rtol=0.0, atol=1e-12)
+    # MS = δ_U/δ0 − 1 with δ0 the larger member deflection, 0.12 m
+    np.testing.assert_allclose(metrics.margin_of_safety, 0.3 / 0.12 - 1.0, rtol=1e-12, atol=0.0)
+
+
+def test_clearance_is_the_lowest_belly_point():
+    # belly point 2 comes down 0.25 m at 0.06 s: 0.45 − 0.25 = 0.20 m (point 1's lowest,
+    # at 0.04 s, is 0.23 m; the first sample's lowest 0.38 m)
+    metrics = compute_metrics(_deflection_history())
+    np.testing.assert_allclose(metrics.clearance, 0.20, rtol=0.0, atol=1e-12)
+
+
+def test_residual_deflection_is_the_mean_over_the_last_window_of_the_unloading():
+    history = _deflection_history()
+    # the window [t_end − RESIDUAL_WINDOW, t_end] starts on a sample, so that an off-by-one
+    # at its edge shows (1 mm / 150 samples = 6.7 µm)
+    assert (history.time == history.time[-1] - RESIDUAL_WINDOW).sum() == 1
+    metrics = compute_metrics(history)
+    # the window's mean is RESIDUAL (the ±1 mm spread is antisymmetric); forward is the mean
+    # of both: (4 + 2)/2 = 3 mm. Round-off of a 151-sample mean: atol 1e-12 m.
+    np.testing.assert_allclose(metrics.residual_deflection_fwd, 0.003, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(metrics.residual_deflection_rear, 0.006, rtol=0.0, atol=1e-12)
+
+
+def test_residual_deflection_is_nan_without_unloading():
+    history = synthetic_history(phase=np.zeros(N_SAMPLES, dtype=np.int8))
+    metrics = compute_metrics(history)
+    assert math.isnan(metrics.residual_deflection_fwd) and math.isnan(metrics.residual_deflection_rear)
+
+
+# ======================================================== loads, peaks and energy
+
+
+def _sin2(t: np.ndarray, start: float, duration: float) -> np.ndarray:
+    """sin² pulse of unit height on [start, start + duration]."""
+    inside = (t >= start) & (t <= start + duration)
+    return np.where(inside, np.sin(math.pi * (t - start) / duration) ** 2, 0.0)
+
+
+def test_load_factor_peak_time_and_damper_force():
+    t = _time()
+    force0 = 3.0 * WEIGHT
+    # an 80 ms sin² pulse peaking at 0.04 s with a 1 kHz ripple of 10 % (contact chatter,
+    # which the raw peak would include), and while unloading a larger pulse (0.16–0.20 s,
+    # 60 ms from the impact's end) that the impact's metrics must not see
+    pulse = _sin2(t, 0.0, 0.08)
+    force = force0 * pulse * (1.0 + 0.1 * np.sin(2.0 * math.pi * 1000.0 * t)) + 2.0 * force0 * _sin2(t, 0.16, 0.04)
+    # damper 0: −4 kN compressing, +4.5 kN extending, −9 kN while unloading; damper 1: −5 kN
+    damper = np.column_stack([
+        -4.0e3 * _sin2(t, 0.0, 0.04) + 4.5e3 * _sin2(t, 0.05, 0.04) - 9.0e3 * _sin2(t, 0.15, 0.04),
+        -5.0e3 * _sin2(t, 0.02, 0.04),
+    ])
+    metrics = compute_metrics(synthetic_history(ground_force=force, damper_force=damper))
+    # the filter lowers the peak by the cosine's attenuation at 12.5 Hz, ½ (12.5/124.65)^4
+    # = 5e-5 relative (the zero-phase filter does not move it), and leaves 1.4e-4 of the
+    # ripple, 1.4e-5 relative: 2e-4 relative (the raw peak is 9 % higher)
+    np.testing.assert_allclose(metrics.peak_ground_force, force0, rtol=2e-4, atol=0.0)
+    np.testing.assert_allclose(metrics.ground_load_factor, 3.0, rtol=2e-4, atol=0.0)
+    # n_LG = F/W + L
+    np.testing.assert_allclose(metrics.load_factor, 3.0 + LIFT_RATIO, rtol=2e-4, atol=0.0)
+    # the peak stays on the centre sample (zero lag): half a sample
+    np.testing.assert_allclose(metrics.time_of_peak, 0.04, rtol=0.0, atol=0.5 * DT)
+    # largest magnitude over both dampers during the impact (the sin² peaks fall on samples)
+    np.testing.assert_allclose(metrics.max_damper_force, 5.0e3, rtol=1e-12, atol=0.0)
+
+
+def test_attitude_and_penetration_peaks():
+    t = _time()
+    roll = 0.03 * _sin2(t, 0.0, 0.04) - 0.05 * _sin2(t, 0.12, 0.04)  # largest magnitude while unloading
+    pitch = -0.02 * _sin2(t, 0.02, 0.04) + 0.01 * _sin2(t, 0.06, 0.02)
+    penetration = 1.5e-3 * _sin2(t, 0.0, 0.08) + 3.0e-3 * _sin2(t, 0.15, 0.04)  # the unloading's is not the impact's
+    metrics = compute_metrics(synthetic_history(roll=roll, pitch=pitch, penetration=penetration))
+    # sin² peaks on samples: exact to round-off
+    np.testing.assert_allclose(metrics.max_roll, 0.05, rtol=1e-12, atol=0.0)
+    np.testing.assert_allclose(metrics.max_pitch, 0.02, rtol=1e-12, atol=0.0)
+    np.testing.assert_allclose(metrics.peak_penetration, 1.5e-3, rtol=1e-12, atol=0.0)
+
+
+def test_energy_error_is_the_largest_relative_imbalance():
+    t = _time()
+    e_input = 1000.0 + 1000.0 * t / t[-1]  # 1 → 2 kJ [J]
+    i_over, i_under = 200, 1000  # t = 0.04 s (input 1181.8 J), 0.2 s (1909.1 J)
+    # out exceeds the input by 3 % at 0.04 s (35.5 J) and falls short by 2.5 % at 0.2 s
+    # (47.7 J): the largest absolute imbalance is not the largest relative one, and the
+    # largest signed one (in − out) is the 2.5 %
+    relative = np.zeros_like(t)
+    relative[i_over], relative[i_under] = -0.03, 0.025
+    terms = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
+    terms["contact"] = terms["contact"] - relative * e_input
+    metrics = compute_metrics(synthetic_history(energy={"input": e_input, **terms}))
+    # a sum of seven terms of order 200 J: round-off, 1e-12 relative
+    np.testing.assert_allclose(metrics.energy_error, 0.03, rtol=1e-12, atol=0.0)
+    # balanced, the error is round-off only: every term is counted (one left out: 1/7)
+    balanced = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
+    assert compute_metrics(synthetic_history(energy={"input": e_input, **balanced})).energy_error < 1e-14

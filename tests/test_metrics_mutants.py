@@ -1,0 +1,501 @@
+"""Drop metrics: the behaviour that mutation testing (issue #11, docs/mutation-testing.md)
+found untested in :mod:`mjgear.metrics`.
+
+- :class:`~mjgear.metrics.DropMetrics` plain-data round trip;
+- :func:`~mjgear.metrics.edge_strains` on synthetic one-member histories whose moment is
+  piecewise linear in the arc length with kinks only at declared point loads (a straight
+  beam between point loads): there the documented recovery is exact, so the expected
+  edge moments are the field's own values (1e-9 relative: a few round-off steps of the
+  line through two hinges);
+- :func:`~mjgear.metrics.compute_metrics`' strain distributions (two points at a step of
+  section, lower side first), the residual window, the efficiency's peak force and the
+  energy error of small inputs;
+- :func:`~mjgear.metrics.cfc_filter`'s padding and its short-signal rule.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+
+import numpy as np
+import pytest
+
+from mjgear.hinge import HingeLaw
+from mjgear.metrics import (
+    DropMetrics,
+    _member_edge_moments,
+    _on,
+    cfc_filter,
+    compute_metrics,
+    edge_strains,
+    filtered_ground_force,
+)
+from mjgear.section import TubeSection, moment_curvature
+from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
+from test_metrics_known import DT, LIFT_RATIO, MASS, T_IMPACT_END, WEIGHT, _time, synthetic_history
+
+EDGES = np.array([0.0, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 1.0])  # [m], as tests/test_metrics.py
+STEP = 0.35  # a sleeve ends here [m]
+BARE = TubeSection(0.0762, 0.0635)
+SLEEVED = BARE.with_sleeve(0.003)
+
+
+def _field(knots: dict[float, float]):
+    """M(s) [N·m]: piecewise linear through ``{s: M}``."""
+    x, y = np.array(list(knots)), np.array(list(knots.values()))
+    return lambda s: np.interp(s, x, y)
+
+
+def _member(al7075, field, *, edges=EDGES, loads=(0.0, 1.0), steps=(), sections=None, amplitudes=(1.0,),
+            unloading=(), permutation=None, name="fwd_L") -> tuple[DropHistory, HingeLaw, np.ndarray]:
+    """A one-member history: hinges at the element midpoints, moment M(s)·a(t) with ``a``
+    the impact's ``amplitudes`` then the unloading's, hinge strain on the hinge's own
+    backbone. ``sections(s)`` gives each hinge's section (default: sleeved below STEP);
+    ``permutation`` stores the hinges out of order (stored hinge k is the one at position
+    permutation[k]). Returns the history, the law (hinges by position) and the positions."""
+    edges = np.asarray(edges, dtype=float)
+    s = 0.5 * (edges[:-1] + edges[1:])
+    lengths = np.diff(edges)
+    sections = sections or (lambda x: SLEEVED if x < STEP else BARE)
+    law = HingeLaw.from_curves([moment_curvature(sections(x), al7075) for x in s], lengths)
+    amplitude = np.concatenate([amplitudes, unloading])
+    moment = np.outer(amplitude, field(s))
+    backbone = np.maximum.accumulate(law.moment_table, axis=1)
+    table = law.backbone_outer_strain()
+    strain = np.column_stack([np.interp(moment[:, j], backbone[j], table[j]) for j in range(s.size)])
+    p = np.arange(s.size) if permutation is None else np.asarray(permutation)
+    n_t, n_h = moment.shape
+    zeros = np.zeros(n_t)
+    phase = (np.arange(n_t) >= len(amplitudes)).astype(np.int8)
+    history = DropHistory(
+        time=np.arange(n_t) * DT, phase=phase, ground_force=zeros, ground_force_left=zeros,
+        ground_force_right=zeros, cg_height=zeros, cg_velocity=zeros, pitch=zeros, roll=zeros,
+        attachment_height=np.zeros((n_t, 3)), attachment_above_skid=np.zeros((n_t, 3)), belly_height=np.zeros((n_t, 4)),
+        damper_force=np.zeros((n_t, 0)), damper_velocity=np.zeros((n_t, 0)), lift=zeros, strain=strain[:, p],
+        moment=moment[:, p], penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)),
+        energy={"input": np.ones(n_t), **{k: np.full(n_t, 1.0 / len(ENERGY_TERMS)) for k in ENERGY_TERMS}},
+        hinge_member=np.array([name] * n_h), hinge_arc_length=s[p], hinge_length=lengths[p],
+        section_step_member=np.array([name] * len(steps)), section_step_arc_length=np.array(steps, dtype=float),
+        load_point_member=np.array([name] * len(loads)), load_point_arc_length=np.array(loads, dtype=float),
+        backbone_moment=law.moment_table[p], backbone_strain=table[p],
+        weight=WEIGHT, total_mass=MASS, lift_ratio=LIFT_RATIO, sink_speed=2.0, n_steps=n_t, timestep=DT,
+    )
+    return history, law, s
+
+
+def _on_backbone(law: HingeLaw, hinge: int, moment: float) -> float:
+    """Outer-fibre strain of ``hinge`` (by position) at ``moment`` on its backbone [-]."""
+    return float(np.interp(moment, np.maximum.accumulate(law.moment_table[hinge]), law.backbone_outer_strain()[hinge]))
+
+
+def _merge(*histories: DropHistory) -> DropHistory:
+    """Several one-member histories (same samples) as one: hinges, steps and loads joined."""
+    per_sample = {"moment": 1, "strain": 1}
+    names = ("moment", "strain", "hinge_member", "hinge_arc_length", "hinge_length", "section_step_member",
+             "section_step_arc_length", "load_point_member", "load_point_arc_length", "backbone_moment",
+             "backbone_strain")
+    fields = {n: np.concatenate([getattr(h, n) for h in histories], axis=per_sample.get(n, 0)) for n in names}
+    return dataclasses.replace(histories[0], **fields)
+
+
+def _first_samples(history: DropHistory, n: int) -> DropHistory:
+    """``history`` cut to its first ``n`` samples."""
+    size = history.time.size
+    cut = {f.name: getattr(history, f.name)[:n] for f in dataclasses.fields(history)
+           if isinstance(getattr(history, f.name), np.ndarray) and getattr(history, f.name).shape[:1] == (size,)}
+    return dataclasses.replace(history, **cut, energy={k: v[:n] for k, v in history.energy.items()}, n_steps=n)
+
+
+# ================================================================ DropMetrics plain data
+
+
+def _drop_metrics() -> DropMetrics:
+    """Every scalar a different value (two of them not finite), arrays of unequal lengths."""
+    scalars = {name: 0.5 + k for k, name in enumerate(DropMetrics.SCALARS)}
+    scalars["margin_of_safety"] = math.nan
+    scalars["residual_deflection_rear"] = math.inf
+    return DropMetrics(**scalars, strain_fwd=np.array([1e-3, 2.5e-3, 4e-3]), strain_rear=np.array([7e-3, 6e-3]),
+                       strain_fwd_arc_length=np.array([0.0, 0.1, 0.3]), strain_rear_arc_length=np.array([0.05, 0.2]))
+
+
+def test_to_dict_is_plain_data_with_a_schema_version():
+    data = _drop_metrics().to_dict()
+    expected = {"schema_version": 1}
+    expected.update({name: 0.5 + k for k, name in enumerate(DropMetrics.SCALARS)})
+    expected["margin_of_safety"] = None  # not finite → None (JSON has no NaN / inf)
+    expected["residual_deflection_rear"] = None
+    expected.update(strain_fwd=[1e-3, 2.5e-3, 4e-3], strain_rear=[7e-3, 6e-3],
+                    strain_fwd_arc_length=[0.0, 0.1, 0.3], strain_rear_arc_length=[0.05, 0.2])
+    assert data == expected
+    assert list(data) == list(expected)  # schema_version first, then SCALARS' order, then the arrays
+    # plain Python floats (json and sqlite take no numpy scalars)
+    for name in DropMetrics.SCALARS:
+        assert data[name] is None or type(data[name]) is float, name
+    for name in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length"):
+        assert type(data[name]) is list and all(type(v) is float for v in data[name]), name
+
+
+def test_from_dict_inverts_to_dict():
+    original = _drop_metrics()
+    back = DropMetrics.from_dict(original.to_dict())
+    for name in DropMetrics.SCALARS:
+        a, b = getattr(original, name), getattr(back, name)
+        assert type(b) is float, name
+        if math.isfinite(a):
+            assert b == a, name  # floats pass through unchanged
+        else:
+            assert math.isnan(b), name  # None comes back as nan
+    for name in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length"):
+        value = getattr(back, name)
+        assert value.dtype == np.float64, name
+        np.testing.assert_array_equal(value, getattr(original, name))
+
+
+def test_from_dict_takes_integers_and_no_schema_version():
+    # JSON integers (a hand-written record) come back as floats; schema_version is optional
+    data = {name: k for k, name in enumerate(DropMetrics.SCALARS)}
+    data.update(strain_fwd=[0, 1], strain_rear=[], strain_fwd_arc_length=[0, 2], strain_rear_arc_length=[])
+    back = DropMetrics.from_dict(data)
+    assert all(type(getattr(back, n)) is float and getattr(back, n) == k for k, n in enumerate(DropMetrics.SCALARS))
+    for name in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length"):
+        assert getattr(back, name).dtype == np.float64, name
+    np.testing.assert_array_equal(back.strain_fwd_arc_length, [0.0, 2.0])
+
+
+def test_from_dict_rejects_unknown_keys_naming_them_and_the_valid_ones():
+    data = _drop_metrics().to_dict()
+    data["zeta"] = 1.0
+    data["alpha"] = 2.0
+    valid = sorted([*DropMetrics.SCALARS, "strain_fwd", "strain_rear", "strain_fwd_arc_length",
+                    "strain_rear_arc_length", "schema_version"])
+    message = f"unknown metric keys ['alpha', 'zeta']; valid keys are {valid}."
+    with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
+        DropMetrics.from_dict(data)
+
+
+# ================================================================ edge moments
+
+
+def test_edge_moments_list_has_one_entry_per_edge():
+    # N hinges, N + 1 edges (the docstring), None at free ends
+    s = 0.5 * (EDGES[:-1] + EDGES[1:])
+    moment = np.outer([1.0], 1.0e3 * (1.0 - s))
+    out = _member_edge_moments(moment, s, EDGES, [False] * EDGES.size, False)
+    assert len(out) == s.size + 1
+    assert out[0] is None and out[-1] is None
+
+
+# concave fields (a peak at every interior load point): kinks only at the loads
+ADJACENT_LOADS = {
+    (0.3, 0.35): _field({0.0: 2.0e3, 0.3: 5.0e3, 0.35: 5.2e3, 1.0: 1.0e3}),
+    (0.4, 0.45): _field({0.0: 2.0e3, 0.4: 5.0e3, 0.45: 5.2e3, 1.0: 1.0e3}),
+}
+
+
+@pytest.mark.parametrize("inner", list(ADJACENT_LOADS))
+def test_loads_on_neighbouring_edges_are_recovered(al7075, inner):
+    # two loads one element apart: at each, the extrapolation from the side of the other
+    # load would cross it and is not used; the one from the free side meets the peak
+    field = ADJACENT_LOADS[inner]
+    history, law, s = _member(al7075, field, loads=(0.0, *inner, 1.0), amplitudes=(0.4, 1.0))
+    edges = edge_strains(history)
+    np.testing.assert_allclose(edges.arc_length, EDGES, rtol=0.0, atol=1e-15)  # connected ends included (s ± l/2: round-off)
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)
+    # the hinges alone (and interpolation between them) read lower at both loads
+    for x in inner:
+        assert float(np.interp(x, s, history.moment[-1])) < 0.995 * float(field(x))
+
+
+def test_a_load_one_element_from_the_far_end_is_recovered(al7075):
+    # the mirror image of tests/test_metrics.py's load at 0.2: the end at 1.0 takes the line
+    # through its hinge and the load edge's moment, not the line across the load
+    field = _field({0.0: 1.0e3, 0.6: 6.0e3, 1.0: 2.0e3})
+    history, law, s = _member(al7075, field, loads=(0.0, 0.6, 1.0))
+    edges = edge_strains(history)
+    np.testing.assert_allclose(edges.arc_length, EDGES, rtol=0.0, atol=1e-15)  # s ± l/2: round-off
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)
+
+
+def test_loads_next_to_free_ends_are_recovered(al7075):
+    # a skid-like member: free ends (M = 0 there, no edge strain), loads one element in
+    field = _field({0.0: 0.0, 0.2: 3.0e3, 0.6: 4.0e3, 1.0: 0.0})
+    history, law, s = _member(al7075, field, loads=(0.2, 0.6))
+    edges = edge_strains(history)
+    np.testing.assert_allclose(edges.arc_length, EDGES[1:-1], rtol=0.0, atol=1e-15)  # s ± l/2: round-off
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES[1:-1]), rtol=1e-9, atol=0.0)
+
+
+def test_a_load_between_two_loaded_edges_takes_the_interpolation(al7075):
+    # loads at 0.3, 0.35 and 0.4: at 0.35 either extrapolation would cross a load, so the
+    # edge keeps the interpolation between its two hinges (an underestimate at a kink)
+    field = _field({0.0: 2.0e3, 0.3: 5.0e3, 0.35: 5.5e3, 0.4: 5.2e3, 1.0: 1.0e3})
+    history, law, s = _member(al7075, field, loads=(0.0, 0.3, 0.35, 0.4, 1.0))
+    edges = edge_strains(history)
+    at = int(np.flatnonzero(np.isclose(edges.arc_length, 0.35, rtol=0.0, atol=1e-12))[0])
+    # the hinges at 0.325 and 0.375 are equidistant: the mean of their moments
+    expected = 0.5 * float(field(0.325) + field(0.375))
+    assert edges.peak_moment[at] == pytest.approx(expected, rel=1e-9)  # round-off of two lines
+    assert expected < float(field(0.35))
+    # the two loads beside it have a free side each: exact there
+    for x in (0.3, 0.4):
+        assert edges.peak_moment[np.isclose(edges.arc_length, x, rtol=0.0, atol=1e-12)][0] == pytest.approx(float(field(x)), rel=1e-9)
+
+
+def test_a_one_element_connected_member_takes_its_hinge_moment_at_both_ends(al7075):
+    # one hinge: no line through two, both connected ends read the hinge's moment
+    history, law, s = _member(al7075, lambda x: np.full_like(x, 3.0e3), edges=[0.0, 0.5], loads=(0.0, 0.5),
+                              amplitudes=(0.5, 1.0, 0.8))
+    edges = edge_strains(history)
+    np.testing.assert_allclose(edges.arc_length, [0.0, 0.5], rtol=0.0, atol=1e-15)  # round-off
+    np.testing.assert_allclose(edges.peak_moment, [3.0e3, 3.0e3], rtol=1e-12, atol=0.0)  # a copy: exact
+    np.testing.assert_array_equal(edges.hinges, [[-1, 0], [0, -1]])
+
+
+def test_a_free_end_is_left_out_when_only_the_other_end_is_loaded(al7075):
+    # a load at s = 0 only: the end at 1.0 carries no connection, so it gets no edge strain
+    history, law, s = _member(al7075, lambda x: 2.0e3 * (1.0 - x), loads=(0.0,))
+    edges = edge_strains(history)
+    assert not np.isclose(edges.arc_length, 1.0).any()
+    for x in EDGES[1:-1]:  # every interior edge is there
+        assert np.isclose(edges.arc_length, x, rtol=0.0, atol=1e-12).any()
+
+
+def test_on_means_within_one_nanometre():
+    # a load point within (strictly) 1e-9 m of an edge is on it, on the same member only;
+    # 1e-9 itself is representable exactly as the distance from 0
+    points = {("fwd_L", 0.0), ("rear_L", 0.5)}
+    assert _on(points, "fwd_L", 0.5e-9)
+    assert not _on(points, "fwd_L", 1e-9)
+    assert not _on(points, "fwd_L", 0.5)
+    assert _on(points, "rear_L", 0.5)
+
+
+# ====================================================== edge strains: sides and tapers
+
+
+def test_a_taper_stored_out_of_order_interpolates_every_interior_edge(al7075):
+    # every hinge a different wall (a taper, no declared step), the hinges stored out of
+    # order (stored index 0 is the fourth along the member): each edge names the hinges
+    # below and above it by stored index (−1 beyond an end), and interior edges take the
+    # interpolation of the two hinges' backbone strains to the edge's position
+    walls = {x: 0.0635 + 0.002 * k for k, x in enumerate(0.5 * (EDGES[:-1] + EDGES[1:]))}
+    permutation = np.array([3, 0, 6, 1, 5, 2, 4])  # stored hinge k is at position permutation[k]
+    field = lambda x: 1.0e4 * (1.1 - x)  # noqa: E731 — linear: exact at every edge
+    history, law, s = _member(al7075, field, sections=lambda x: TubeSection(0.0762, walls[x]),
+                              permutation=permutation)
+    edges = edge_strains(history)
+    stored = np.argsort(permutation)  # stored index of the hinge at each position
+    expected_hinges = [(-1 if i == 0 else stored[i - 1], -1 if i == s.size else stored[i]) for i in range(EDGES.size)]
+    np.testing.assert_array_equal(edges.hinges, expected_hinges)
+    np.testing.assert_array_equal(edges.member, ["fwd_L"] * EDGES.size)
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)
+    for i, x in enumerate(EDGES):
+        m = float(field(x))
+        if i == 0:
+            expected = [math.nan, _on_backbone(law, 0, m)]
+        elif i == s.size:
+            expected = [_on_backbone(law, s.size - 1, m), math.nan]
+        else:
+            w = (x - s[i - 1]) / (s[i] - s[i - 1])
+            expected = [(1 - w) * _on_backbone(law, i - 1, m) + w * _on_backbone(law, i, m)] * 2
+        # interpolation in a 801-point table at the same moment: round-off only
+        np.testing.assert_allclose(edges.side_strain[i], expected, rtol=1e-9, atol=0.0)
+    # the sections do differ: the wall grows along the member, the strain falls
+    assert edges.side_strain[1, 0] != pytest.approx(_on_backbone(law, 0, float(field(EDGES[1]))), rel=1e-3)
+
+
+def test_a_member_without_edges_gives_empty_typed_arrays(al7075):
+    # one element with free ends: no interior edge and no connected end
+    history, law, s = _member(al7075, lambda x: np.full_like(x, 1.0e3), edges=[0.0, 0.4], loads=(),
+                              amplitudes=(0.5, 1.0))
+    edges = edge_strains(history)
+    assert edges.member.shape == (0,) and edges.member.dtype.kind == "U"
+    assert edges.hinges.shape == (0, 2) and edges.hinges.dtype == np.intp
+    assert edges.arc_length.shape == (0,) and edges.peak_moment.shape == (0,)
+    assert edges.side_strain.shape == (0, 2)
+    assert edges.strain.shape == (0,) and edges.strain.dtype == np.float64
+    # compute_metrics then takes max_strain from the hinges alone
+    metrics = compute_metrics(history)
+    assert metrics.max_strain == pytest.approx(_on_backbone(law, 0, 1.0e3), rel=1e-12)  # the same interpolation
+    assert metrics.max_strain == float(history.strain.max())
+
+
+def test_edge_strain_errors_have_their_whole_message(al7075):
+    history, law, s = _member(al7075, lambda x: 1.0e3 * (1.0 - x), amplitudes=(1.0, 1.0))
+    with pytest.raises(ValueError, match=r"^rows selects no sample of the history; edge strains need at least one\.$"):
+        edge_strains(history, np.zeros(2, dtype=bool))
+    bad = history.moment.copy()
+    bad[1, 2] = np.inf
+    with pytest.raises(ValueError, match=r"^the history's hinge moments are not finite: no edge strains can be recovered\.$"):
+        edge_strains(dataclasses.replace(history, moment=bad))
+
+
+# =================================================== compute_metrics' strain distribution
+
+
+def _two_member_gear(al7075, fwd_sections=None, fwd_steps=(STEP,)):
+    """fwd_L with a sleeve up to 0.35 m (a declared step) and rear_L bare, both with a
+    linear moment (largest at the centre, s = 0) and connected ends; an unloading phase
+    at 1.5 times the impact's moments, which the impact's metrics must not see."""
+    fwd_field = lambda x: 1.0e4 * (1.3 - x)  # noqa: E731
+    rear_field = lambda x: 0.8e4 * (1.3 - x)  # noqa: E731
+    fwd, fwd_law, s = _member(al7075, fwd_field, steps=fwd_steps, sections=fwd_sections, amplitudes=(0.3, 1.0, 0.6),
+                              unloading=(1.5, 1.5))
+    rear, rear_law, _ = _member(al7075, rear_field, sections=lambda x: BARE, amplitudes=(0.3, 1.0, 0.6),
+                                unloading=(1.5, 1.5), name="rear_L")
+    return _merge(fwd, rear), (fwd_field, fwd_law), (rear_field, rear_law), s
+
+
+def test_strain_distribution_has_both_sides_of_a_step_lower_side_first(al7075):
+    history, (fwd_field, fwd_law), (rear_field, rear_law), s = _two_member_gear(al7075)
+    metrics = compute_metrics(history)
+    for member, field, law, two_sided in (("fwd", fwd_field, fwd_law, True), ("rear", rear_field, rear_law, False)):
+        positions, values = [], []
+        for j, x in enumerate(s):  # hinges: their own strain at the impact's peak (amplitude 1)
+            positions.append(x)
+            values.append(_on_backbone(law, j, float(field(x))))
+        for i, x in enumerate(EDGES):  # edges: below side (hinge i − 1), then above side (hinge i)
+            m = float(field(x))
+            below = _on_backbone(law, i - 1, m) if i > 0 else None
+            above = _on_backbone(law, i, m) if i < s.size else None
+            if two_sided and x == STEP:
+                positions += [x, x]
+                values += [below, above]
+            else:
+                positions.append(x)
+                values.append(above if below is None else below if above is None else max(below, above))
+        order = np.argsort(positions, kind="stable")
+        got_s = getattr(metrics, f"strain_{member}_arc_length")
+        got_e = getattr(metrics, f"strain_{member}")
+        np.testing.assert_allclose(got_s, np.array(positions)[order], rtol=0.0, atol=1e-15)  # s ± l/2: round-off
+        # table interpolation at the same moments: round-off only
+        np.testing.assert_allclose(got_e, np.array(values)[order], rtol=1e-9, atol=0.0)
+    # at the step the distribution jumps up: sleeved side, then the bare side
+    at = np.flatnonzero(metrics.strain_fwd_arc_length == STEP)
+    assert at.size == 2 and metrics.strain_fwd[at[1]] > 1.25 * metrics.strain_fwd[at[0]]
+    # the largest strain is at an edge (the centre, s = 0, of the larger moment, or the step),
+    # above every hinge's, and the impact's (the unloading's 1.5 times more is not seen)
+    expected_max = max(metrics.strain_fwd.max(), metrics.strain_rear.max())
+    assert metrics.max_strain == expected_max
+    assert metrics.max_strain > 1.01 * float(history.strain[history.phase == 0].max())
+    # no dampers: no damper force
+    assert metrics.max_damper_force == 0.0
+
+
+def test_a_step_between_nearly_equal_sections_still_gives_two_points(al7075):
+    # the two sides' strains differ by about 1e-7 relative: still two points (only sides
+    # equal to 1e-9 relative, i.e. one section, merge)
+    near = TubeSection(0.0762, 0.0635 * (1.0 + 1e-7))
+    history, *_ = _two_member_gear(al7075, fwd_sections=lambda x: BARE if x < STEP else near)
+    sides = edge_strains(history).side_strain[3]
+    assert 1e-9 < sides[1] / sides[0] - 1.0 < 1e-6  # the premise
+    metrics = compute_metrics(history)
+    at = np.flatnonzero(metrics.strain_fwd_arc_length == STEP)
+    assert at.size == 2
+    np.testing.assert_array_equal(metrics.strain_fwd[at], sides)
+
+
+# ================================================== compute_metrics: windows and scales
+
+
+def test_residual_window_off_the_sample_grid():
+    # a record sampled every 0.35 ms: t_end − RESIDUAL_WINDOW falls between samples
+    # (0.03 / 0.00035 = 85.7), so the window holds the last 86 samples; the attachments sit
+    # at the residual there and 20 mm lower just before
+    dt = 3.5e-4
+    n = 1000
+    time = np.arange(n) * dt
+    phase = (time > 0.1).astype(np.int8)
+    base = np.array([0.55, 0.56, 0.50])
+    residual = np.array([0.004, 0.002, 0.006])
+    window = time >= time[-1] - RESIDUAL_WINDOW
+    assert window.sum() == 86 and (time[-1] - RESIDUAL_WINDOW - time[-87]) / dt > 0.2  # the premise
+    above = np.tile(base, (n, 1))
+    above[phase == 1] = base - 0.02
+    above[window] = base - residual
+    history = dataclasses.replace(_first_samples(synthetic_history(), n), time=time, phase=phase,
+                                  attachment_above_skid=above)
+    metrics = compute_metrics(history)
+    # a mean of 86 equal numbers: round-off, 1e-12 m
+    np.testing.assert_allclose(metrics.residual_deflection_fwd, 0.003, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(metrics.residual_deflection_rear, 0.006, rtol=0.0, atol=1e-12)
+
+
+def test_efficiency_takes_the_peak_force_of_the_compression_stroke_only():
+    # force rising linearly through the bottom (0.05 s) and beyond; stroke linear in time
+    # (up 0.05 s, then back): F is linear in the stroke up to the bottom, the trapezoid rule
+    # exact, η = ∫F ds / (F(bottom) · S) = ½. A peak force taken one sample past the
+    # bottom would give ½ · 250/251 (0.4 % less). The filter keeps a ramp (zero phase,
+    # odd padding); its transients from the start (decayed by exp(−27) at the bottom) and
+    # the lift-off at 0.1 s leave a little (measured 1.6e-7 in η; tolerance 1e-6, well
+    # below the 2e-3 of the wrong peak force).
+    t = _time()
+    t_bottom = 0.05
+    stroke = np.where(t <= t_bottom, t, np.maximum(2 * t_bottom - t, 0.0)) * 1.0  # 1 m/s
+    force = np.where(t <= T_IMPACT_END, 1.0e6 * t, 0.0)
+    metrics = compute_metrics(synthetic_history(ground_force=force, cg_height=1.2 - stroke))
+    np.testing.assert_allclose(metrics.efficiency, 0.5, rtol=0.0, atol=1e-6)
+
+
+def test_energy_error_is_relative_for_inputs_below_one_joule():
+    # a 0.5 J input with a 0.01 J imbalance: 2 % (the floor of the denominator, 1e-12 J,
+    # only guards against an input of 0)
+    n = _time().size
+    e_input = np.full(n, 0.5)
+    terms = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
+    terms["kinetic"] = terms["kinetic"] - 0.01
+    metrics = compute_metrics(synthetic_history(energy={"input": e_input, **terms}))
+    # a sum of seven terms of order 0.07 J: round-off, 1e-12 relative
+    np.testing.assert_allclose(metrics.energy_error, 0.02, rtol=1e-12, atol=0.0)
+
+
+def test_filtered_ground_force_depends_on_the_sample_interval_not_the_start_time():
+    # a record whose clock starts at 1 s filters as one starting at 0 (the interval is
+    # t[1] − t[0]); a 100 Hz sine comes out at 1/√2 (CFC 60's corner), not as if sampled at 2 s
+    t = _time()
+    force = np.sin(2.0 * math.pi * 100.0 * t)
+    history = synthetic_history(ground_force=force)
+    shifted = dataclasses.replace(history, time=t + 1.0)
+    np.testing.assert_allclose(filtered_ground_force(shifted), cfc_filter(force, DT), rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(filtered_ground_force(shifted), filtered_ground_force(history), rtol=0.0, atol=1e-12)
+    middle = (t > 0.05) & (t < 0.17)
+    # J211's tolerance of the corner amplitude (as tests/test_metrics_known.py): ±0.005
+    assert abs(np.abs(filtered_ground_force(shifted)[middle]).max() - 1.0 / math.sqrt(2.0)) < 0.005
+
+
+# ========================================================================= CFC filter
+
+
+def test_cfc_filter_keeps_a_ramp_to_its_ends():
+    # zero phase and odd padding: a straight line comes out straight, ends included. What
+    # is left is the start-up transient of the padded record (60 samples, 12 ms, after
+    # the forward pass's initial state for a constant): measured 0.011 of the ramp's rise
+    # per sample, at the ends; tolerance 0.05. Without the padding (or with even or
+    # constant padding) the ends are off by 2 to 9 times the rise per sample.
+    t = np.arange(1001) * DT
+    ramp = 3.0 + 2.0e3 * t  # a constant offset and a slope
+    filtered = cfc_filter(ramp, DT)
+    slope_step = 2.0e3 * DT  # the ramp's rise per sample
+    np.testing.assert_allclose(filtered, ramp, rtol=0.0, atol=0.05 * slope_step)
+
+
+def test_cfc_filter_of_short_records():
+    # fewer than 10 samples: returned unfiltered, as a float copy
+    short = [0, 0, 0, 1, 0, 0, 0, 0, 0]
+    out = cfc_filter(short, DT)
+    assert out.dtype == np.float64
+    np.testing.assert_array_equal(out, short)
+    x = np.array(short, dtype=float)
+    out = cfc_filter(x, DT)
+    assert out is not x
+    # 10 samples: filtered (a one-sample spike at 5 kHz is mostly above 100 Hz), with the
+    # padding the record allows (9 samples)
+    ten = np.array([0, 0, 0, 0, 1, 0, 0, 0, 0, 0], dtype=float)
+    filtered = cfc_filter(ten, DT)
+    assert filtered.shape == (10,) and filtered[4] < 0.5
+    # 30 samples: still filtered (the padding is cut to the record)
+    thirty = np.zeros(30)
+    thirty[15] = 1.0
+    assert cfc_filter(thirty, DT)[15] < 0.5
