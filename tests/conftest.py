@@ -51,3 +51,23 @@ def reference_drop():
     import mjgear
 
     return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35))
+
+
+@pytest.fixture
+def run_until_killed():
+    """Run ``target(*args)`` in a spawned child that is meant to die by SIGKILL and return
+    its exit code; a child still alive after ``timeout`` seconds is killed (never left running)."""
+    import multiprocessing
+
+    def run(target, args, timeout: float = 120.0) -> int | None:
+        child = multiprocessing.get_context("spawn").Process(target=target, args=args)
+        child.start()
+        try:
+            child.join(timeout)
+        finally:
+            if child.is_alive():
+                child.kill()
+                child.join()
+        return child.exitcode
+
+    return run

@@ -9,7 +9,6 @@ in the result, not only in the exit code.
 from __future__ import annotations
 
 import io
-import multiprocessing
 import os
 import signal
 from pathlib import Path
@@ -82,7 +81,7 @@ def _killed_at(problem: str, run_dir: str, kill_at: int) -> None:
     main(["optimize", problem, "-o", run_dir, "--workers", "1"], out=io.StringIO())
 
 
-def test_a_kill_during_the_sqp_resumes_to_the_same_result(tmp_path):
+def test_a_kill_during_the_sqp_resumes_to_the_same_result(tmp_path, run_until_killed):
     """SIGKILL in the middle of the SQP, two evaluations before the end of an uninterrupted
     run (after the DOE, screening and noise probe): the resumed run re-simulates nothing that
     was archived and ends with the archive and the result of the uninterrupted run."""
@@ -95,16 +94,7 @@ def test_a_kill_during_the_sqp_resumes_to_the_same_result(tmp_path):
     kill_at = len(whole) - 2
     history = read_json(whole_dir / "result.json")["result"]["history"]
     assert [r["stage"] for r in history][kill_at - 1] == "sqp"  # the evaluation killed is an SQP one
-    context = multiprocessing.get_context("spawn")
-    child = context.Process(target=_killed_at, args=(str(problem), str(killed_dir), kill_at))
-    child.start()
-    try:
-        child.join(120)
-    finally:
-        if child.is_alive():  # stuck: never leave it running
-            child.kill()
-            child.join()
-    assert child.exitcode == -signal.SIGKILL
+    assert run_until_killed(_killed_at, (str(problem), str(killed_dir), kill_at)) == -signal.SIGKILL
     assert len(_rows(killed_dir)) == kill_at - 1  # every finished evaluation was committed
     resumed = io.StringIO()
     assert main(["optimize", "--resume", str(killed_dir), "--workers", "1"], out=resumed) == 0

@@ -143,8 +143,14 @@ def test_gear_geometry_is_symmetric_and_closes():
         np.testing.assert_allclose(end, [x, design.tread / 2, design.skid_outer_diameter / 2], atol=1e-9)
         top = geometry.members[f"{prefix}_L"].points[0]
         assert top[2] == pytest.approx(geometry.attachment_height)
-    # every tube's mass adds up to a plausible light-helicopter gear (30–60 kg)
-    assert 30.0 < geometry.member_mass() < 60.0
+    # the tubes' mass (integrated along the members) is the mass of the discretized MJCF
+    # bodies below the fuselage: hollow-tube elements, sleeves and tapers lumped by element
+    # (tolerance 0.5 %: tapers are lumped at element midpoints)
+    from mjgear.mjcf import gear_model
+
+    model = gear_model(design, scene="drop").compile()
+    fuselage = model.body("fuselage").id
+    assert geometry.member_mass() == pytest.approx(model.body_subtreemass[fuselage] - design.mass, rel=5e-3)
 
 
 def test_inclination_moves_the_legs_forward():

@@ -10,7 +10,6 @@ import concurrent.futures
 import dataclasses
 import json
 import math
-import multiprocessing
 import os
 import signal
 import sqlite3
@@ -130,17 +129,8 @@ def _killed_run(run_dir: str) -> None:
     optimize(analytic_problem(), run_dir=run_dir, workers=1, callback=kill_after_doe)
 
 
-def test_resume_after_a_killed_process(tmp_path):
-    context = multiprocessing.get_context("spawn")
-    child = context.Process(target=_killed_run, args=(str(tmp_path),))
-    child.start()
-    try:
-        child.join(120)
-    finally:
-        if child.is_alive():  # stuck: never leave it running
-            child.kill()
-            child.join()
-    assert child.exitcode == -signal.SIGKILL
+def test_resume_after_a_killed_process(tmp_path, run_until_killed):
+    assert run_until_killed(_killed_run, (str(tmp_path),)) == -signal.SIGKILL
     with sqlite3.connect(tmp_path / "archive.sqlite") as connection:  # not corrupted
         assert connection.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     done = len(archive_rows(tmp_path / "archive.sqlite"))

@@ -23,7 +23,9 @@ def test_the_documented_example_runs():
     # yielded: a permanent set remains, first yield before the end of loading
     assert 0.0 < curve.residual_deflection < 0.08
     assert 0.0 < curve.yield_deflection < 0.08
-    assert 0.3 < curve.efficiency < 1.0
+    # the elastic–plastic cantilever's force–deflection curve is concave: between a linear
+    # spring (½) and a rectangle (1)
+    assert 0.5 <= curve.efficiency < 1.0
 
 
 def test_the_callback_is_installed_only_for_the_run():
