@@ -485,7 +485,6 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     other_qadr = model.jnt_qposadr[other].astype(np.intp)
     other_stiffness = model.jnt_stiffness[other].copy()
     damping = model.dof_damping.copy()
-    contact_type = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)  # and the cones after it
     if model.tendon_damping.any() or model.actuator_gainprm[:, 2].any() or model.actuator_biasprm[:, 2].any():
         # the structural-damping work below assumes −D v_{n+1} is the step's only implicit force
         raise ValueError("the drop model has tendon damping or velocity-dependent actuators: its energy "
@@ -494,6 +493,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     force_buffer = np.zeros(6)
     qpos_pre = np.empty(model.nq)
     qvel_pre = np.empty(model.nv)
+    v_mid = np.empty(model.nv)
 
     rows: dict[str, list] = {k: [] for k in (
         "time", "phase", "fz_left", "fz_right", "cg_z", "cg_vz", "pitch", "roll", "attach", "attach_skid", "belly",
@@ -581,17 +581,21 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         # in h (0.6 % of the reference drop's input, 0.5 % with 10 m/s forward speed). The
         # structural damping is implicit: its force is −D v_{n+1} (D = dof_damping, the only
         # velocity derivative of these models: checked at the start of the run).
-        v_mid = 0.5 * (qvel_pre + data.qvel)
+        np.add(qvel_pre, data.qvel, out=v_mid)
+        np.multiply(v_mid, 0.5, out=v_mid)
         h = model.opt.timestep
         accumulated["struct"] += h * float(damping @ (data.qvel * v_mid))
-        # constraint work per row, f_r (J v_mid)_r: the ground contacts' (normal and friction)
-        # apart from the welds' (ideally none: a weld's softness stores and loses a little)
-        row_velocity = np.empty(data.nefc)
-        mujoco.mj_mulJacVec(model, data, row_velocity, v_mid)
-        row_power = data.efc_force * row_velocity
-        on_ground = data.efc_type >= contact_type
-        accumulated["contact"] -= h * float(row_power[on_ground].sum())
-        accumulated["constraint"] -= h * float(row_power[~on_ground].sum())
+        # constraint work: all rows f·(J v_mid) = qfrc_constraint·v_mid; the welds' rows (the
+        # equality rows, MuJoCo's first data.ne) apart: ideally none, a soft weld stores and
+        # loses a little; the rest is the ground contacts' (normal and friction)
+        total = float(data.qfrc_constraint @ v_mid)
+        welds = 0.0
+        if data.ne:
+            row_velocity = np.empty(data.nefc)
+            mujoco.mj_mulJacVec(model, data, row_velocity, v_mid)
+            welds = float(data.efc_force[: data.ne] @ row_velocity[: data.ne])
+        accumulated["contact"] -= h * (total - welds)
+        accumulated["constraint"] -= h * welds
         accumulated["damper"] -= h * float(data.qfrc_actuator @ v_mid)
         accumulated["lift"] += h * float(data.xfrc_applied[fuselage, 2]) * float(v_mid[free_dof + 2])
 

@@ -202,6 +202,7 @@ def test_loads_on_neighbouring_edges_are_recovered(al7075, inner):
     history, law, s = _member(al7075, field, loads=(0.0, *inner, 1.0), amplitudes=(0.4, 1.0))
     edges = edge_strains(history)
     np.testing.assert_allclose(edges.arc_length, EDGES, rtol=0.0, atol=1e-15)  # connected ends included (s ± l/2: round-off)
+    # exact for this field (module docstring): 1e-9 relative covers the round-off of a line
     np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)
     # the hinges alone (and interpolation between them) read lower at both loads
     for x in inner:
@@ -215,7 +216,7 @@ def test_a_load_one_element_from_the_far_end_is_recovered(al7075):
     history, law, s = _member(al7075, field, loads=(0.0, 0.6, 1.0))
     edges = edge_strains(history)
     np.testing.assert_allclose(edges.arc_length, EDGES, rtol=0.0, atol=1e-15)  # s ± l/2: round-off
-    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)  # exact: round-off of a line
 
 
 def test_loads_next_to_free_ends_are_recovered(al7075):
@@ -224,7 +225,7 @@ def test_loads_next_to_free_ends_are_recovered(al7075):
     history, law, s = _member(al7075, field, loads=(0.2, 0.6))
     edges = edge_strains(history)
     np.testing.assert_allclose(edges.arc_length, EDGES[1:-1], rtol=0.0, atol=1e-15)  # s ± l/2: round-off
-    np.testing.assert_allclose(edges.peak_moment, field(EDGES[1:-1]), rtol=1e-9, atol=0.0)
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES[1:-1]), rtol=1e-9, atol=0.0)  # exact: round-off of a line
 
 
 def test_a_load_between_two_loaded_edges_takes_the_interpolation(al7075):
@@ -233,12 +234,12 @@ def test_a_load_between_two_loaded_edges_takes_the_interpolation(al7075):
     field = _field({0.0: 2.0e3, 0.3: 5.0e3, 0.35: 5.5e3, 0.4: 5.2e3, 1.0: 1.0e3})
     history, law, s = _member(al7075, field, loads=(0.0, 0.3, 0.35, 0.4, 1.0))
     edges = edge_strains(history)
-    at = int(np.flatnonzero(np.isclose(edges.arc_length, 0.35, rtol=0.0, atol=1e-12))[0])
+    at = int(np.flatnonzero(np.isclose(edges.arc_length, 0.35, rtol=0.0, atol=1e-12))[0])  # edges 5 cm apart
     # the hinges at 0.325 and 0.375 are equidistant: the mean of their moments
     expected = 0.5 * float(field(0.325) + field(0.375))
     assert edges.peak_moment[at] == pytest.approx(expected, rel=1e-9)  # round-off of two lines
     assert expected < float(field(0.35))
-    # the two loads beside it have a free side each: exact there
+    # the two loads beside it have a free side each: exact there (round-off of a line)
     for x in (0.3, 0.4):
         assert edges.peak_moment[np.isclose(edges.arc_length, x, rtol=0.0, atol=1e-12)][0] == pytest.approx(float(field(x)), rel=1e-9)
 
@@ -259,7 +260,7 @@ def test_a_free_end_is_left_out_when_only_the_other_end_is_loaded(al7075):
     edges = edge_strains(history)
     assert not np.isclose(edges.arc_length, 1.0).any()
     for x in EDGES[1:-1]:  # every interior edge is there
-        assert np.isclose(edges.arc_length, x, rtol=0.0, atol=1e-12).any()
+        assert np.isclose(edges.arc_length, x, rtol=0.0, atol=1e-12).any()  # s ± l/2 is off by round-off only
 
 
 def test_on_means_within_one_nanometre():
@@ -290,7 +291,7 @@ def test_a_taper_stored_out_of_order_interpolates_every_interior_edge(al7075):
     expected_hinges = [(-1 if i == 0 else stored[i - 1], -1 if i == s.size else stored[i]) for i in range(EDGES.size)]
     np.testing.assert_array_equal(edges.hinges, expected_hinges)
     np.testing.assert_array_equal(edges.member, ["fwd_L"] * EDGES.size)
-    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)
+    np.testing.assert_allclose(edges.peak_moment, field(EDGES), rtol=1e-9, atol=0.0)  # exact: round-off of a line
     for i, x in enumerate(EDGES):
         m = float(field(x))
         if i == 0:
@@ -458,10 +459,12 @@ def test_filtered_ground_force_depends_on_the_sample_interval_not_the_start_time
     force = np.sin(2.0 * math.pi * 100.0 * t)
     history = synthetic_history(ground_force=force)
     shifted = dataclasses.replace(history, time=t + 1.0)
+    # the same interval gives the same arithmetic: 1e-12 of the unit sine is round-off
     np.testing.assert_allclose(filtered_ground_force(shifted), cfc_filter(force, DT), rtol=0.0, atol=1e-12)
     np.testing.assert_allclose(filtered_ground_force(shifted), filtered_ground_force(history), rtol=0.0, atol=1e-12)
     middle = (t > 0.05) & (t < 0.17)
-    # J211's tolerance of the corner amplitude (as tests/test_metrics_known.py): ±0.005
+    # J211's tolerance of the corner amplitude (as tests/test_metrics_known.py): ±0.005;
+    # the sampled crest (50 samples a period, none on the crest) is 0.1 % low
     assert abs(np.abs(filtered_ground_force(shifted)[middle]).max() - 1.0 / math.sqrt(2.0)) < 0.005
 
 
@@ -499,3 +502,37 @@ def test_cfc_filter_of_short_records():
     thirty = np.zeros(30)
     thirty[15] = 1.0
     assert cfc_filter(thirty, DT)[15] < 0.5
+
+
+def _j211_reference(x: np.ndarray, dt: float, pad: int) -> np.ndarray:
+    """SAE J211-1 Appendix C's CFC 60 by hand: its published coefficients, the record
+    extended at each end by ``pad`` samples of odd reflection (2 x_0 − x_k), the 2-pole
+    filter run forward from the steady state of the first padded sample, then backward
+    from the steady state of the last output, the padding cut off."""
+    from scipy.signal import lfilter, lfilter_zi
+
+    wd = 2.0 * math.pi * 60.0 * 2.0775
+    wa = math.tan(wd * dt / 2.0)
+    a0 = wa**2 / (1.0 + math.sqrt(2.0) * wa + wa**2)
+    a = [1.0, 2.0 * (wa**2 - 1.0) / (1.0 + math.sqrt(2.0) * wa + wa**2),
+         (1.0 - math.sqrt(2.0) * wa + wa**2) / (1.0 + math.sqrt(2.0) * wa + wa**2)]
+    b = [a0, 2.0 * a0, a0]
+    ext = np.concatenate([2.0 * x[0] - x[pad:0:-1], x, 2.0 * x[-1] - x[-2:-pad - 2:-1]])
+    zi = lfilter_zi(b, a)
+    forward = lfilter(b, a, ext, zi=zi * ext[0])[0]
+    backward = lfilter(b, a, forward[::-1], zi=zi * forward[-1])[0][::-1]
+    return backward[pad:-pad]
+
+
+@pytest.mark.parametrize("n, pad", [(1001, 60), (61, 60), (40, 39), (12, 11)])
+def test_cfc_filter_is_j211_with_60_samples_of_odd_padding(n, pad):
+    # the ground-load metrics of archived drops (keyed by METRICS_VERSION) depend on the
+    # padding near the record's ends, so it is pinned: 60 samples (12 ms at 5 kHz, 6.6
+    # decay times of the filter), or all the record allows (n − 1) when shorter. A load
+    # pulse that starts at the record's first sample shows the padding most.
+    t = np.arange(n) * DT
+    x = 1.0e4 * np.exp(-0.5 * ((t - 0.3 * t[-1]) / (0.2 * t[-1] + DT)) ** 2) + 2.0e3 * np.sin(2.0 * math.pi * 300.0 * t)
+    # the operations of scipy's filtfilt, written out: measured identical; tolerance 1e-5 N,
+    # 1e-9 of the 1e4 N pulse (one sample more or less of padding moves the output by
+    # 0.37 N or more, measured for these four records)
+    np.testing.assert_allclose(cfc_filter(x, DT), _j211_reference(x, DT, pad), rtol=0.0, atol=1e-5)
