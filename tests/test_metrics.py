@@ -18,34 +18,13 @@ from mjgear.metrics import edge_strains
 from mjgear.section import TubeSection, moment_curvature
 from mjgear.simulate import DropHistory
 
-EDGES = np.array([0.0, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 1.0])  # [m]; a sleeve ends at 0.35
-STEP = 0.35
+from histories import EDGES, STEP, one_member_history
 
 
 def _history(al7075, moment_of_s, amplitudes, steps=(STEP,), loads=(0.0, 1.0)) -> tuple[DropHistory, HingeLaw, np.ndarray]:
     """A one-member history with hinges at element midpoints and moments M(s) · a(t);
     ``steps`` are declared steps of section, ``loads`` point loads (the ends: connected) [m]."""
-    s = 0.5 * (EDGES[:-1] + EDGES[1:])
-    lengths = np.diff(EDGES)
-    bare = TubeSection(0.0762, 0.0635)
-    sleeved = bare.with_sleeve(0.003)
-    curves = [moment_curvature(sleeved if x < STEP else bare, al7075) for x in s]
-    law = HingeLaw.from_curves(curves, lengths)
-    moment = np.outer(amplitudes, moment_of_s(s))
-    n_t, n_h = moment.shape
-    zeros = np.zeros(n_t)
-    history = DropHistory(
-        time=np.arange(n_t) * 1e-3, phase=np.zeros(n_t, dtype=np.int8), ground_force=zeros, ground_force_left=zeros,
-        ground_force_right=zeros, cg_height=zeros, cg_velocity=zeros, pitch=zeros, roll=zeros,
-        attachment_height=np.zeros((n_t, 3)), attachment_above_skid=np.zeros((n_t, 3)), belly_height=np.zeros((n_t, 4)),
-        damper_force=np.zeros((n_t, 0)), damper_velocity=np.zeros((n_t, 0)), lift=zeros, strain=np.zeros((n_t, n_h)),
-        moment=moment, penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)), energy={},
-        hinge_member=np.array(["fwd_L"] * n_h), hinge_arc_length=s, hinge_length=lengths,
-        section_step_member=np.array(["fwd_L"] * len(steps)), section_step_arc_length=np.array(steps, dtype=float),
-        load_point_member=np.array(["fwd_L"] * len(loads)), load_point_arc_length=np.array(loads, dtype=float),
-        backbone_moment=law.moment_table, backbone_strain=law.backbone_outer_strain(),
-    )
-    return history, law, s
+    return one_member_history(al7075, moment_of_s, steps=steps, loads=loads, amplitudes=amplitudes)
 
 
 def _strain_on_backbone(law: HingeLaw, hinge: int, moment: float) -> float:

@@ -11,125 +11,21 @@ operations).
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from typing import Any
 
 import numpy as np
 import pytest
 
 from mjgear.metrics import GROUND_LOAD_CFC, cfc_filter, compute_metrics
-from mjgear.simulate import ENERGY_TERMS, RECORD_INTERVAL, RESIDUAL_WINDOW, DropHistory
-from mjgear.units import STANDARD_GRAVITY
-
-DT = RECORD_INTERVAL  # [s]
-N_IMPACT = 501  # samples 0 … 500: t = 0 … 0.1 s
-N_SAMPLES = 1101  # unloading t = 0.1002 … 0.22 s; t_end − RESIDUAL_WINDOW falls on a sample
-T_IMPACT_END = (N_IMPACT - 1) * DT
-MASS = 2700.0  # [kg]
-WEIGHT = MASS * STANDARD_GRAVITY  # [N]
-LIFT_RATIO = 2.0 / 3.0
-CG_HEIGHT = 1.2  # [m]
-ATTACHMENT_HEIGHT = np.array([0.90, 0.92, 0.85])  # fwd-left, fwd-right, rear at touchdown [m]
-ATTACHMENT_ABOVE_SKID = np.array([0.55, 0.56, 0.50])  # [m]
-BELLY_HEIGHT = np.array([0.40, 0.38, 0.45, 0.42])  # [m]
-# (member, lengths [m]): unequal lengths within and between members, and skids, which the
-# strain statistics leave out
-HINGES = (
-    ("fwd_L", (0.10, 0.30)),
-    ("fwd_R", (0.10, 0.30)),
-    ("rear_L", (0.25, 0.15)),
-    ("rear_R", (0.25, 0.15)),
-    ("skid_L", (0.50, 0.50)),
-    ("skid_R", (0.50, 0.50)),
+from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
+from histories import (
+    ATTACHMENT_ABOVE_SKID, ATTACHMENT_HEIGHT, BELLY_HEIGHT, CG_HEIGHT, DT, LIFT_RATIO, MASS,
+    N_IMPACT, N_SAMPLES, T_IMPACT_END, WEIGHT, _knots, _time, synthetic_history,
 )
+
 # CFC 60 design (SAE J211-1 Appendix C): 2-pole Butterworth corner at 2.0775 · CFC, run
 # forward and backward, so |H(f)| = 1/(1 + (f/f_d)^4): −3 dB (1/√2) at 100 Hz
 DESIGN_CORNER = 2.0775 * GROUND_LOAD_CFC  # [Hz]
-
-
-def _time() -> np.ndarray:
-    return np.arange(N_SAMPLES) * DT
-
-
-def _knots(knots: dict[float, float | tuple[float, ...]]) -> np.ndarray:
-    """Piecewise-linear profile through ``{time [s]: value(s)}`` on the sample grid,
-    shape (N_SAMPLES,) or (N_SAMPLES, n_values)."""
-    t = np.array(list(knots), dtype=float)
-    v = np.array(list(knots.values()), dtype=float).reshape(t.size, -1)
-    out = np.column_stack([np.interp(_time(), t, v[:, j]) for j in range(v.shape[1])])
-    return out[:, 0] if out.shape[1] == 1 else out
-
-
-def synthetic_history(**fields: Any) -> DropHistory:
-    """A complete :class:`~mjgear.simulate.DropHistory` with every array of its documented
-    shape: a gear at rest (constant heights, no force, no strain) unless ``fields`` give
-    other histories.
-
-    Parameters
-    ----------
-    **fields
-        :class:`DropHistory` fields that replace the defaults (``energy`` may give only
-        some terms: the others stay at their default share of the input).
-
-    Returns
-    -------
-    DropHistory
-        ``N_SAMPLES`` samples every ``RECORD_INTERVAL``, phase 0 (impact) for the first
-        ``N_IMPACT``; hinges as in ``HINGES``, two dampers, four belly points.
-    """
-    time = _time()
-    n = time.size
-    members = [name for name, lengths in HINGES for _ in lengths]
-    lengths = np.array([x for _, ls in HINGES for x in ls])
-    arc_length = np.concatenate([np.cumsum(ls) - 0.5 * np.array(ls) for _, ls in HINGES])
-    n_hinges = lengths.size
-    e_input = np.full(n, 0.5 * MASS * 2.0**2)  # ½ m v0², v0 = 2 m/s [J]
-    energy = {"input": e_input}
-    # balanced: every term carries a share (shares sum to 1), so none can be left out unseen
-    shares = np.arange(1, len(ENERGY_TERMS) + 1, dtype=float)
-    energy.update({name: e_input * share / shares.sum() for name, share in zip(ENERGY_TERMS, shares)})
-    energy.update(fields.pop("energy", {}))
-    history = DropHistory(
-        time=time,
-        phase=(np.arange(n) >= N_IMPACT).astype(np.int8),
-        ground_force=np.zeros(n),
-        ground_force_left=np.zeros(n),
-        ground_force_right=np.zeros(n),
-        cg_height=np.full(n, CG_HEIGHT),
-        cg_velocity=np.zeros(n),
-        pitch=np.zeros(n),
-        roll=np.zeros(n),
-        attachment_height=np.tile(ATTACHMENT_HEIGHT, (n, 1)),
-        attachment_above_skid=np.tile(ATTACHMENT_ABOVE_SKID, (n, 1)),
-        belly_height=np.tile(BELLY_HEIGHT, (n, 1)),
-        damper_force=np.zeros((n, 2)),
-        damper_velocity=np.zeros((n, 2)),
-        lift=np.full(n, LIFT_RATIO * WEIGHT),
-        strain=np.zeros((n, n_hinges)),
-        moment=np.zeros((n, n_hinges)),
-        penetration=np.zeros(n),
-        momentum=np.zeros(n),
-        qpos=np.zeros((n, 7)),
-        energy=energy,
-        hinge_member=np.array(members),
-        hinge_arc_length=arc_length,
-        hinge_length=lengths,
-        section_step_member=np.array([], dtype=str),
-        section_step_arc_length=np.array([], dtype=float),
-        load_point_member=np.array([], dtype=str),
-        load_point_arc_length=np.array([], dtype=float),
-        # a linear backbone, 0–2 % strain up to 2 kN·m (no moment here: edge strains are 0)
-        backbone_moment=np.tile(np.linspace(0.0, 2.0e3, 5), (n_hinges, 1)),
-        backbone_strain=np.tile(np.linspace(0.0, 0.02, 5), (n_hinges, 1)),
-        weight=WEIGHT,
-        total_mass=MASS + 60.0,
-        lift_ratio=LIFT_RATIO,
-        sink_speed=2.0,
-        n_steps=n,
-        timestep=DT,
-    )
-    return dataclasses.replace(history, **fields)
 
 
 def _steady_amplitude(frequency: float) -> tuple[float, float]:

@@ -32,57 +32,15 @@ from mjgear.metrics import (
     edge_strains,
     filtered_ground_force,
 )
-from mjgear.section import TubeSection, moment_curvature
+from mjgear.section import TubeSection
 from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
-from test_metrics_known import DT, LIFT_RATIO, MASS, T_IMPACT_END, WEIGHT, _time, synthetic_history
-
-EDGES = np.array([0.0, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 1.0])  # [m], as tests/test_metrics.py
-STEP = 0.35  # a sleeve ends here [m]
-BARE = TubeSection(0.0762, 0.0635)
-SLEEVED = BARE.with_sleeve(0.003)
-
+from histories import BARE, DT, EDGES, STEP, T_IMPACT_END, _time, synthetic_history
+from histories import one_member_history as _member
 
 def _field(knots: dict[float, float]):
     """M(s) [N·m]: piecewise linear through ``{s: M}``."""
     x, y = np.array(list(knots)), np.array(list(knots.values()))
     return lambda s: np.interp(s, x, y)
-
-
-def _member(al7075, field, *, edges=EDGES, loads=(0.0, 1.0), steps=(), sections=None, amplitudes=(1.0,),
-            unloading=(), permutation=None, name="fwd_L") -> tuple[DropHistory, HingeLaw, np.ndarray]:
-    """A one-member history: hinges at the element midpoints, moment M(s)·a(t) with ``a``
-    the impact's ``amplitudes`` then the unloading's, hinge strain on the hinge's own
-    backbone. ``sections(s)`` gives each hinge's section (default: sleeved below STEP);
-    ``permutation`` stores the hinges out of order (stored hinge k is the one at position
-    permutation[k]). Returns the history, the law (hinges by position) and the positions."""
-    edges = np.asarray(edges, dtype=float)
-    s = 0.5 * (edges[:-1] + edges[1:])
-    lengths = np.diff(edges)
-    sections = sections or (lambda x: SLEEVED if x < STEP else BARE)
-    law = HingeLaw.from_curves([moment_curvature(sections(x), al7075) for x in s], lengths)
-    amplitude = np.concatenate([amplitudes, unloading])
-    moment = np.outer(amplitude, field(s))
-    backbone = np.maximum.accumulate(law.moment_table, axis=1)
-    table = law.backbone_outer_strain()
-    strain = np.column_stack([np.interp(moment[:, j], backbone[j], table[j]) for j in range(s.size)])
-    p = np.arange(s.size) if permutation is None else np.asarray(permutation)
-    n_t, n_h = moment.shape
-    zeros = np.zeros(n_t)
-    phase = (np.arange(n_t) >= len(amplitudes)).astype(np.int8)
-    history = DropHistory(
-        time=np.arange(n_t) * DT, phase=phase, ground_force=zeros, ground_force_left=zeros,
-        ground_force_right=zeros, cg_height=zeros, cg_velocity=zeros, pitch=zeros, roll=zeros,
-        attachment_height=np.zeros((n_t, 3)), attachment_above_skid=np.zeros((n_t, 3)), belly_height=np.zeros((n_t, 4)),
-        damper_force=np.zeros((n_t, 0)), damper_velocity=np.zeros((n_t, 0)), lift=zeros, strain=strain[:, p],
-        moment=moment[:, p], penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)),
-        energy={"input": np.ones(n_t), **{k: np.full(n_t, 1.0 / len(ENERGY_TERMS)) for k in ENERGY_TERMS}},
-        hinge_member=np.array([name] * n_h), hinge_arc_length=s[p], hinge_length=lengths[p],
-        section_step_member=np.array([name] * len(steps)), section_step_arc_length=np.array(steps, dtype=float),
-        load_point_member=np.array([name] * len(loads)), load_point_arc_length=np.array(loads, dtype=float),
-        backbone_moment=law.moment_table[p], backbone_strain=table[p],
-        weight=WEIGHT, total_mass=MASS, lift_ratio=LIFT_RATIO, sink_speed=2.0, n_steps=n_t, timestep=DT,
-    )
-    return history, law, s
 
 
 def _on_backbone(law: HingeLaw, hinge: int, moment: float) -> float:
