@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench paper-tasks ablation venv clean mutants hand-mutants
+.PHONY: run test bench paper-tasks ablation lhs venv clean mutants hand-mutants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ paper-tasks: $(STAMP)
 
 ablation: $(STAMP)
 	$(BIN)/python benchmarks/bench_ablation.py
+
+# every design of the paper tasks' boxes simulates: 4 x 100 drops (issue #12, ~4 min)
+lhs: $(STAMP)
+	$(BIN)/python benchmarks/lhs_failures.py
 
 # Mutation testing (docs/mutation-testing.md): mutmut over hinge, section, materials, metrics
 # and archive with the fast tests ([tool.mutmut] in pyproject.toml). One worker: the machine

@@ -1,82 +1,151 @@
-"""Cost of a drop of the reference gear against the raw MuJoCo step loop.
+"""Cost of a drop against the raw MuJoCo step loop, its step breakdown, and the levers.
 
-Run: ``.venv/bin/python benchmarks/bench_drop.py`` (part of ``make bench``).
+Run: ``.venv/bin/python benchmarks/bench_drop.py`` (part of ``make bench``; about a minute),
+``--levers`` adds the speed levers of issue #12 one change at a time (two minutes more).
 
-In one run, on the same compiled model and for the same number of steps:
+For the reference drop (2700 kg, 2 m/s, L = 2/3, friction 0.35; level: the half model),
+a pitch 5° drop (half model) and a roll 5° drop (full model), in one run:
 
-* (a) ``mjgear.drop()`` of the reference prototype (2 m/s, L = 2/3, friction 0.35):
-  model generation, the plastic-hinge and damper callback, recording, energy
-  accounting, metrics;
-* (b) the raw ``mj_step`` loop of the same model with its native elastic joints, no
-  callback and no recording, from the same initial state.
+* (a) ``mjgear.drop()``: model generation, the plastic-hinge, damper and friction
+  callback, recording, energy accounting, the static unloading, metrics;
+* (b) the raw ``mj_step`` loop of the same compiled model for the same number of steps,
+  from the same touchdown state, with no callback and no recording;
+* the breakdown of (a)'s steps from MuJoCo's timers and a timed callback: smooth
+  dynamics (all of ``mj_step`` but the constraint solver and the callback), constraint
+  solver, callback (hinge law, dampers, friction), and what the Python loop adds (ledger,
+  recorder); the Newton iterations per step and ``solver_nnz`` (non-zeros of the
+  constraint Hessian: a dense triangle of nv = 110 has 6,105).
 
-From MuJoCo's own timers it also prints the constraint solver's share of (b) and the
-Newton iterations per step: what is left of (b) without the solver is the floor of any
-drop on this model and step.
-
-Prints medians over repeats (machines here are shared and noisy), the ratio
-(a)/(b), µs per step and wall time per drop. Targets (issue 4): ratio ≤ 1.5 and
-≤ 0.5 s per drop on one core.
+Prints medians over repeats (machines here are shared and noisy). Targets (issue #12):
+reference ≤ 0.5 s, pitch or roll ≤ 1.5 s, (a)/(b) ≤ 1.3.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 import mujoco
 import numpy as np
 
 import mjgear
+from mjgear.geometry import ModelSettings
 from mjgear.mjcf import gear_model
-from mjgear.simulate import start_drop
+from mjgear.simulate import DropRun, _impact, start_drop
+from mjgear.units import STANDARD_GRAVITY
+
+CASES = {
+    "reference (level)": mjgear.DropCase(),
+    "pitch 5°": mjgear.DropCase(pitch=math.radians(5.0)),
+    "roll 5°": mjgear.DropCase(roll=math.radians(5.0)),
+}
+LEVERS = (
+    ("before #12: full model, elliptic, MuJoCo friction, dynamic unloading",
+     dict(symmetry="full", unloading="dynamic"), ModelSettings(friction_model="mujoco", cone="elliptic")),
+    ("+ pyramidal cone", dict(symmetry="full", unloading="dynamic"), ModelSettings(friction_model="mujoco")),
+    ("+ static unloading (the run ends with the plastic work)", dict(symmetry="full"), ModelSettings(friction_model="mujoco")),
+    ("+ half model by symmetry", dict(), ModelSettings(friction_model="mujoco")),
+    ("+ bristle friction from the callback (the default)", dict(), ModelSettings()),
+)
+
+
+def breakdown(design: mjgear.GearDesign, case: mjgear.DropCase) -> dict[str, float]:
+    """The impact phase of the drop loop, timed part by part (µs per step)."""
+    generated = gear_model(design, friction=case.friction, symmetric=case.half_model)
+    model = generated.compile()
+    data = mujoco.MjData(model)
+    controller = start_drop(model, data, generated, design, case)
+    run = DropRun(model, data, generated, controller)
+    spent = [0.0]
+    call = controller.__call__
+
+    def timed(m, d):
+        start = time.perf_counter()
+        call(m, d)
+        spent[0] += time.perf_counter() - start
+
+    iterations, nnz = [], []
+    step = run.advance
+
+    def advance(phase):
+        recorded = step(phase)
+        iterations.append(int(data.solver_niter[0]))
+        nnz.append(int(np.ravel(data.solver_nnz)[0]))
+        return recorded
+
+    run.advance = advance
+    mujoco.set_mjcb_control(timed)
+    try:
+        start = time.perf_counter()
+        _impact(run, case, design.mass * STANDARD_GRAVITY)  # the impact phase, with the timed callback
+        wall = time.perf_counter() - start
+    finally:
+        mujoco.set_mjcb_control(None)
+    steps = run.step
+    total = data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)].duration
+    solver = data.timer[int(mujoco.mjtTimer.mjTIMER_CONSTRAINT)].duration
+    callback = spent[0]
+    return {
+        "steps": steps, "nv": model.nv, "wall_per_step": wall / steps * 1e6,
+        "smooth": (total - solver - callback) / steps * 1e6, "solver": solver / steps * 1e6,
+        "callback": callback / steps * 1e6, "python": (wall - total) / steps * 1e6,
+        "newton": float(np.mean(iterations)), "nnz": float(np.median(nnz)),
+    }
+
+
+def raw_loop(design: mjgear.GearDesign, case: mjgear.DropCase, steps: int) -> float:
+    generated = gear_model(design, friction=case.friction, symmetric=case.half_model)
+    model = generated.compile()
+    data = mujoco.MjData(model)
+    start_drop(model, data, generated, design, case)  # the same touchdown state; controller unused
+    start = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    return time.perf_counter() - start
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--levers", action="store_true", help="also run the levers of issue #12 one at a time")
     args = parser.parse_args()
     design = mjgear.GearDesign.reference()
-    case = mjgear.DropCase()
-    drops, raws, steps = [], [], 0
-    solver_share = []
-    generated = gear_model(design, friction=case.friction)
-    model = generated.compile()
-    data = mujoco.MjData(model)
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        result = mjgear.drop(design, case)
-        drops.append(time.perf_counter() - start)
-        steps = result.history.n_steps
-        mujoco.mj_resetData(model, data)
-        start_drop(model, data, generated, design, case)  # same touchdown state; controller unused
-        step_timer = data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
-        solver_timer = data.timer[int(mujoco.mjtTimer.mjTIMER_CONSTRAINT)]
-        step0, solver0 = step_timer.duration, solver_timer.duration
-        start = time.perf_counter()
-        for _ in range(steps):
-            mujoco.mj_step(model, data)
-        raws.append(time.perf_counter() - start)
-        solver_share.append((solver_timer.duration - solver0) / (step_timer.duration - step0))
-    # Newton iterations per step, from an untimed run (counting them would load the raw loop)
-    mujoco.mj_resetData(model, data)
-    start_drop(model, data, generated, design, case)
-    iterations = 0
-    for _ in range(steps):
-        mujoco.mj_step(model, data)
-        iterations += int(data.solver_niter[0])
-    newton_iterations = iterations / steps
-    drop_time, raw_time = float(np.median(drops)), float(np.median(raws))
-    print(f"reference drop: {model.nv} dofs, {generated.hinges.n_hinges} hinges, {steps} steps of "
-          f"{model.opt.timestep * 1e6:.1f} µs ({steps * model.opt.timestep:.3f} s simulated)")
-    print(f"  (a) mjgear.drop()            {drop_time:7.2f} s per drop   {drop_time / steps * 1e6:7.1f} µs/step")
-    print(f"  (b) raw mj_step, same model  {raw_time:7.2f} s            {raw_time / steps * 1e6:7.1f} µs/step")
-    print(f"  ratio (a)/(b)                {drop_time / raw_time:7.2f}   (target ≤ 1.5)")
-    print(f"  wall time per drop           {drop_time:7.2f} s   (target ≤ 0.5 s)")
-    share = float(np.median(solver_share))
-    print(f"  in (b): constraint solver    {100 * share:7.1f} % of mj_step, {newton_iterations:.2f} Newton "
-          f"iterations per step; the rest of mj_step {raw_time * (1 - share) / steps * 1e6:.1f} µs/step, "
-          f"{raw_time * (1 - share):.2f} s per drop")
+    mjgear.drop(design)  # compile the kernels (numba caches them on disk)
+    for name, case in CASES.items():
+        drops, raws, steps = [], [], 0
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            result = mjgear.drop(design, case)
+            drops.append(time.perf_counter() - start)
+            steps = result.history.n_steps
+            raws.append(raw_loop(design, case, steps))
+        parts = breakdown(design, case)
+        drop_time, raw_time = float(np.median(drops)), float(np.median(raws))
+        target = 0.5 if name.startswith("reference") else 1.5
+        print(f"{name}: {'half' if case.half_model else 'full'} model, nv {parts['nv']}, {steps} steps of "
+              f"{result.history.timestep * 1e6:.1f} µs ({steps * result.history.timestep:.3f} s simulated)")
+        print(f"  (a) mjgear.drop()           {drop_time:6.3f} s   (target ≤ {target} s; min {min(drops):.3f}, "
+              f"max {max(drops):.3f} of {args.repeats})")
+        print(f"  (b) raw mj_step, same model {raw_time:6.3f} s")
+        print(f"  ratio (a)/(b)               {drop_time / raw_time:6.2f}   (target ≤ 1.3)")
+        print(f"  per step: smooth dynamics {parts['smooth']:.0f} µs, constraint solver {parts['solver']:.0f} µs, "
+              f"callback {parts['callback']:.0f} µs, Python loop {parts['python']:.0f} µs; "
+              f"{parts['newton']:.2f} Newton iterations, solver_nnz {parts['nnz']:.0f}")
+    if args.levers:
+        print("\nlevers, one change at a time (reference drop; medians of "
+              f"{max(3, args.repeats // 2)}; metrics of the last run):")
+        for label, case_options, settings in LEVERS:
+            case = mjgear.DropCase(**case_options)
+            times = []
+            for _ in range(max(3, args.repeats // 2)):
+                start = time.perf_counter()
+                result = mjgear.drop(design, case, settings=settings)
+                times.append(time.perf_counter() - start)
+            m = result.metrics
+            print(f"  {label:70s} {np.median(times):6.3f} s  {result.history.n_steps:5d} steps  n {m.load_factor:.4f}  "
+                  f"δ {m.deflection_fwd * 1e3:.1f}/{m.deflection_rear * 1e3:.1f} mm  ε {m.max_strain * 1e6:.0f} µε  "
+                  f"residual {m.residual_deflection_fwd * 1e3:.2f} mm  energy error {m.energy_error:.2%}")
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from mjgear.hinge import HingeLaw
-from mjgear.materials import get_material
+from mjgear.library import get_material
 from mjgear.section import TubeSection, moment_curvature
 
 N_HINGES = 60

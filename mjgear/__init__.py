@@ -17,11 +17,14 @@ __version__ = "0.1.0"
 if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY") or _sys.platform == "darwin"):
     _os.environ.setdefault("MUJOCO_GL", "egl")
 
-from mjgear.materials import Material, get_material
+from mjgear.library import get_material
+from mjgear.materials import Material
 from mjgear.section import MomentCurvature, TubeSection, moment_curvature
 from mjgear.hinge import HingeLaw, HingeState
 from mjgear.design import GearDesign
-from mjgear.simulate import DropCase, DropHistory, SimulationError
+from mjgear.cases import DropCase
+from mjgear.errors import SimulationError
+from mjgear.history import DropHistory
 from mjgear.metrics import DropMetrics
 from mjgear.landing import DropResult, drop
 

@@ -14,6 +14,8 @@ import math
 import numba
 import numpy as np
 
+from mjgear.friction import friction_kernel
+
 
 @numba.njit(cache=True, nogil=True)
 def hinge_update(
@@ -55,3 +57,107 @@ def hinge_update(
             equivalent_rotation[i] = theta_star
         moment[0, i] = bending_stiffness[i] * (bending_rotation[0, i] - plastic_rotation[0, i])
         moment[1, i] = bending_stiffness[i] * (bending_rotation[1, i] - plastic_rotation[1, i])
+
+
+@numba.njit(cache=True, nogil=True)
+def plastic_hinge_step(
+    qpos: np.ndarray,
+    qfrc_applied: np.ndarray,
+    qadr_in: np.ndarray,
+    qadr_out: np.ndarray,
+    dof_in: np.ndarray,
+    dof_out: np.ndarray,
+    bending_rotation: np.ndarray,
+    plastic_rotation: np.ndarray,
+    accumulated_plastic_rotation: np.ndarray,
+    equivalent_rotation: np.ndarray,
+    inverse_rotation_step: np.ndarray,
+    failure_rotation: np.ndarray,
+    plastic_table: np.ndarray,
+    bending_stiffness: np.ndarray,
+    moment: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """The control callback's work in one call: gather the bending rotations θ from
+    ``qpos``, update the hinge law (:func:`hinge_update`), and write the plastic torques
+    k_e θ_p into ``qfrc_applied`` (see :mod:`mjgear.controller`)."""
+    n_hinges = qadr_in.shape[0]
+    for i in range(n_hinges):
+        bending_rotation[0, i] = qpos[qadr_in[i]]
+        bending_rotation[1, i] = qpos[qadr_out[i]]
+    hinge_update(bending_rotation, plastic_rotation, accumulated_plastic_rotation, equivalent_rotation,
+                 inverse_rotation_step, failure_rotation, plastic_table, bending_stiffness, moment)
+    for i in range(n_hinges):
+        qfrc_applied[dof_in[i]] = bending_stiffness[i] * plastic_rotation[0, i]
+        qfrc_applied[dof_out[i]] = bending_stiffness[i] * plastic_rotation[1, i]
+
+
+@numba.njit(cache=True, nogil=True)
+def damper_step(ten_velocity: np.ndarray, tendons: np.ndarray, rate: float, cutoff: float, force: np.ndarray,
+                ctrl: np.ndarray, actuators: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Damper forces F = −sign(v) min(c |v|, F_cut) = −clip(c v, −F_cut, F_cut) along the
+    damper tendons, into ``force`` and the motors' ``ctrl``."""
+    for i in range(tendons.shape[0]):
+        f = -rate * ten_velocity[tendons[i]]
+        if f > cutoff:
+            f = cutoff
+        elif f < -cutoff:
+            f = -cutoff
+        force[i] = f
+        ctrl[actuators[i]] = f
+
+
+@numba.njit(cache=True, nogil=True)
+def step_work(qvel_before: np.ndarray, qvel: np.ndarray, damping: np.ndarray, qfrc_constraint: np.ndarray,
+              qfrc_actuator: np.ndarray, qfrc_friction: np.ndarray, v_mid: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """The step's mean velocity v_mid = ½(v_n + v_{n+1}) and, per unit step length, the
+    powers booked by :class:`mjgear.simulate.EnergyLedger`: out = (D v_{n+1}·v_mid,
+    qfrc_constraint·v_mid, qfrc_actuator·v_mid, qfrc_friction·v_mid)."""
+    structural = constraint = actuator = friction = 0.0
+    for d in range(qvel.shape[0]):
+        v = 0.5 * (qvel_before[d] + qvel[d])
+        v_mid[d] = v
+        structural += damping[d] * qvel[d] * v
+        constraint += qfrc_constraint[d] * v
+        actuator += qfrc_actuator[d] * v
+        friction += qfrc_friction[d] * v
+    out[0] = structural
+    out[1] = constraint
+    out[2] = actuator
+    out[3] = friction
+
+
+@numba.njit(cache=True, nogil=True)
+def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_xmat, cdof, subtree_com,
+                  plastic, qadr_in, qadr_out, dof_in, dof_out, bending_rotation, plastic_rotation,
+                  accumulated_plastic_rotation, equivalent_rotation, inverse_rotation_step, failure_rotation,
+                  plastic_table, bending_stiffness, moment,
+                  damper_tendons, rate, cutoff, damper_force, damper_actuators,
+                  with_friction, geom_pairs, contact_pos, ground, geom_body, body_root,
+                  dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding, slots,
+                  qfrc_friction) -> None:  # pragma: no cover - compiled
+    """The drop's control callback in one compiled call: plastic torques
+    (:func:`plastic_hinge_step`), ground friction (:func:`mjgear.friction.friction_kernel`)
+    and dampers (:func:`damper_step`); see :class:`mjgear.controller.DropController`."""
+    if with_friction:
+        qfrc_applied[:] = 0.0  # rebuilt every step: plastic torques, then friction
+    if plastic:
+        plastic_hinge_step(qpos, qfrc_applied, qadr_in, qadr_out, dof_in, dof_out, bending_rotation, plastic_rotation,
+                           accumulated_plastic_rotation, equivalent_rotation, inverse_rotation_step, failure_rotation,
+                           plastic_table, bending_stiffness, moment)
+    if with_friction:
+        friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, cdof, subtree_com, body_root,
+                        qvel, dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding,
+                        slots, qfrc_friction, qfrc_applied)
+    damper_step(ten_velocity, damper_tendons, rate, cutoff, damper_force, ctrl, damper_actuators)
+
+
+@numba.njit(cache=True, nogil=True)
+def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, power,
+                    with_friction, n_contacts, efc_force, efc_address, slots, normal) -> None:  # pragma: no cover - compiled
+    """After a drop's step: the step's powers (:func:`step_work`) and, for the friction
+    law, the normal force of every contact of the step, by slot."""
+    step_work(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, power)
+    if with_friction:
+        normal[:] = 0.0
+        for i in range(n_contacts):
+            normal[slots[i]] = efc_force[efc_address[i]]

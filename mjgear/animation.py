@@ -18,7 +18,7 @@ import numpy as np
 from mjgear import plots
 from mjgear.landing import DropResult
 from mjgear.metrics import filtered_ground_force
-from mjgear.simulate import geom_names, render_offscreen, replay_frames
+from mjgear.render import geom_names, render_offscreen, replay_frames
 
 RENDERERS = ("auto", "mujoco", "matplotlib")
 

@@ -15,9 +15,9 @@ from typing import TextIO
 import numpy as np
 
 from mjgear import __version__
-from mjgear.materials import get_material, material_names
+from mjgear.library import get_material, material_names
 from mjgear.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
-from mjgear.simulate import SimulationError
+from mjgear.errors import SimulationError
 from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
 # Outer-fibre strains at which `mjgear section` tabulates both methods [-].
@@ -188,7 +188,7 @@ PAPER_LIMITS = {"clearance": (">=", 0.370), "delta_deflection": ("<=", 0.025), "
 
 
 def _drop_case(args: argparse.Namespace):
-    from mjgear.simulate import DropCase
+    from mjgear.cases import DropCase
 
     if args.sink_speed is not None and args.drop_height is not None:
         raise ValueError("give --sink-speed or --drop-height, not both.")
@@ -306,7 +306,7 @@ def has_display() -> bool:
 
 def _cmd_view(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.mjcf import gear_model
-    from mjgear.simulate import view_drop
+    from mjgear.render import view_drop
 
     if not has_display():
         sys.stderr.write(

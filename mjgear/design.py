@@ -121,7 +121,8 @@ class GearDesign:
     :func:`dataclasses.replace`, read and write with :meth:`from_toml` /
     :meth:`to_toml`. Every numeric field is checked against its range; geometry
     that cannot close is rejected by :func:`mjgear.geometry.gear_geometry` with
-    the parameters involved, and :meth:`validate` runs that check eagerly.
+    the parameters involved, and :func:`mjgear.geometry.validate_design` runs that
+    check eagerly.
     """
 
     tread: float = PARAMETER_TABLE["tread"].default
@@ -227,13 +228,6 @@ class GearDesign:
         from mjgear.io import resource_path
 
         return cls.from_toml(resource_path("data", "designs", "prototype-2700kg.toml"))
-
-    def validate(self) -> GearDesign:
-        """Check that the geometry closes (raises ValueError naming the parameters); returns self."""
-        from mjgear.geometry import gear_geometry
-
-        gear_geometry(self)
-        return self
 
     # ------------------------------------------------------------------ vectors
     @staticmethod

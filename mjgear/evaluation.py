@@ -24,10 +24,11 @@ import numpy as np
 
 from mjgear.archive import Archive, Evaluation, evaluation_key
 from mjgear.design import GearDesign
-from mjgear.geometry import ModelSettings
+from mjgear.geometry import ModelSettings, validate_design
 from mjgear.metrics import METRICS_VERSION
 from mjgear.problem import Problem
-from mjgear.simulate import DropCase, SimulationError
+from mjgear.cases import DropCase
+from mjgear.errors import SimulationError
 
 FEASIBILITY_TOLERANCE = 1e-9
 """A normalized constraint margin above −this counts as satisfied (SLSQP ends on active
@@ -276,7 +277,7 @@ class Evaluator:
         for i, x in enumerate(points):
             try:
                 design = self.problem.design(x)
-                design.validate()
+                validate_design(design)
             except ValueError as error:
                 invalid[i] = f"ValueError: {error}"
                 continue

@@ -21,18 +21,16 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 from scipy.optimize import brentq
 
-from mjgear._validation import check_array, check_range
+from mjgear._validation import check_array, check_choice, check_range
+from mjgear.design import GearDesign
+from mjgear.library import get_material
 from mjgear.materials import Material
-from mjgear.section import TubeSection, bend_flexibility_factor
-
-if TYPE_CHECKING:
-    from mjgear.design import GearDesign
+from mjgear.section import TubeSection, bend_flexibility_factor, gauss_legendre
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -75,6 +73,13 @@ class ModelSettings:
         ``element_length`` (:func:`graded_sizes`). The plastic hinge that forms where a
         sleeve ends needs it: without it the recovered peak strain of the reference drop
         moved by 3 % when the elements were halved.
+    friction_model : {"bristle", "mujoco"}
+        Ground friction: the control callback's elastic–plastic Coulomb law
+        (:mod:`mjgear.friction`, smooth in the design), or MuJoCo's contact friction
+        (elliptic cone with noslip in pushovers, the drop's cone otherwise).
+    cone : {"pyramidal", "elliptic"} or None
+        MuJoCo's friction cone of drop models (None: ``mjgear.mjcf.DROP_CONE``); it
+        matters for MuJoCo's friction only, but sets the solver's problem either way.
     """
 
     element_length: float = DEFAULT_ELEMENT_LENGTH
@@ -83,12 +88,17 @@ class ModelSettings:
     moment_curvature_method: str = "fiber"
     n_curve_points: int = 401
     refine_factor: int = 4
+    friction_model: str = "bristle"
+    cone: str | None = None
 
     def __post_init__(self) -> None:
         check_range(element_length=self.element_length, low=0.002, high=1.0, unit="m")
         check_range(skid_element_length=self.skid_element_length, low=0.002, high=2.0, unit="m")
         check_range(n_curve_points=self.n_curve_points, low=11, high=20001)
         check_range(refine_factor=self.refine_factor, low=1, high=8)
+        check_choice(("bristle", "mujoco"), friction_model=self.friction_model)
+        if self.cone is not None:
+            check_choice(("pyramidal", "elliptic"), cone=self.cone)
         if self.moment_curvature_method not in ("fiber", "cozzone"):
             raise ValueError(
                 f"moment_curvature_method must be one of 'fiber', 'cozzone'; got {self.moment_curvature_method!r}."
@@ -630,7 +640,7 @@ def _body_mass_properties(member: TubeMember, cuts: FloatArray) -> tuple[FloatAr
     dm (R² + r²)/2 and transverse dm (R² + r²)/4 about its centre; the parallel
     axis theorem moves the pieces to the body's centre of mass.
     """
-    nodes, weights = np.polynomial.legendre.leggauss(_BODY_QUADRATURE)
+    nodes, weights = gauss_legendre(_BODY_QUADRATURE)
     n_bodies = cuts.size - 1
     mass = np.empty(n_bodies)
     com = np.empty((n_bodies, 3))
@@ -650,11 +660,11 @@ def _body_mass_properties(member: TubeMember, cuts: FloatArray) -> tuple[FloatAr
         m = float(dm.sum())
         c = (dm[:, None] * x).sum(axis=0) / m
         d = x - c
-        tensor = np.zeros((3, 3))
-        for k in range(s.size):
-            tt = np.outer(t[k], t[k])
-            local = dm[k] * (0.5 * r2[k] * tt + 0.25 * r2[k] * (eye - tt))
-            tensor += local + dm[k] * (d[k] @ d[k] * eye - np.outer(d[k], d[k]))
+        tt = t[:, :, None] * t[:, None, :]  # t tᵀ of every piece
+        dd = d[:, :, None] * d[:, None, :]
+        local = 0.5 * r2[:, None, None] * tt + 0.25 * r2[:, None, None] * (eye - tt)
+        parallel = np.einsum("k,ij->kij", np.einsum("ki,ki->k", d, d), eye) - dd
+        tensor = np.einsum("k,kij->ij", dm, local + parallel)
         # (the point-mass sum also integrates the length term m L²/12 of the body)
         mass[j], com[j], inertia[j] = m, c, tensor
     return mass, com, inertia
@@ -720,8 +730,6 @@ def gear_geometry(design: GearDesign) -> GearGeometry:
         Geometry that cannot close (bends too large for tread and height), naming
         the parameters involved.
     """
-    from mjgear.materials import get_material  # the library is read through mjgear.io
-
     material = get_material(design.material)
     skid_material = get_material(design.skid_material)
     skid_radius = 0.5 * design.skid_outer_diameter
@@ -820,3 +828,10 @@ def gear_geometry(design: GearDesign) -> GearGeometry:
         damper_top=damper_top,
         belly_points=belly,
     )
+
+
+def validate_design(design: GearDesign) -> GearDesign:
+    """Check that the geometry of ``design`` closes (raises ValueError naming the
+    parameters, see :func:`gear_geometry`); returns ``design``."""
+    gear_geometry(design)
+    return design

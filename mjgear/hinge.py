@@ -265,6 +265,12 @@ class HingeLaw:
             s["theta_fail"] = self.failure_rotation.copy()
         return self._scratch
 
+    def kernel_tables(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """1/Δθ of every hinge's table [1/rad], its failure rotation [rad] and the C-contiguous
+        plastic table [rad]: what the compiled update (:mod:`mjgear._kernels`) reads."""
+        s = self._scratch or self._buffers()
+        return s["inv_step"], s["theta_fail"], s["plastic_table"]
+
     def update(self, bending_rotation: FloatArray, state: HingeState) -> FloatArray:
         """Bending moments for the current rotations; advances ``state`` in place.
 
@@ -371,17 +377,23 @@ class HingeLaw:
         return m0 + f * (self.moment_table[rows, j + 1] - m0)
 
     def energy(self, state: HingeState, bending_rotation: FloatArray, torsion_rotation: FloatArray | None = None) -> HingeEnergy:
-        """Stored elastic and dissipated plastic energy of all hinges [J].
-
-        The plastic work is W(θ*) = ∫_0^α H dα read exactly from the
-        piecewise-linear table (trapezoid in α within a segment), plus M_u times
-        any plastic rotation beyond failure.
-        """
+        """Stored elastic and dissipated plastic energy of all hinges [J]
+        (the plastic work: :meth:`plastic_work`)."""
         elastic_rotation = np.asarray(bending_rotation, dtype=float) - state.plastic_rotation
         elastic = 0.5 * np.sum(self.bending_stiffness * np.sum(elastic_rotation**2, axis=0))
         if torsion_rotation is not None:
             elastic += 0.5 * np.sum(self.torsional_stiffness * np.asarray(torsion_rotation) ** 2)
-        theta = state.equivalent_rotation
+        plastic = self.plastic_work(state.equivalent_rotation)
+        return HingeEnergy(elastic=float(elastic), plastic=float(plastic.sum()), plastic_per_hinge=plastic)
+
+    def plastic_work(self, equivalent_rotation: npt.ArrayLike) -> FloatArray:
+        """Plastic work W(θ*) of every hinge [J] for equivalent rotations θ* [rad] of
+        shape (..., n_hinges) (one state, or a history of them).
+
+        W(θ*) = ∫_0^α H dα read exactly from the piecewise-linear table (trapezoid in α
+        within a segment), plus M_u times any plastic rotation beyond failure.
+        """
+        theta = np.asarray(equivalent_rotation, dtype=float)
         theta_fail = self.failure_rotation
         u = np.minimum(theta, theta_fail) / self.rotation_step
         j = np.minimum(np.floor(u).astype(np.intp), self.n_points - 2)
@@ -392,5 +404,4 @@ class HingeLaw:
         m_j = self.moment_table[rows, j]
         m = m_j + f * (self.moment_table[rows, j + 1] - m_j)
         plastic = self.work_table[rows, j] + 0.5 * (alpha - alpha_j) * (m_j + m)
-        plastic += self.moment_table[:, -1] * np.maximum(theta - theta_fail, 0.0)
-        return HingeEnergy(elastic=float(elastic), plastic=float(plastic.sum()), plastic_per_hinge=plastic)
+        return plastic + self.moment_table[:, -1] * np.maximum(theta - theta_fail, 0.0)

@@ -9,7 +9,6 @@ shipped as the resource packages ``mjgear._templates`` and ``mjgear._data``.
 from __future__ import annotations
 
 import csv
-import functools
 import json
 import os
 import tempfile
@@ -19,7 +18,6 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
 
-from mjgear.materials import Material
 
 _RESOURCE_PACKAGES = {"data": "mjgear._data", "templates": "mjgear._templates"}
 
@@ -56,36 +54,6 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
             return tomllib.load(handle)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{path}: invalid TOML: {error}") from error
-
-
-@functools.lru_cache(maxsize=4)
-def _material_library(path: str) -> dict[str, Material]:
-    raw = read_toml(path)
-    library: dict[str, Material] = {}
-    for name, entry in raw.items():
-        allowed = {
-            "youngs_modulus",
-            "poisson_ratio",
-            "density",
-            "yield_stress",
-            "ultimate_stress",
-            "ramberg_osgood_n",
-            "failure_strain",
-            "basis",
-            "source",
-        }
-        unknown = sorted(set(entry) - allowed)
-        if unknown:
-            raise ValueError(f"{path}: material {name!r} has unknown keys {unknown}; valid keys: {sorted(allowed)}.")
-        library[name] = Material.ramberg_osgood(name, **entry)
-    return library
-
-
-def load_material_library(path: str | os.PathLike[str] | None = None) -> dict[str, Material]:
-    """All materials of a library file (default: the shipped ``data/materials.toml``)."""
-    if path is None:
-        path = resource_path("data", "materials.toml")
-    return dict(_material_library(str(Path(path).resolve())))
 
 
 @contextmanager

@@ -9,7 +9,9 @@ from mjgear.design import GearDesign
 from mjgear.geometry import ModelSettings
 from mjgear.metrics import DropMetrics, compute_metrics
 from mjgear.mjcf import gear_model
-from mjgear.simulate import DropCase, DropHistory, run_drop
+from mjgear.cases import DropCase
+from mjgear.history import DropHistory
+from mjgear.simulate import run_drop
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,7 +59,8 @@ def drop(
         If the run diverges.
     """
     case = case or DropCase()
-    generated = gear_model(design, scene="drop", settings=settings, friction=case.friction, timestep=case.timestep)
+    generated = gear_model(design, scene="drop", settings=settings, friction=case.friction, timestep=case.timestep,
+                           symmetric=case.half_model)
     history = run_drop(design, case, generated)
     return DropResult(
         design=design,

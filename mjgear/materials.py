@@ -9,8 +9,8 @@ stress Ftu: σ(ε) = min(σ_RO(ε), Ftu). The failure strain ε_f ends every
 moment–curvature curve (outer fibre at ε_f); by default it is the strain at
 which the law reaches Ftu, so that the cap and the failure point coincide.
 
-This module is pure physics: no file I/O. :func:`get_material` reads the
-library in ``data/materials.toml`` through :mod:`mjgear.io`.
+This module is pure physics: no file I/O. :func:`mjgear.library.get_material` reads
+the library in ``data/materials.toml``.
 """
 
 from __future__ import annotations
@@ -345,26 +345,3 @@ class Material:
             if values.get(key) is not None:
                 values[key] = tuple(float(x) for x in values[key])
         return cls(**values)
-
-
-def get_material(name: str) -> Material:
-    """The material called ``name`` from the library ``data/materials.toml``.
-
-    Raises
-    ------
-    ValueError
-        For an unknown name; the message lists the known ones.
-    """
-    from mjgear.io import load_material_library  # I/O stays at the edge
-
-    library = load_material_library()
-    if name not in library:
-        raise ValueError(f"unknown material {name!r}; known materials: {', '.join(sorted(library))}.")
-    return library[name]
-
-
-def material_names() -> list[str]:
-    """Names in the material library, sorted."""
-    from mjgear.io import load_material_library
-
-    return sorted(load_material_library())

@@ -15,11 +15,11 @@ import numpy as np
 import numpy.typing as npt
 from scipy.signal import filtfilt
 
-from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
+from mjgear.history import DropHistory, ENERGY_TERMS
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 4
+METRICS_VERSION = 5
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under an older definition are not reused (2: max_strain and the strain
 distributions include the strains recovered at element edges; 3: lines through
@@ -366,12 +366,9 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         order = np.lexsort((np.concatenate([np.zeros(hinge.sum()), rank]), s))
         distribution[p] = (s[order], e[order])
     max_strain = max(float(peak_strain.max()), float(edges.strain.max()) if edges.strain.size else 0.0)
-    residual_fwd = residual_rear = math.nan
-    unloading = history.phase == 1
-    if unloading.any():
-        window = unloading & (history.time >= history.time[unloading][-1] - RESIDUAL_WINDOW)
-        settled = history.attachment_above_skid[0] - history.attachment_above_skid[window].mean(axis=0)
-        residual_fwd, residual_rear = float(0.5 * (settled[0] + settled[1])), float(settled[2])
+    # the unloaded gear's attachment heights above the skids (NaN without unloading)
+    settled = history.attachment_above_skid[0] - history.settled_attachment_above_skid
+    residual_fwd, residual_rear = float(0.5 * (settled[0] + settled[1])), float(settled[2])
     # efficiency over the compression stroke: until the CG's lowest point
     stroke = history.cg_height[0] - history.cg_height
     bottom = int(np.argmax(np.where(impact, stroke, -np.inf)))

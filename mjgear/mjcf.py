@@ -15,6 +15,7 @@ named so results can be read by name: ``{member}_b{j}`` bodies,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import string
 from collections.abc import Sequence
@@ -54,6 +55,14 @@ pins) poorly conditioned: without armature a weld between two segments drifts by
 mm under load. Armature adds rotor-like inertia to the hinge degrees of freedom
 only; it changes no static result and, at 10×, shifts only the higher modes by a
 few % (physics-references.md) while raising the stable step."""
+MIN_ARMATURE_LENGTH_FRACTION = 0.5
+"""Selective mass scaling: hinges of elements shorter than this fraction of the target
+element length get the bending armature of one that long (see _Emitter.hinge_joints).
+A sleeve ending 18–44 mm from a leg end leaves a light last segment (31 g against the
+reference's 126 g) between its stiff hinge and the rear saddle's weld; at the default step
+that weld pumped energy in (−24 kJ in 6 ms: 3 of 100 task-1 designs failed). Scaled, they
+run (their load factor within 0.06 % of a run at half the step); the reference drop moves
+by 0.0003 % (its sleeve-end elements, a quarter of the target long, are scaled too)."""
 WELD_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 """Impedance of loop-closing welds: nearly hard (see _weld)."""
 NOSLIP_ITERATIONS = 10
@@ -64,6 +73,9 @@ half the Coulomb force. An elliptic cone with frictional impedance IMPRATIO time
 normal one, plus NOSLIP_ITERATIONS of the noslip post-processing, give Coulomb
 sliding: an arch pushed with friction 0.35 matches the linear frame solution with
 sliding friction to 2 % (mjgear.verification)."""
+DROP_CONE = "pyramidal"
+"""Friction cone of the drop scene (issue #12: 25 % cheaper per step than elliptic;
+its effect on the reference drop is measured in README.md, Performance)."""
 WELD_TIMECONST_STEPS = 2.0
 """Weld solref time constant in time steps (MuJoCo's safe minimum)."""
 DRIVER_MASS = 20.0  # pushover driver body [kg]
@@ -152,6 +164,14 @@ class GeneratedModel:
         β of the stiffness-proportional structural damping (joint damping = β k) [s].
     discretizations : dict of str -> MemberDiscretization
     geometry : GearGeometry or None
+    drive : PushoverDrive or None
+    symmetric : bool
+        A half model by symmetry (left half, half the mass; ``gear_model(symmetric=True)``).
+    ground_friction : float
+        Ground friction coefficient μ [-].
+    friction_model : {"bristle", "mujoco"}
+        Who applies it: the control callback's bristle law (:mod:`mjgear.friction`; the
+        MuJoCo contacts are then frictionless) or MuJoCo's contacts.
     """
 
     xml: str = field(repr=False)
@@ -162,6 +182,9 @@ class GeneratedModel:
     discretizations: dict[str, MemberDiscretization] = field(repr=False)
     geometry: GearGeometry | None = field(default=None, repr=False)
     drive: PushoverDrive | None = field(default=None, repr=False)
+    symmetric: bool = False
+    ground_friction: float = 0.0
+    friction_model: str = "mujoco"
 
     def compile(self):
         """``mujoco.MjModel`` of this MJCF."""
@@ -251,6 +274,11 @@ class _Emitter:
         mass = float(disc.member.material.density * section.area * disc.element_length[k])
         bend_inertia = mass * float(disc.element_length[k]) ** 2 / 3.0
         twist_inertia = mass * 0.25 * (section.effective_outer_diameter**2 + section.inner_diameter**2) / 2.0
+        # selective mass scaling of short elements: their hinges' bending armature is at
+        # least that of an element MIN_ARMATURE_LENGTH_FRACTION of the target length long
+        floor = MIN_ARMATURE_LENGTH_FRACTION * self.settings.element_length
+        if disc.element_length[k] < floor:
+            bend_inertia = float(disc.member.material.density * section.area) * floor**3 / 3.0
         lines = []
         for name, axis, stiffness, inertia in zip(
             names, (n, b, t), (k_bend, k_bend, k_twist), (bend_inertia, bend_inertia, twist_inertia)
@@ -355,16 +383,20 @@ def _root_xml(
     return "\n".join(p for p in parts if p)
 
 
-def _merged_block(a: MemberDiscretization, b: MemberDiscretization, origin: FloatArray, indent: str, *, rgba: str) -> str:
-    m = float(a.body_mass[0] + b.body_mass[0])
-    com = (a.body_mass[0] * a.body_com[0] + b.body_mass[0] * b.body_com[0]) / m
+def _merged_block(a: MemberDiscretization, b: MemberDiscretization | None, origin: FloatArray, indent: str, *,
+                  rgba: str) -> str:
+    """Body 0 of both halves ``a`` and ``b`` as one rigid body (``b`` None: of ``a`` alone,
+    the half model's centre body)."""
+    halves = (a,) if b is None else (a, b)
+    m = float(sum(d.body_mass[0] for d in halves))
+    com = sum(d.body_mass[0] * d.body_com[0] for d in halves) / m
     tensor = np.zeros((3, 3))
-    for disc in (a, b):
+    for disc in halves:
         d = disc.body_com[0] - com
         tensor += disc.body_inertia[0] + disc.body_mass[0] * (d @ d * np.eye(3) - np.outer(d, d))
     full = (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2])
     pa = a.member.point_at(a.cuts[1]) - origin
-    pb = b.member.point_at(b.cuts[1]) - origin
+    pb = (b.member.point_at(b.cuts[1]) if b is not None else a.member.points[0]) - origin
     radius = 0.5 * float(a.member.outer_diameter_at(0.0)) + a.member.sleeve_thickness_at(0.0)
     return (
         f'{indent}<inertial pos="{_v(com - origin)}" mass="{m:.9g}" fullinertia="{_v(full)}"/>\n'
@@ -390,6 +422,14 @@ def _hinge_table(emitter: _Emitter) -> HingeTable:
 
 def _pinned_joint(name: str, axis: FloatArray, armature: float = 0.01) -> str:
     return '{indent}' + f'<joint name="{name}" axis="{_v(axis)}" stiffness="0" damping="0" armature="{armature:.6g}"/>'
+
+
+def _condim(friction: float, friction_model: str = "bristle") -> int:
+    """Contact dimensionality: 1 (normal only) where MuJoCo's contacts carry no friction
+    (none, or the callback's bristle law of :mod:`mjgear.friction`), 3 (normal and sliding
+    friction) for MuJoCo's own friction (with friction 0 a pyramidal cone would degenerate:
+    its edges n ± μ t coincide)."""
+    return 3 if friction > 0.0 and friction_model == "mujoco" else 1
 
 
 def _solref(timeconst: float, ratio: float = 1.0) -> str:
@@ -445,6 +485,8 @@ def gear_model(
     timestep: float | None = None,
     max_timestep: float = MAX_TIMESTEP,
     damping_ratio: float | None = None,
+    symmetric: bool = False,
+    cone: str | None = None,
 ) -> GeneratedModel:
     """The MJCF of a gear design for a scene.
 
@@ -471,6 +513,18 @@ def gear_model(
     damping_ratio : float, optional
         Override the design's structural damping ratio [-] (pushovers use more: it
         does not change a quasi-static curve and lets the step grow).
+    symmetric : bool
+        The half model of a drop that is symmetric about the fuselage's x–z plane (no
+        roll, no yaw, no side speed): the left half of the gear (its ``_L`` members and
+        damper), half the drop mass and inertia, the fuselage on three planar joints
+        (``fuselage_x``, ``fuselage_z`` along x and z, ``fuselage_pitch`` about y). The
+        cross members meet the plane of symmetry as they must: the rear centre body
+        rides on the fuselage without its pin (its rotation about x is antisymmetric),
+        and the forward member's centre is welded to ``fwd_sym``, a light carrier
+        body free to move in the plane only (:data:`SYMMETRY_CARRIER_MASS_FRACTION`).
+    cone : {"pyramidal", "elliptic"}, optional
+        MuJoCo's friction cone; default :data:`DROP_CONE` for drops, elliptic for
+        pushovers (whose Coulomb sliding was verified with it).
     """
     if scene not in SCENES:
         raise ValueError(f"scene must be one of {', '.join(repr(s) for s in SCENES)}; got {scene!r}.")
@@ -479,10 +533,15 @@ def gear_model(
         raise ValueError(f"members must be a non-empty subset of ('fwd', 'rear'); got {tuple(members)!r}.")
     if skids and set(members) != {"fwd", "rear"}:
         raise ValueError("skids need both cross members; pass skids=False for a single-member model.")
+    if symmetric and scene != "drop":
+        raise ValueError(f"symmetric: the half model is a drop model; got scene {scene!r}.")
+    sides = ("L",) if symmetric else ("L", "R")
     settings = settings or ModelSettings()
     geometry = gear_geometry(design)
     discs: dict[str, MemberDiscretization] = {}
     for name, member in geometry.members.items():
+        if name.endswith("_R") and symmetric:
+            continue
         if name.startswith("skid"):
             if skids:
                 discs[name] = discretize(member, settings, element_length=settings.skid_element_length)
@@ -493,7 +552,8 @@ def gear_model(
     beta = damping_coefficient(zeta, first_mode_frequency(reference))
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
-    shoe_contact = ' contype="1" conaffinity="0" condim="3"'
+    condim = _condim(friction, settings.friction_model)
+    shoe_contact = f' contype="1" conaffinity="0" condim="{condim}"'
     if scene == "drop":
         frame_origin = geometry.cg
     else:
@@ -501,8 +561,9 @@ def gear_model(
     indent = "      "
     gear_parts: list[str] = []
     connections: list[_Connection] = []
+    world_bodies: list[str] = []
     for prefix in members:
-        for side in ("L", "R"):
+        for side in sides:
             disc = discs[f"{prefix}_{side}"]
             last = disc.n_bodies - 1
             end_point = disc.member.points[-1]
@@ -546,15 +607,19 @@ def gear_model(
                 pin = axial + ("\n" + pin if pin else "")
                 site = f'{{indent}}<site name="fwd_{side}_attach" pos="0 0 0" size="0.012"/>'
                 extra[root] = site + ("\n" + extra[root] if root in extra else "")
+                # half model: the centre segment's mass is shared with the carrier welded to it
+                chain = _share_first_body(disc, 1.0 - SYMMETRY_CARRIER_MASS_FRACTION) if symmetric else disc
                 gear_parts.append(
-                    _root_xml(emitter, disc, f"fwd_{side}", root, root_origin, frame_origin, indent, root_joint=pin, extra=extra)
+                    _root_xml(emitter, chain, f"fwd_{side}", root, root_origin, frame_origin, indent, root_joint=pin, extra=extra)
                 )
             else:
                 # both rear halves hang from one centre body (their bodies 0 merged)
                 if side == "L":
-                    mirror = discs["rear_R"]
+                    mirror = None if symmetric else discs["rear_R"]
                     centre = disc.member.points[0]
-                    pin = _pinned_joint("rear_attach", disc.member.plane_normal) if design.attachment == "pinned" else ""
+                    # the pin's rotation (about the member-plane normal, x) is antisymmetric
+                    pinned = design.attachment == "pinned" and not symmetric
+                    pin = _pinned_joint("rear_attach", disc.member.plane_normal) if pinned else ""
                     site = '{indent}<site name="rear_attach" pos="0 0 0" size="0.012"/>'
                     left = _chain_xml(emitter, disc, "rear_L", list(range(1, disc.n_bodies)), centre, indent + "    ",
                                       outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extra)
@@ -565,15 +630,22 @@ def gear_model(
                         + _merged_block(disc, mirror, centre, indent + "  ", rgba="0.6 0.6 0.7 1") + "\n"
                         + left
                     )
+                    if symmetric:
+                        gear_parts.append(rear_open + f"\n{indent}</body>")
                 else:
                     right = _chain_xml(emitter, disc, "rear_R", list(range(1, disc.n_bodies)), disc.member.points[0],
                                        indent + "  ", outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extra)
                     gear_parts.append(rear_open + "\n" + right + f"\n{indent}</body>")
-        if prefix == "fwd":
+        if prefix == "fwd" and symmetric:
+            left = discs["fwd_L"]
+            centre = left.member.points[0]
+            world_bodies.append(_symmetry_carrier("fwd_sym", left, centre))
+            connections.append(_Connection("fwd_center", "fwd_L_b00", "fwd_sym", centre, centre))
+        elif prefix == "fwd":
             left, right = discs["fwd_L"], discs["fwd_R"]
             connections.append(_Connection("fwd_center", "fwd_L_b00", "fwd_R_b00", right.hinge_points[0], left.member.points[0]))
     if skids:
-        for side in ("L", "R"):
+        for side in sides:
             disc = discs[f"skid_{side}"]
             fwd_end = discs[f"fwd_{side}"].member.points[-1]
             rear_end = discs[f"rear_{side}"].member.points[-1]
@@ -581,7 +653,7 @@ def gear_model(
             s_rear = float(rear_end[0] - disc.member.points[0][0])
             root = disc.body_index_at(s_fwd)
             j_rear = disc.body_index_at(s_rear)
-            contact = f' contype="1" conaffinity="0" condim="3" friction="{friction} 0.005 0.0001"'
+            contact = f' contype="1" conaffinity="0" condim="{condim}" friction="{friction} 0.005 0.0001"'
             skid_xml = _root_xml(
                 emitter, disc, f"skid_{side}", root, fwd_end, discs[f"fwd_{side}"].hinge_points[-1],
                 "", rgba="0.3 0.3 0.32 1", contact=contact,
@@ -604,6 +676,7 @@ def gear_model(
         "timestep": f"{dt:.6g}",
         "gravity": f"{STANDARD_GRAVITY}",
         "friction": f"{friction}",
+        "condim": str(_condim(friction, settings.friction_model)),
         "contact_solref": _solref(*CONTACT_SOLREF),
         "contact_solimp": _v(CONTACT_SOLIMP),
         "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
@@ -613,12 +686,13 @@ def gear_model(
         # (load factor within 0.02 % with and without, 30 % cheaper)
         "noslip_iterations": str(NOSLIP_ITERATIONS if scene == "pushover" else 0),
         "impratio": f"{IMPRATIO:g}",
+        "cone": cone or settings.cone or (DROP_CONE if scene == "drop" else "elliptic"),
     }
     if scene == "drop":
         fuselage_sites = [f'      <site name="belly_{i}" pos="{_v(p - geometry.cg)}" size="0.02"/>' for i, p in enumerate(geometry.belly_points)]
         tendon, actuator = [], []
         if dampers and "rear" in members:
-            for side in ("L", "R"):
+            for side in sides:
                 top = geometry.damper_top[side]
                 fuselage_sites.append(f'      <site name="damper_top_{side}" pos="{_v(top - geometry.cg)}" size="0.012"/>')
                 tendon.append(
@@ -628,9 +702,12 @@ def gear_model(
                 actuator.append(f'    <motor name="damper_{side}" tendon="damper_{side}" gear="1"/>')
         half = np.array([design.belly_half_length, design.belly_half_width, 0.25])
         belly_z = geometry.belly_points[0, 2] - geometry.cg[2]
+        share = 0.5 if symmetric else 1.0
         fields.update(
-            mass=f"{design.mass:.9g}",
-            inertia=_v((design.inertia_xx, design.inertia_yy, design.inertia_zz)),
+            mass=f"{share * design.mass:.9g}",
+            inertia=_v((share * design.inertia_xx, share * design.inertia_yy, share * design.inertia_zz)),
+            fuselage_joint=_fuselage_joints(symmetric),
+            world_bodies="\n".join(world_bodies),
             cg=_v(geometry.cg),
             fuselage_half_size=_v(half),
             fuselage_box_pos=_v((0.0, 0.0, belly_z + half[2])),
@@ -672,6 +749,56 @@ def gear_model(
         discretizations=discs,
         geometry=geometry,
         drive=drive,
+        symmetric=symmetric,
+        ground_friction=float(friction),
+        friction_model=settings.friction_model,
+    )
+
+
+SYMMETRY_CARRIER_MASS_FRACTION = 0.5
+"""Share of the forward member's centre segment (body 0) that the half model's plane-of-
+symmetry carrier ``fwd_sym`` takes over: the carrier is welded to the segment, so the two
+move as one rigid body, and splitting the segment's mass and inertia (same centre of mass)
+leaves that body exact. A carrier of its own light mass (0.1 of the segment) let the weld
+open by 1.7e-4 rad, five times the full model's centre weld, and moved the deflections by
+0.6 %."""
+
+
+def _share_first_body(disc: MemberDiscretization, share: float) -> MemberDiscretization:
+    """``disc`` with its body 0's mass and inertia scaled by ``share`` (centre of mass kept)."""
+    mass, inertia = disc.body_mass.copy(), disc.body_inertia.copy()
+    mass[0] *= share
+    inertia[0] = inertia[0] * share
+    return dataclasses.replace(disc, body_mass=mass, body_inertia=inertia)
+
+
+def _fuselage_joints(symmetric: bool) -> str:
+    """The fuselage's joints: free, or the half model's three planar joints."""
+    if not symmetric:
+        return '      <freejoint name="fuselage"/>'
+    return "\n".join(
+        f'      <joint name="fuselage_{name}" type="{kind}" axis="{axis}" stiffness="0" damping="0"/>'
+        for name, kind, axis in (("x", "slide", "1 0 0"), ("z", "slide", "0 0 1"), ("pitch", "hinge", "0 1 0"))
+    )
+
+
+def _symmetry_carrier(name: str, disc: MemberDiscretization, centre: FloatArray) -> str:
+    """A body at ``centre`` free in the x–z plane (slides along x and z, hinge about y):
+    welded to a member's centre segment it imposes the plane-of-symmetry conditions (no
+    displacement along y, no rotation about x or z). It carries
+    SYMMETRY_CARRIER_MASS_FRACTION of that segment's mass and inertia, at the segment's
+    centre of mass (frames are world-aligned at the reference pose)."""
+    mass = SYMMETRY_CARRIER_MASS_FRACTION * float(disc.body_mass[0])
+    tensor = SYMMETRY_CARRIER_MASS_FRACTION * disc.body_inertia[0]
+    full = (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2])
+    joints = "\n".join(
+        f'      <joint name="{name}_{label}" type="{kind}" axis="{axis}" stiffness="0" damping="0"/>'
+        for label, kind, axis in (("x", "slide", "1 0 0"), ("z", "slide", "0 0 1"), ("pitch", "hinge", "0 1 0"))
+    )
+    return (
+        f'    <body name="{name}" pos="{_v(centre)}">\n{joints}\n'
+        f'      <inertial pos="{_v(disc.body_com[0] - centre)}" mass="{mass:.9g}" fullinertia="{_v(full)}"/>\n'
+        f'      <site name="{name}" pos="0 0 0" size="0.01"/>\n    </body>'
     )
 
 
@@ -782,7 +909,7 @@ def member_pushover_model(
         axis = normal * max(0.06, 2 * shoe_radius)
         extra[last] += (
             f'\n{{indent}}<geom name="shoe" type="capsule" fromto="{_v(end - end_origin - axis)} {_v(end - end_origin + axis)}" '
-            f'size="{shoe_radius:.6g}" mass="0" friction="{friction} 0.005 0.0001" contype="1" conaffinity="0" condim="3"/>'
+            f'size="{shoe_radius:.6g}" mass="0" friction="{friction} 0.005 0.0001" contype="1" conaffinity="0" condim="{_condim(friction, settings.friction_model)}"/>'
         )
         chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra, name=f"{member.name}_b00")
         world = (
@@ -804,6 +931,7 @@ def member_pushover_model(
         "model_name": f"{member.name}-pushover",
         "timestep": f"{dt:.6g}",
         "friction": f"{friction}",
+        "condim": str(_condim(friction, settings.friction_model)),
         "contact_solref": _solref(*CONTACT_SOLREF),
         "contact_solimp": _v(CONTACT_SOLIMP),
         "ground_height": f"{ground_height:.9g}",
@@ -813,6 +941,7 @@ def member_pushover_model(
         "equality": "",
         "noslip_iterations": str(NOSLIP_ITERATIONS),
         "impratio": f"{IMPRATIO:g}",
+        "cone": "elliptic",
         "tendon": "\n".join(tendons),
         "actuator": actuator,
     }
@@ -825,4 +954,6 @@ def member_pushover_model(
         damping_coefficient=beta,
         discretizations={member.name: disc},
         drive=drive,
+        ground_friction=float(friction) if load == "ground" else 0.0,
+        friction_model=settings.friction_model,
     )

@@ -37,6 +37,7 @@ from scipy.stats import qmc
 
 from mjgear.archive import Archive
 from mjgear.design import GearDesign
+from mjgear.geometry import validate_design
 from mjgear.evaluation import BudgetExhausted, DesignEvaluation, Evaluator, Progress, default_workers
 from mjgear.metrics import DropMetrics
 from mjgear.problem import Problem
@@ -246,7 +247,7 @@ DOE_OVERSAMPLING = 8
 def _valid(problem: Problem, u: FloatArray) -> bool:
     """Whether the design at unit point ``u`` can be built (sections, geometry closing)."""
     try:
-        problem.design(problem.from_unit(u)).validate()
+        validate_design(problem.design(problem.from_unit(u)))
     except ValueError:
         return False
     return True

@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 
 from mjgear.io import atomic_open  # noqa: E402
 from mjgear.section import MomentCurvature  # noqa: E402
-from mjgear.simulate import ENERGY_TERMS  # noqa: E402
+from mjgear.history import ENERGY_TERMS  # noqa: E402
 from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN  # noqa: E402
 
 

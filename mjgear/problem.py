@@ -50,7 +50,7 @@ import numpy.typing as npt
 from mjgear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
 from mjgear.geometry import ModelSettings
 from mjgear.metrics import DropMetrics
-from mjgear.simulate import DropCase
+from mjgear.cases import DropCase
 
 FloatArray = npt.NDArray[np.float64]
 

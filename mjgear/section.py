@@ -243,6 +243,21 @@ class MomentCurvature:
         )
 
 
+
+@functools.lru_cache(maxsize=32)
+def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
+    nodes, weights = np.polynomial.legendre.leggauss(n)
+    nodes.flags.writeable = False
+    weights.flags.writeable = False
+    return nodes, weights
+
+
+def gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss–Legendre nodes and weights on [−1, 1] (cached, read-only: computing them
+    was 40 % of a gear model's generation)."""
+    return _gauss_legendre(int(n))
+
+
 def bend_flexibility_factor(section: TubeSection, bend_radius: float) -> float:
     """ASME B31.3 flexibility factor of a bend, k = 1.65/h ≥ 1 [-].
 
@@ -261,7 +276,7 @@ def bend_flexibility_factor(section: TubeSection, bend_radius: float) -> float:
 @functools.lru_cache(maxsize=32)
 def _ring_function(material: Material) -> CubicSpline:
     """Spline of F(e) = 4 ∫_0^{π/2} σ(e sin φ) sin φ dφ on [0, ε_f] [Pa]."""
-    nodes, weights = np.polynomial.legendre.leggauss(_RING_PHI_POINTS)
+    nodes, weights = gauss_legendre(_RING_PHI_POINTS)
     phi = 0.25 * np.pi * (nodes + 1.0)
     w = 0.25 * np.pi * weights
     e = np.linspace(0.0, material.failure_strain, _RING_TABLE_POINTS)
@@ -272,7 +287,7 @@ def _ring_function(material: Material) -> CubicSpline:
 
 def _strain_moment_integral(material: Material, outer_strain: FloatArray) -> FloatArray:
     """P(ε_m) = ∫_0^{ε_m} σ(ε) ε dε [Pa] (Gauss–Legendre, vectorized over ε_m)."""
-    nodes, weights = np.polynomial.legendre.leggauss(_COZZONE_POINTS)
+    nodes, weights = gauss_legendre(_COZZONE_POINTS)
     half = 0.5 * outer_strain[:, None]
     eps = half * (nodes + 1.0)
     return (material.stress(eps) * eps) @ weights * half[:, 0]
@@ -325,7 +340,7 @@ def fiber_moment(
     """
     kappa = np.atleast_1d(np.asarray(curvature, dtype=float))
     magnitude = np.minimum(np.abs(kappa), material.failure_strain / section.outer_radius)
-    nodes, weights = np.polynomial.legendre.leggauss(n_radial)
+    nodes, weights = gauss_legendre(n_radial)
     r, big_r = section.inner_radius, section.outer_radius
     rho = 0.5 * (big_r - r) * (nodes + 1.0) + r
     w = 0.5 * (big_r - r) * weights

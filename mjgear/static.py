@@ -20,7 +20,8 @@ from mjgear._validation import check_range
 from mjgear.design import GearDesign
 from mjgear.geometry import ModelSettings, TubeMember
 from mjgear.mjcf import GeneratedModel, first_mode_frequency, gear_model, member_pushover_model
-from mjgear.simulate import PlasticHingeController, SimulationError, control_callback
+from mjgear.controller import PlasticHingeController, control_callback
+from mjgear.errors import SimulationError
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -291,6 +292,7 @@ def _run_pushover(
 
     def step_checked() -> None:
         mujoco.mj_step(model, data)
+        controller.after_step(model, data)
         if not np.isfinite(data.qacc).all():
             raise SimulationError(
                 f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): non-finite accelerations."

@@ -25,10 +25,11 @@ import numpy.typing as npt
 
 from mjgear import _elastica
 from mjgear.geometry import ModelSettings, TubeMember, cross_member_axis
-from mjgear.materials import Material, get_material
+from mjgear.library import get_material
+from mjgear.materials import Material
 from mjgear.mjcf import member_pushover_model
 from mjgear.section import TubeSection, bend_flexibility_factor, moment_curvature
-from mjgear.simulate import hinge_frequencies
+from mjgear.modes import hinge_frequencies
 from mjgear.static import initial_stiffness, pushover
 
 FloatArray = npt.NDArray[np.float64]
@@ -192,6 +193,30 @@ def frame_ground_stiffness(flexibility: FloatArray, friction: float) -> float:
     if abs(f_uv / f_uu) <= friction:
         return 1.0 / (f_vv - f_uv**2 / f_uu)
     return 1.0 / (f_vv - friction * abs(f_uv))
+
+
+def frame_ground_unloading(flexibility: FloatArray, friction: float) -> tuple[float, float, float]:
+    """Unloading of the member end on the ground after sliding outward under load (linear
+    frame, Coulomb friction): (stick stiffness [N/m], slide-back stiffness [N/m], the load
+    fraction V/V0 where the end starts sliding back [-]).
+
+    On loading the end slid (|f_uv/f_uu| = |r| > μ) with H = ∓μV. Unloading from V0, the
+    end first sticks: u = f_uu H + f_uv V stays fixed, so dH = −r dV, and the vertical
+    stiffness is 1/(f_vv − f_uv²/f_uu). H/V then swings from −μ sign r towards +μ sign r,
+    which it reaches at V/V0 = (|r| − μ)/(|r| + μ); below that the end slides back inward
+    with H = ±μV and stiffness 1/(f_vv + μ|f_uv|). Elastic throughout, the path returns to
+    the origin (no residual), the loop's area is the friction's work.
+
+    Raises
+    ------
+    ValueError
+        If the end would stick on loading (|r| ≤ μ): nothing slides, nothing to unload.
+    """
+    f_uu, f_uv, f_vv = flexibility[0, 0], flexibility[0, 1], flexibility[1, 1]
+    r = abs(f_uv / f_uu)
+    if r <= friction:
+        raise ValueError(f"the end sticks on loading (|f_uv/f_uu| = {r:.4g} ≤ μ = {friction:.4g}).")
+    return 1.0 / (f_vv - f_uv**2 / f_uu), 1.0 / (f_vv + friction * abs(f_uv)), (r - friction) / (r + friction)
 
 
 def arch_on_ground(material: Material | None = None) -> list[VerificationRow]:

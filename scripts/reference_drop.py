@@ -32,9 +32,10 @@ def main() -> None:
             "python": platform.python_version(),
             "machine": platform.machine(),
             "date": datetime.date.today().isoformat(),
-            "tolerance": "tests compare with rel 1 % (load factor, strains, efficiency) and 1 mm (deflections, "
-                         "clearance, residuals, delta deflection): about twice what a 1e-9 change of the tread "
-                         "moves them through the skids' stick-slip (library versions change round-off likewise)",
+            "tolerance": "tests compare with rel 0.1 % (load factor, strains, efficiency) and 0.1 mm (deflections, "
+                         "clearance, residuals, delta deflection): the drop is smooth in its inputs (a 1e-9 change "
+                         "of the design moves it by ~1e-9, issue #12), so only a change of the model or of MuJoCo's "
+                         "algorithms may move it; round-off of another platform stays far below",
         },
         "case": case.to_dict(),
         "metrics": result.metrics.to_dict(),

@@ -4,7 +4,7 @@
 <mujoco model="${model_name}">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
   <option timestep="${timestep}" integrator="implicitfast" gravity="0 0 0"
-          cone="elliptic" impratio="${impratio}" solver="Newton" iterations="50" tolerance="1e-10" noslip_iterations="${noslip_iterations}">
+          cone="${cone}" impratio="${impratio}" solver="Newton" iterations="50" tolerance="1e-10" noslip_iterations="${noslip_iterations}">
     <flag energy="enable"/>
   </option>
   <size memory="64M"/>
@@ -16,7 +16,7 @@
   <worldbody>
     <light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>
     <geom name="ground" type="plane" pos="0 0 ${ground_height}" size="20 20 0.1" contype="0" conaffinity="1"
-          condim="3" friction="${friction} 0.005 0.0001" solref="${contact_solref}" solimp="${contact_solimp}"
+          condim="${condim}" friction="${friction} 0.005 0.0001" solref="${contact_solref}" solimp="${contact_solimp}"
           rgba="0.35 0.38 0.35 1"/>
 ${worldbody}
   </worldbody>

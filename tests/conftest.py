@@ -7,7 +7,8 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
-from mjgear.materials import Material, get_material
+from mjgear.library import get_material
+from mjgear.materials import Material
 from mjgear.section import TubeSection
 
 # Deterministic property tests (as scipy's conftest): same examples on every run.
@@ -51,6 +52,14 @@ def reference_drop():
     import mjgear
 
     return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35))
+
+
+@pytest.fixture(scope="session")
+def reference_drop_full():
+    """The reference drop on the full model (``symmetry="full"``), for the symmetry checks."""
+    import mjgear
+
+    return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(symmetry="full"))
 
 
 @pytest.fixture

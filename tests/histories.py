@@ -16,7 +16,7 @@ import numpy as np
 
 from mjgear.hinge import HingeLaw
 from mjgear.section import TubeSection, moment_curvature
-from mjgear.simulate import ENERGY_TERMS, RECORD_INTERVAL, DropHistory
+from mjgear.history import DropHistory, ENERGY_TERMS, RECORD_INTERVAL
 from mjgear.units import STANDARD_GRAVITY
 
 DT = RECORD_INTERVAL  # [s]
@@ -120,6 +120,7 @@ def synthetic_history(**fields: Any) -> DropHistory:
         # a linear backbone, 0–2 % strain up to 2 kN·m (no moment here: edge strains are 0)
         backbone_moment=np.tile(np.linspace(0.0, 2.0e3, 5), (n_hinges, 1)),
         backbone_strain=np.tile(np.linspace(0.0, 0.02, 5), (n_hinges, 1)),
+        settled_attachment_above_skid=ATTACHMENT_ABOVE_SKID.copy(),
         weight=WEIGHT,
         total_mass=MASS + 60.0,
         lift_ratio=LIFT_RATIO,

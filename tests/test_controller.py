@@ -14,7 +14,7 @@ import pytest
 
 from mjgear.design import GearDesign
 from mjgear.mjcf import gear_model
-from mjgear.simulate import DropController, control_callback
+from mjgear.controller import DropController, control_callback
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import mjgear
 from mjgear.design import DESIGN_BOUNDS, MIN_WALL_THICKNESS, PARAMETERS, GearDesign, paper_design_variables
-from mjgear.geometry import gear_geometry
+from mjgear.geometry import gear_geometry, validate_design
 
 
 def test_reference_is_the_shipped_prototype_and_is_exported():
@@ -105,7 +105,7 @@ def test_bad_design_values(change, message):
 def test_geometry_that_cannot_close_names_the_parameters(change, message):
     design = dataclasses.replace(GearDesign(), **change)
     with pytest.raises(ValueError, match=message) as error:
-        design.validate()
+        validate_design(design)
     assert "tread, height" in str(error.value)
 
 

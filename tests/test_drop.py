@@ -11,7 +11,9 @@ import pytest
 
 import mjgear
 from mjgear.metrics import filtered_ground_force
-from mjgear.simulate import ENERGY_TERMS, DropCase, SimulationError
+from mjgear.cases import DropCase
+from mjgear.errors import SimulationError
+from mjgear.history import ENERGY_TERMS
 from mjgear.units import INCH, STANDARD_GRAVITY
 
 
@@ -59,12 +61,13 @@ def _damper_law_work(history, design) -> np.ndarray:
 
 
 def test_dampers_follow_their_law_in_a_drop():
-    """The first 30 ms of the reference drop: the recorded damper force is −c v below the
-    cut-off and −sign(v) F_cut above it (both regimes occur), the dampers' work never
-    decreases, and the work MuJoCo's actuators did matches the law's on the recorded stroke
-    rates (1 %: the 4.5 kHz trapezoid against the 13.6 kHz steps, measured 0.1 %). A damper
-    whose sign is flipped pumps energy in and fails all three."""
-    design = mjgear.GearDesign.reference()
+    """The first 30 ms of the reference drop with the cut-off lowered to 2.5 kN (the
+    reference's 6 kN is not reached: its stroke rates stay below 0.32 m/s): the recorded
+    damper force is −c v below the cut-off and −sign(v) F_cut above it (both regimes occur),
+    the dampers' work never decreases, and the work MuJoCo's actuators did matches the law's
+    on the recorded stroke rates (1 %: the 4.5 kHz trapezoid against the 13.6 kHz steps,
+    measured 0.1 %). A damper whose sign is flipped pumps energy in and fails all three."""
+    design = dataclasses.replace(mjgear.GearDesign.reference(), damper_cutoff_force=2500.0)
     history = mjgear.drop(design, DropCase(duration=0.03, unload=False)).history
     v, force = history.damper_velocity, history.damper_force
     c, cutoff = design.damper_rate, design.damper_cutoff_force
@@ -113,14 +116,37 @@ def test_impulse_equals_the_change_of_momentum(reference_drop):
 
 
 @pytest.mark.slow
-def test_level_drop_is_symmetric(reference_drop):
-    # left and right halves see the same strains, and the fuselage does not roll (1e-6)
-    h = reference_drop.history
+def test_full_model_level_drop_is_symmetric(reference_drop_full):
+    # the full model's left and right halves see the same strains, and the fuselage does
+    # not roll (1e-6)
+    h = reference_drop_full.history
+    assert not h.half_model
     for prefix in ("fwd", "rear"):
         left = h.strain[:, h.hinge_member == f"{prefix}_L"].max(axis=0)
         right = h.strain[:, h.hinge_member == f"{prefix}_R"].max(axis=0)
         np.testing.assert_allclose(left, right, rtol=1e-6, atol=1e-9)
     assert np.abs(h.roll).max() < 1e-6
+
+
+@pytest.mark.slow
+def test_half_model_equals_the_full_model_of_a_level_drop(reference_drop, reference_drop_full):
+    # the half model by symmetry (the default for a level drop) against the full model.
+    # They differ in how the forward member's centre meets the plane of symmetry (a weld
+    # to the carrier that holds half the centre segment, instead of to the other half) and
+    # in round-off. Measured: load factor −0.01 %, deflections +0.04 %, max strain +0.05 %,
+    # residuals −0.06 mm, plastic work −0.3 %. Bars: 0.1 % on load factor, deflections and
+    # clearance, 0.2 % on the max strain, 0.1 mm on residuals, 0.5 % on the plastic work.
+    half, full = reference_drop.metrics, reference_drop_full.metrics
+    assert reference_drop.history.half_model
+    for name in ("load_factor", "deflection_fwd", "deflection_rear", "clearance"):
+        assert getattr(half, name) == pytest.approx(getattr(full, name), rel=1e-3), name
+    assert half.max_strain == pytest.approx(full.max_strain, rel=2e-3)
+    for name in ("residual_deflection_fwd", "residual_deflection_rear"):
+        assert getattr(half, name) == pytest.approx(getattr(full, name), abs=1e-4), name
+    h, f = reference_drop.history, reference_drop_full.history
+    assert h.energy["plastic"][-1] == pytest.approx(f.energy["plastic"][-1], rel=5e-3)
+    assert h.total_mass == pytest.approx(f.total_mass, rel=1e-9)  # the carrier holds half a segment
+    assert h.ground_force_left == pytest.approx(h.ground_force_right, rel=1e-15)
 
 
 @pytest.mark.slow
@@ -146,13 +172,13 @@ def test_reference_drop_metrics_are_physical(reference_drop):
     assert m.load_factor == pytest.approx(m.ground_load_factor + h.lift_ratio, rel=1e-12)
     # the contact's compliance stays small beside the stroke (< 5 mm, 3 % of 150 mm)
     assert 0.0 < m.peak_penetration < 0.005
-    assert m.max_damper_force <= design.damper_cutoff_force * (1 + 1e-9)
-    assert m.max_damper_force == pytest.approx(design.damper_cutoff_force, rel=1e-9)  # the 2 m/s stroke saturates
+    assert 0.0 < m.max_damper_force <= design.damper_cutoff_force * (1 + 1e-9)
     # the gear yielded (plastic work) and sprang back part of the way
     assert 0.0 < m.residual_deflection_fwd < m.deflection_fwd
     assert 0.0 < m.residual_deflection_rear < m.deflection_rear
-    # the filtered peak is below the raw one (filtering removes step-to-step noise)
-    assert filtered_ground_force(h).max() <= h.ground_force.max()
+    # the CFC 60 peak is the raw one's within 1 %: the raw force has no step-to-step noise
+    # since the touchdown is half a step above the ground (measured +0.013 %)
+    assert filtered_ground_force(h).max() == pytest.approx(h.ground_force.max(), rel=0.01)
     json.dumps(m.to_dict())  # serializable
     again = mjgear.DropMetrics.from_dict(m.to_dict())
     for name in mjgear.DropMetrics.SCALARS:
@@ -181,20 +207,20 @@ def test_diverging_run_raises_simulation_error():
 def test_reference_drop_regression(reference_drop):
     """data/reference/prototype-2700kg-drop.json (scripts/reference_drop.py, provenance inside).
 
-    The run is deterministic, but through the skids' stick–slip a 1e-9 change of the tread
-    (or of round-off, with another library version) moves it: measured +0.26 % load factor,
-    +0.4 % max strain, +0.44 mm deflection, +0.37 mm residual and +0.52 mm Δδ. Tolerances
-    are about twice that: 1 % on ratios and strains, 1 mm on deflections (0.7 % of them),
-    clearance and residuals (8 %), and Δδ (a difference of two deflections: 32 % of 3.1 mm)."""
+    The run is deterministic and smooth in its inputs: a 1e-9 change of the tread moves the
+    load factor by 1e-9 (tests/test_smoothness.py; before issue #12 the touchdown's contact
+    activation and MuJoCo's skid friction moved it by 0.26 %). Tolerances: 0.1 % on ratios
+    and strains, 0.1 mm on deflections, clearance, residuals and Δδ — a change of the model
+    fails it, round-off of another platform or library build does not."""
     from mjgear.io import read_json, resource_path
 
     stored = read_json(resource_path("data", "reference", "prototype-2700kg-drop.json"))["metrics"]
     m = reference_drop.metrics
     for name in ("load_factor", "ground_load_factor", "max_strain", "strain_average", "strain_variation", "efficiency"):
-        assert getattr(m, name) == pytest.approx(stored[name], rel=0.01), name
+        assert getattr(m, name) == pytest.approx(stored[name], rel=1e-3), name
     for name in ("deflection_fwd", "deflection_rear", "delta_deflection", "clearance",
                  "residual_deflection_fwd", "residual_deflection_rear"):
-        assert getattr(m, name) == pytest.approx(stored[name], abs=1e-3), name
+        assert getattr(m, name) == pytest.approx(stored[name], abs=1e-4), name
 
 
 @pytest.mark.slow
@@ -214,13 +240,15 @@ def test_reference_prototype_meets_the_paper_constraints(reference_drop):
 @pytest.mark.slow
 def test_paper_trends_with_mass(reference_drop):
     # 2025 kg: the prototype is too stiff (higher load factor); 3375 kg: too soft, the
-    # clearance drops below 370 mm
+    # clearance drops. The paper has it below its 370 mm limit at 3375 kg; with Coulomb
+    # friction on the sliding skids (mjgear.friction) it sits on the limit: 371.0 mm
+    # measured (363 mm with MuJoCo's own contact friction, which dissipated 35 % less)
     base = mjgear.GearDesign.reference()
     light = mjgear.drop(dataclasses.replace(base, mass=2025.0), DropCase(unload=False))
     heavy = mjgear.drop(dataclasses.replace(base, mass=3375.0), DropCase(unload=False))
     assert light.metrics.load_factor > reference_drop.metrics.load_factor
-    assert heavy.metrics.clearance < reference_drop.metrics.clearance
-    assert heavy.metrics.clearance < 0.370
+    assert heavy.metrics.clearance < reference_drop.metrics.clearance - 0.015
+    assert heavy.metrics.clearance < 0.375
 
 
 @pytest.mark.slow
@@ -463,14 +491,16 @@ def test_sliding_skids_dissipate_what_coulomb_friction_says():
     h = result.history
     model = mujoco.MjModel.from_xml_string(result.xml)
     data = mujoco.MjData(model)
-    bodies = {side: [b for b in range(model.nbody) if model.body(b).name.startswith(f"skid_{side}")] for side in "LR"}
-    x = {side: np.empty(h.time.size) for side in "LR"}
+    sides = "L" if h.half_model else "LR"  # the half model's right skid is its left one
+    bodies = {side: [b for b in range(model.nbody) if model.body(b).name.startswith(f"skid_{side}")] for side in sides}
+    x = {side: np.empty(h.time.size) for side in sides}
     for i, q in enumerate(h.qpos):
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
-        for side in "LR":
+        for side in sides:
             x[side][i] = data.xipos[bodies[side], 0].mean()
-    slip = {side: np.abs(np.gradient(x[side], h.time)) for side in "LR"}
+    slip = {side: np.abs(np.gradient(x[side], h.time)) for side in sides}
+    slip.setdefault("R", slip["L"])
     assert slip["L"].min() > 5.0  # sliding throughout (the skids slow from 10 to 8 m/s)
     coulomb = case.friction * np.trapezoid(h.ground_force_left * slip["L"] + h.ground_force_right * slip["R"], h.time)
     assert h.energy["contact"][-1] == pytest.approx(coulomb, rel=0.02)

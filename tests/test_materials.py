@@ -10,7 +10,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mjgear.materials import Material, get_material, material_names
+from mjgear.library import get_material, material_names
+from mjgear.materials import Material
 
 
 def exactly(message: str) -> str:

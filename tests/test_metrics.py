@@ -16,7 +16,7 @@ import pytest
 from mjgear.hinge import HingeLaw
 from mjgear.metrics import edge_strains
 from mjgear.section import TubeSection, moment_curvature
-from mjgear.simulate import DropHistory
+from mjgear.history import DropHistory
 
 from histories import EDGES, STEP, one_member_history
 

@@ -11,13 +11,14 @@ operations).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from mjgear.metrics import GROUND_LOAD_CFC, cfc_filter, compute_metrics
-from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
+from mjgear.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
 from histories import (
     ATTACHMENT_ABOVE_SKID, ATTACHMENT_HEIGHT, BELLY_HEIGHT, CG_HEIGHT, DT, LIFT_RATIO, MASS,
     N_IMPACT, N_SAMPLES, T_IMPACT_END, WEIGHT, _knots, _time, synthetic_history,
@@ -205,22 +206,32 @@ def test_clearance_is_the_lowest_belly_point():
     np.testing.assert_allclose(metrics.clearance, 0.20, rtol=0.0, atol=1e-12)
 
 
-def test_residual_deflection_is_the_mean_over_the_last_window_of_the_unloading():
+def test_dynamic_unloading_settles_to_the_mean_over_the_last_window():
     history = _deflection_history()
     # the window [t_end − RESIDUAL_WINDOW, t_end] starts on a sample, so that an off-by-one
     # at its edge shows (1 mm / 150 samples = 6.7 µm)
     assert (history.time == history.time[-1] - RESIDUAL_WINDOW).sum() == 1
-    metrics = compute_metrics(history)
+    settled = unloading_window_mean(history.time, history.phase, history.attachment_above_skid)
+    metrics = compute_metrics(dataclasses.replace(history, settled_attachment_above_skid=settled))
     # the window's mean is RESIDUAL (the ±1 mm spread is antisymmetric); forward is the mean
     # of both: (4 + 2)/2 = 3 mm. Round-off of a 151-sample mean: atol 1e-12 m.
     np.testing.assert_allclose(metrics.residual_deflection_fwd, 0.003, rtol=0.0, atol=1e-12)
     np.testing.assert_allclose(metrics.residual_deflection_rear, 0.006, rtol=0.0, atol=1e-12)
 
 
+def test_residual_deflection_is_the_settled_shape_against_touchdown():
+    # residual = attachment above skid at touchdown − settled (static solve or window mean)
+    settled = ATTACHMENT_ABOVE_SKID - np.array([0.004, 0.002, 0.007])
+    metrics = compute_metrics(synthetic_history(settled_attachment_above_skid=settled))
+    np.testing.assert_allclose(metrics.residual_deflection_fwd, 0.003, rtol=0.0, atol=1e-15)
+    np.testing.assert_allclose(metrics.residual_deflection_rear, 0.007, rtol=0.0, atol=1e-15)
+
+
 def test_residual_deflection_is_nan_without_unloading():
-    history = synthetic_history(phase=np.zeros(N_SAMPLES, dtype=np.int8))
+    history = synthetic_history(phase=np.zeros(N_SAMPLES, dtype=np.int8), settled_attachment_above_skid=np.full(3, np.nan))
     metrics = compute_metrics(history)
     assert math.isnan(metrics.residual_deflection_fwd) and math.isnan(metrics.residual_deflection_rear)
+    assert np.isnan(unloading_window_mean(history.time, history.phase, history.attachment_above_skid)).all()
 
 
 # ======================================================== loads, peaks and energy

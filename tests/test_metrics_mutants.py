@@ -33,7 +33,7 @@ from mjgear.metrics import (
     filtered_ground_force,
 )
 from mjgear.section import TubeSection
-from mjgear.simulate import ENERGY_TERMS, RESIDUAL_WINDOW, DropHistory
+from mjgear.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
 from histories import BARE, DT, EDGES, STEP, T_IMPACT_END, _time, synthetic_history
 from histories import one_member_history as _member
 
@@ -374,8 +374,9 @@ def test_residual_window_off_the_sample_grid():
     above = np.tile(base, (n, 1))
     above[phase == 1] = base - 0.02
     above[window] = base - residual
+    settled = unloading_window_mean(time, phase, above)
     history = dataclasses.replace(_first_samples(synthetic_history(), n), time=time, phase=phase,
-                                  attachment_above_skid=above)
+                                  attachment_above_skid=above, settled_attachment_above_skid=settled)
     metrics = compute_metrics(history)
     # a mean of 86 equal numbers: round-off, 1e-12 m
     np.testing.assert_allclose(metrics.residual_deflection_fwd, 0.003, rtol=0.0, atol=1e-12)

@@ -11,7 +11,7 @@ import pytest
 from mjgear.design import GearDesign
 from mjgear.geometry import TubeMember
 from mjgear.mjcf import SCENES, gear_model, member_pushover_model, template_text
-from mjgear.simulate import hinge_frequencies
+from mjgear.modes import hinge_frequencies
 
 
 @pytest.fixture(scope="module")

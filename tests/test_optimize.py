@@ -27,7 +27,7 @@ from mjgear.geometry import ModelSettings
 from mjgear.metrics import METRICS_VERSION
 from mjgear.optimize import optimize
 from mjgear.problem import PAPER_CONSTRAINTS, evaluate_expression, load_problem, problem_from_dict
-from mjgear.simulate import DropCase
+from mjgear.cases import DropCase
 from mjgear.surrogate import Surrogate
 
 REPO = Path(__file__).resolve().parents[1]
@@ -168,7 +168,8 @@ def test_archive_key_is_a_hash_of_design_case_and_settings():
 def _another(name: str, value):
     """A different valid value of a design, case or settings field."""
     special = {"duration": 0.5, "timestep": 5e-5, "moment_curvature_method": "cozzone", "attachment": "clamped",
-               "material": "Al2024-T3", "skid_material": "Al2024-T3"}
+               "material": "Al2024-T3", "skid_material": "Al2024-T3", "unloading": "dynamic", "symmetry": "full",
+               "friction_model": "mujoco", "cone": "elliptic"}
     if name in special:
         return special[name]
     if isinstance(value, bool):

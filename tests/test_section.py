@@ -11,7 +11,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from conftest import elastic_perfectly_plastic
-from mjgear.materials import Material, get_material
+from mjgear.library import get_material
+from mjgear.materials import Material
 from mjgear.section import TubeSection, bend_flexibility_factor, cozzone_moment, cozzone_stress, fiber_moment, moment_curvature
 
 

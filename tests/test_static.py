@@ -8,7 +8,7 @@ import pytest
 
 from mjgear.design import GearDesign
 from mjgear.geometry import TubeMember
-from mjgear.materials import get_material
+from mjgear.library import get_material
 from mjgear.static import initial_stiffness, pushover
 
 
@@ -29,7 +29,7 @@ def test_the_documented_example_runs():
 
 
 def test_the_callback_is_installed_only_for_the_run():
-    from mjgear.simulate import control_callback
+    from mjgear.controller import control_callback
 
     seen = []
     member = TubeMember.straight(0.5, 0.05, 0.04, get_material("Al7075-T6"))

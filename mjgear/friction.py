@@ -1,0 +1,228 @@
+"""Ground friction: an elastic–plastic (bristle) Coulomb law applied from the control callback.
+
+MuJoCo's own friction is a constraint solved with the contact's normal force at every
+step. On the skids it made the drop rough in the design: the stick–slip transitions of
+the skid segments fall on one step or the next, and a design change of 0.2 % of the
+optimization box moved the load factor by 0.1–0.4 % about a smooth trend (friction 0:
+0.000 %). Here the ground contacts are frictionless in MuJoCo (``condim`` 1: the normal
+force stays MuJoCo's, implicit and unilateral) and friction is a force of the control
+callback that is a continuous function of the state:
+
+    every contact point i (a skid segment's end on the ground) carries a tangential
+    "bristle" from an anchor a_i on the ground to the material point p_i:
+        F_trial = −k_i (p_i − a_i) − c_i v_i           (x–y components)
+        |F_trial| ≤ μ N_i:  F = F_trial                 (sticking)
+        otherwise:          F = μ N_i F_trial/|F_trial| (sliding), and the anchor is
+                            dragged so that the bristle alone carries F: a_i = p_i + F/k_i
+
+with N_i the contact's normal force of the previous step. Sticking is real: below μN
+the point stays within |F|/k of its anchor, the bristle's elastic slip. The stiffness is
+a numerical one, k_i = STICK_STIFFNESS_FACTOR · m_i / h² (m_i half the segment's mass:
+each of its two ends has a bristle; h the step), so that the explicit force stays stable,
+and it grows as the step shrinks: the law converges to rigid Coulomb sticking.
+c_i = 2 ζ √(k_i m_i) with ζ = STICK_DAMPING_RATIO.
+On the reference drop the elastic slip at μN is below 0.1 mm, against 10–30 mm of sliding;
+bristles half as stiff move its metrics by ≤ 0.03 % (tests/test_friction.py).
+
+The force enters the generalized forces as Jᵀ F at the contact point, with MuJoCo's own
+motion axes (``cdof``), in one compiled call (:func:`friction_kernel`); its work over a
+step, h (Jᵀ F)·v_mid, is booked with the contacts' (:class:`mjgear.simulate.EnergyLedger`).
+The ground is the plane z = 0 (the tangential directions are x and y).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numba
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+STICK_STIFFNESS_FACTOR = 0.5
+"""k h²/m of a segment's bristles [-] (both ends on the ground): the explicit force is
+stable below ≈ 1 (with damping); at 0.5 the bristles' frequency is 0.71/h. The elastic
+arch's unloading (sticking, then sliding back) follows the frame solution within 3.6 % of
+the stroke (1.7 % at twice the stiffness); the reference drop moves by ≤ 0.03 % at half of
+it, 0.15 % at a tenth."""
+_NO_PAIRS = np.zeros((0, 2), dtype=np.int32)
+_NO_POSITIONS = np.zeros((0, 3))
+STICK_DAMPING_RATIO = 0.7
+"""Damping ratio of a bristle on its segment's mass [-] (c h/m = 2 ζ √0.5 = 0.99: the
+explicit damping is stable below 2)."""
+
+
+class GroundFriction:
+    """The bristle friction law of the module docstring for one model.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A model whose ground contacts are frictionless (``condim`` 1) and whose ground
+        geom is named ``ground``.
+    friction : float
+        Coulomb coefficient μ [-].
+
+    Attributes
+    ----------
+    qfrc : ndarray, shape (nv,)
+        Generalized friction force of the current step [N or N·m] (added to
+        ``qfrc_applied`` by :meth:`apply`).
+    """
+
+    def __init__(self, model: mujoco.MjModel, friction: float) -> None:
+        self.friction = float(friction)
+        self.ground = model.geom("ground").id
+        n_slots = 2 * model.ngeom  # two ends per capsule
+        body = np.repeat(model.geom_bodyid, 2)
+        # each of a segment's two ends carries half its mass: with both on the ground the
+        # segment's bristles add up to k h²/m = STICK_STIFFNESS_FACTOR (stability is per body)
+        mass = 0.5 * model.body_mass[body]
+        h = float(model.opt.timestep)
+        self.stiffness = STICK_STIFFNESS_FACTOR * mass / h**2
+        self.damping = 2.0 * STICK_DAMPING_RATIO * np.sqrt(self.stiffness * mass)
+        self.anchor = np.zeros((n_slots, 2))
+        self.active = np.zeros(n_slots, dtype=np.bool_)
+        self.normal = np.zeros(n_slots)
+        self.force = np.zeros((n_slots, 2))
+        self.sliding = np.zeros(n_slots, dtype=np.bool_)
+        self.qfrc = np.zeros(model.nv)
+        # the dofs that move each body (its ancestors' and its own), as CSR lists; MuJoCo
+        # orders bodies parents first
+        own = [[] for _ in range(model.nbody)]
+        for d in range(model.nv):
+            own[int(model.dof_bodyid[d])].append(d)
+        dofs: list[list[int]] = [[]]
+        for b in range(1, model.nbody):
+            dofs.append(dofs[int(model.body_parentid[b])] + own[b])
+        self.dof_pointer = np.concatenate([[0], np.cumsum([len(x) for x in dofs])]).astype(np.intp)
+        self.dof_index = np.array([d for x in dofs for d in x], dtype=np.intp)
+        self.body_root = model.body_rootid.astype(np.intp)
+        self.geom_body = model.geom_bodyid.astype(np.intp)
+        self._slots = np.zeros(64, dtype=np.intp)
+        self._n = 0
+
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Compute this step's friction forces and add their Jᵀ F to ``data.qfrc_applied``."""
+        n = data.ncon
+        if self._slots.size < n:
+            self._slots = np.zeros(2 * n, dtype=np.intp)
+        self._n = n
+        if n:
+            contact = data.contact
+            geom, pos = contact.geom, contact.pos
+        else:
+            geom, pos = np.zeros((0, 2), dtype=np.int32), np.zeros((0, 3))
+        friction_kernel(
+            geom, pos, self.ground, data.geom_xpos, data.geom_xmat, self.geom_body, data.cdof, data.subtree_com,
+            self.body_root, data.qvel, self.dof_pointer, self.dof_index, self.stiffness, self.damping, self.friction,
+            self.anchor, self.active, self.normal, self.force, self.sliding, self._slots, self.qfrc, data.qfrc_applied,
+        )
+
+    def contacts(self, data: mujoco.MjData) -> tuple[npt.NDArray[np.int32], FloatArray]:
+        """The current contacts' geom pairs and positions (empty arrays without contacts);
+        ``apply`` also sizes the slot buffer for them."""
+        n = data.ncon
+        self._n = n
+        if self._slots.size < n:
+            self._slots = np.zeros(2 * n, dtype=np.intp)
+        if n:
+            contact = data.contact
+            return contact.geom, contact.pos
+        return _NO_PAIRS, _NO_POSITIONS
+
+    def kernel_state(self) -> tuple:
+        """The arguments of :func:`friction_kernel` after the contacts and the MuJoCo arrays
+        (for the fused drop callback of :mod:`mjgear._kernels`)."""
+        return (self.dof_pointer, self.dof_index, self.stiffness, self.damping, self.friction, self.anchor, self.active,
+                self.normal, self.force, self.sliding, self._slots, self.qfrc)
+
+    def after_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Keep the normal force of every contact of the step just solved for the next one
+        (the contacts found at the step's start, as :meth:`apply` saw them)."""
+        self.normal[:] = 0.0
+        if self._n:
+            self.normal[self._slots[: self._n]] = data.efc_force[data.contact.efc_address]
+
+    def reset(self) -> None:
+        self.anchor[:] = 0.0
+        self.active[:] = False
+        self.normal[:] = 0.0
+        self.force[:] = 0.0
+        self.sliding[:] = False
+
+    def slip_energy(self) -> float:
+        """Elastic energy stored in the bristles now, ½ Σ |F|²/k [J] (part of the contacts' work)."""
+        return float(0.5 * np.sum(np.sum(self.force**2, axis=1) / self.stiffness))
+
+
+@numba.njit(cache=True, nogil=True)
+def friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, cdof, subtree_com, body_root,
+                    qvel, dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding,
+                    slots, qfrc, qfrc_applied):  # pragma: no cover - compiled
+    """The bristle law of :mod:`mjgear.friction` for the current contacts (in place:
+    anchors, activity, forces, the contacts' ``slots``; ``qfrc`` = Σ Jᵀ F, also added to
+    ``qfrc_applied``)."""
+    qfrc[:] = 0.0
+    n = geom_pairs.shape[0]
+    present = np.zeros(active.shape[0], dtype=np.bool_)
+    for i in range(n):
+        g = geom_pairs[i, 1] if geom_pairs[i, 0] == ground else geom_pairs[i, 0]
+        # which end of the capsule: the side of its centre along its axis (local z)
+        side = 0.0
+        for a in range(3):
+            side += (contact_pos[i, a] - geom_xpos[g, a]) * geom_xmat[g, 6 + a]
+        slots[i] = 2 * g + (1 if side > 0.0 else 0)
+        present[slots[i]] = True
+    for s in range(active.shape[0]):
+        if active[s] and not present[s]:
+            active[s] = False  # the contact has gone: a new one starts unstretched
+            force[s, 0] = 0.0
+            force[s, 1] = 0.0
+            sliding[s] = False
+    for i in range(n):
+        s = slots[i]
+        g = s // 2
+        b = geom_body[g]
+        if not active[s]:
+            active[s] = True
+            # a new contact starts with the stretch of the segment's other end if that one
+            # is on the ground (one slip state per segment), unstretched otherwise
+            sibling = s + 1 if s % 2 == 0 else s - 1
+            anchor[s, 0] = contact_pos[i, 0]
+            anchor[s, 1] = contact_pos[i, 1]
+            if active[sibling]:  # stretch p − a = −F/k of the sibling's last force
+                anchor[s, 0] += force[sibling, 0] / stiffness[sibling]
+                anchor[s, 1] += force[sibling, 1] / stiffness[sibling]
+        # the material point's velocity: Σ_d (v_d + ω_d × r) q̇_d, r from the root's subtree COM
+        c = subtree_com[body_root[b]]
+        rx, ry, rz = contact_pos[i, 0] - c[0], contact_pos[i, 1] - c[1], contact_pos[i, 2] - c[2]
+        vx = 0.0
+        vy = 0.0
+        for k in range(dof_pointer[b], dof_pointer[b + 1]):
+            d = dof_index[k]
+            vx += (cdof[d, 3] + cdof[d, 1] * rz - cdof[d, 2] * ry) * qvel[d]
+            vy += (cdof[d, 4] + cdof[d, 2] * rx - cdof[d, 0] * rz) * qvel[d]
+        fx = -stiffness[s] * (contact_pos[i, 0] - anchor[s, 0]) - damping[s] * vx
+        fy = -stiffness[s] * (contact_pos[i, 1] - anchor[s, 1]) - damping[s] * vy
+        cap = mu * normal[s]
+        magnitude = math.sqrt(fx * fx + fy * fy)
+        sliding[s] = magnitude > cap
+        if sliding[s]:
+            scale = cap / magnitude if magnitude > 0.0 else 0.0
+            fx *= scale
+            fy *= scale
+            anchor[s, 0] = contact_pos[i, 0] + fx / stiffness[s]
+            anchor[s, 1] = contact_pos[i, 1] + fy / stiffness[s]
+        force[s, 0] = fx
+        force[s, 1] = fy
+        # Jᵀ F: the force (fx, fy, 0) at the point
+        for k in range(dof_pointer[b], dof_pointer[b + 1]):
+            d = dof_index[k]
+            jx = cdof[d, 3] + cdof[d, 1] * rz - cdof[d, 2] * ry
+            jy = cdof[d, 4] + cdof[d, 2] * rx - cdof[d, 0] * rz
+            qfrc[d] += jx * fx + jy * fy
+    for d in range(qfrc.shape[0]):
+        qfrc_applied[d] += qfrc[d]

@@ -1,0 +1,154 @@
+"""The time histories a drop records (:class:`DropHistory`) and what they hold."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+RESIDUAL_WINDOW = 0.03
+RECORD_INTERVAL = 2.0e-4
+"""Target sampling interval of the histories [s] (5 kHz, 50× the CFC 60 corner)."""
+ENERGY_TERMS = ("kinetic", "elastic", "plastic", "damper", "structural_damping", "contact", "constraint")
+"""Where the input energy goes (``DropHistory.energy``): their sum balances ``input``."""
+
+
+@dataclass(frozen=True, eq=False)
+class DropHistory:
+    """Time histories of a drop (SI), sampled every ``time[1] − time[0]`` seconds.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        [s]; the impact starts at 0. ``phase`` is 0 during the impact, 1 while
+        unloading.
+    ground_force : ndarray, shape (n,)
+        Total vertical ground reaction F_z, raw (unfiltered) [N].
+    ground_force_left, ground_force_right : ndarray, shape (n,)
+        F_z on the left / right skid [N].
+    cg_height, cg_velocity : ndarray, shape (n,)
+        CG height above the ground [m] and vertical velocity [m/s].
+    pitch, roll : ndarray, shape (n,)
+        Fuselage attitude [rad].
+    attachment_height : ndarray, shape (n, 3)
+        Height above the ground of the forward-left, forward-right and rear attachments [m].
+    attachment_above_skid : ndarray, shape (n, 3)
+        The same attachments' height above their leg end (forward) or above the mean of
+        both leg ends (rear) [m].
+    belly_height : ndarray, shape (n, 4)
+        Fuselage reference points [m].
+    damper_force, damper_velocity : ndarray, shape (n, n_dampers)
+        Damper force along its axis [N] (negative: resisting compression) and stroke rate [m/s].
+    lift : ndarray, shape (n,)
+        Lift force at the CG [N].
+    strain : ndarray, shape (n, n_hinges)
+        Outer-fibre bending strain of every hinge [-].
+    moment : ndarray, shape (n, n_hinges)
+        Bending moment magnitude of every hinge [N·m].
+    penetration : ndarray, shape (n,)
+        Deepest skid–ground interpenetration [m].
+    momentum : ndarray, shape (n,)
+        Vertical linear momentum of the whole model (fuselage and tubes) [N·s].
+    qpos : ndarray, shape (n, nq)
+        The model's generalized positions at every sample (replay for animations).
+    energy : dict of str -> ndarray, shape (n,)
+        ``input`` (½ m v0² + work of gravity and lift), and where it went
+        (ENERGY_TERMS): ``kinetic``, ``elastic``, ``plastic``, ``damper``,
+        ``structural_damping``, ``contact`` (work of the ground contacts, normal and
+        friction) and ``constraint`` (work of the welds that close the loops; ideal
+        welds do none, MuJoCo's soft ones a little) [J].
+    hinge_member, hinge_arc_length, hinge_length : arrays, shape (n_hinges,)
+        Which member, where along it [m] and the lumped length l [m].
+    section_step_member, section_step_arc_length : arrays, shape (n_steps,)
+        Where the section changes by a step (sleeve ends): member and arc length [m].
+    load_point_member, load_point_arc_length : arrays, shape (n_loads,)
+        Where point loads act on a member: its features (attachments, dampers, saddles,
+        bend ends) and, for cross members, both ends (the centre joint or pin, the
+        saddle) [m].
+    backbone_moment, backbone_strain : ndarray, shape (n_hinges, n_points)
+        Each hinge's monotonic moment–strain backbone: bending moment [N·m] and the
+        outer-fibre material strain [-] it gives (for strains recovered from moments,
+        :func:`mjgear.metrics.edge_strains`).
+    settled_attachment_above_skid : ndarray, shape (3,)
+        ``attachment_above_skid`` of the unloaded gear, for the residual deflections [m]
+        (NaN without unloading): the static solution of :mod:`mjgear.unloading`, or the
+        mean over the last RESIDUAL_WINDOW of a dynamic unloading.
+    weight : float
+        W = drop mass × g [N] (the tubes' own mass is ``total_mass`` − drop mass).
+    total_mass : float
+        Mass of the whole model [kg].
+    lift_ratio, sink_speed : float
+    n_steps, timestep, wall_time
+        MuJoCo steps taken, their length [s] and the run's wall time [s].
+    half_model : bool
+        Run on the half model by symmetry; the histories are of the whole gear (forces,
+        energies, momentum and lift doubled, the right side equal to the left), the
+        hinge arrays of the left half.
+    """
+
+    time: FloatArray = field(repr=False)
+    phase: npt.NDArray[np.int8] = field(repr=False)
+    ground_force: FloatArray = field(repr=False)
+    ground_force_left: FloatArray = field(repr=False)
+    ground_force_right: FloatArray = field(repr=False)
+    cg_height: FloatArray = field(repr=False)
+    cg_velocity: FloatArray = field(repr=False)
+    pitch: FloatArray = field(repr=False)
+    roll: FloatArray = field(repr=False)
+    attachment_height: FloatArray = field(repr=False)
+    attachment_above_skid: FloatArray = field(repr=False)
+    belly_height: FloatArray = field(repr=False)
+    damper_force: FloatArray = field(repr=False)
+    damper_velocity: FloatArray = field(repr=False)
+    lift: FloatArray = field(repr=False)
+    strain: FloatArray = field(repr=False)
+    moment: FloatArray = field(repr=False)
+    penetration: FloatArray = field(repr=False)
+    momentum: FloatArray = field(repr=False)
+    qpos: FloatArray = field(repr=False)
+    energy: dict[str, FloatArray] = field(repr=False)
+    hinge_member: npt.NDArray[np.str_] = field(repr=False)
+    hinge_arc_length: FloatArray = field(repr=False)
+    hinge_length: FloatArray = field(repr=False)
+    section_step_member: npt.NDArray[np.str_] = field(repr=False)
+    section_step_arc_length: FloatArray = field(repr=False)
+    load_point_member: npt.NDArray[np.str_] = field(repr=False)
+    load_point_arc_length: FloatArray = field(repr=False)
+    backbone_moment: FloatArray = field(repr=False)
+    backbone_strain: FloatArray = field(repr=False)
+    settled_attachment_above_skid: FloatArray = field(default_factory=lambda: np.full(3, np.nan), repr=False)
+    weight: float = 0.0
+    total_mass: float = 0.0
+    lift_ratio: float = 0.0
+    sink_speed: float = 0.0
+    n_steps: int = 0
+    timestep: float = 0.0
+    wall_time: float = 0.0
+    half_model: bool = False
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every array by name (for ``.npz``)."""
+        out = {}
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray):
+                out[name] = value
+            elif isinstance(value, dict):
+                out.update({f"energy_{k}": v for k, v in value.items()})
+            else:
+                out[name] = np.asarray(value)
+        return out
+
+
+def unloading_window_mean(time: FloatArray, phase: npt.NDArray[np.int8], attachment_above_skid: FloatArray) -> FloatArray:
+    """Mean ``attachment_above_skid`` over the last RESIDUAL_WINDOW of the unloading
+    (phase 1) samples [m], shape (3,): the settled shape of a dynamic unloading (NaN
+    without unloading samples)."""
+    unloading = phase == 1
+    if not unloading.any():
+        return np.full(attachment_above_skid.shape[1], np.nan)
+    window = unloading & (time >= time[unloading][-1] - RESIDUAL_WINDOW)
+    return attachment_above_skid[window].mean(axis=0)

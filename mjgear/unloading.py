@@ -1,0 +1,134 @@
+"""Residual deflections: the unloaded gear's shape, solved statically.
+
+After the impact the gear springs back elastically; lifted off at L = W it ends
+airborne, its tubes in their permanently bent shape (the reference drop's dynamic
+unloading measures it with the skids off the ground). That shape is the static
+equilibrium of the gear hanging from the fuselage under its own weight, with the hinges'
+permanent rotations θ_p and no ground contact:
+
+    minimize  Π(q) = ½ Σ k (q − θ_p)² + V_gravity(q)   subject to   r(q) = 0,
+
+with q the gear's joint coordinates (the fuselage held at its touchdown pose), k the
+joints' elastic stiffness and r the loop-closing welds' violation. Newton's method on
+the KKT system [[K, Jᵀ], [J, 0]] [Δq, λ] = [−∇Π, −r] (K the joints' stiffness, the
+welds exact, their Jacobian J and r from MuJoCo) converges in a few iterations. The
+hinge law is then evaluated at the solution: if the springback yields a hinge in
+reverse, θ_p is updated and the solve repeated until the plastic state is unchanged.
+
+The dynamic path it replaces (``DropCase(unloading="dynamic")``) agrees within 0.5 mm
+(tests/test_unloading.py).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+NEWTON_TOLERANCE = 1.0e-10
+"""Largest joint update [rad or m] and weld violation at convergence."""
+MAX_NEWTON_ITERATIONS = 30
+MAX_PLASTIC_PASSES = 10
+"""Re-solves when the springback yields a hinge in reverse."""
+PLASTIC_TOLERANCE = 1.0e-12
+"""Change of θ_p [rad] below which the plastic state counts as unchanged."""
+
+
+class UnloadingError(RuntimeError):
+    """The static solve of the unloaded gear did not converge."""
+
+
+def dof_stiffness(model: mujoco.MjModel) -> FloatArray:
+    """Elastic stiffness of every degree of freedom [N·m/rad or N/m] (0 for free joints and pins)."""
+    stiffness = np.zeros(model.nv)
+    one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+    for j in range(model.njnt):
+        if int(model.jnt_type[j]) in one_dof:
+            stiffness[model.jnt_dofadr[j]] = model.jnt_stiffness[j]
+    return stiffness
+
+
+def solve_unloaded(model: mujoco.MjModel, data: mujoco.MjData, controller, fixed_dofs: npt.NDArray[np.intp]) -> int:
+    """Bring ``data`` (its ``qpos``) to the unloaded equilibrium of the gear, in place.
+
+    ``controller`` is the run's :class:`~mjgear.controller.PlasticHingeController`; its
+    plastic state is advanced if the springback yields a hinge. ``fixed_dofs`` (the
+    fuselage's) are held. Returns the Newton iterations taken.
+
+    Raises
+    ------
+    UnloadingError
+        If Newton's method does not converge.
+    """
+    flags, jacobian = model.opt.disableflags, model.opt.jacobian
+    model.opt.disableflags = flags | mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    try:
+        data.qvel[:] = 0.0
+        data.qfrc_applied[:] = 0.0
+        data.xfrc_applied[:] = 0.0
+        free = np.setdiff1d(np.arange(model.nv), fixed_dofs)
+        stiffness = dof_stiffness(model)[free]
+        regularization = 1e-9 * float(stiffness.max())
+        state = controller.state
+        law = controller.law
+        dof_in, dof_out = controller._dof_in, controller._dof_out
+        iterations = 0
+        for _ in range(MAX_PLASTIC_PASSES):
+            torque = np.zeros(model.nv)
+            torque[dof_in] = law.bending_stiffness * state.plastic_rotation[0]
+            torque[dof_out] = law.bending_stiffness * state.plastic_rotation[1]
+            iterations += _newton(model, data, free, stiffness + regularization, torque)
+            if not controller.plastic:
+                return iterations  # an elastic run stays elastic
+            before = state.plastic_rotation.copy()
+            law.update(controller.bending_rotation(data), state)
+            if np.abs(state.plastic_rotation - before).max(initial=0.0) <= PLASTIC_TOLERANCE:
+                return iterations
+        raise UnloadingError(f"the unloaded gear kept yielding after {MAX_PLASTIC_PASSES} static solves.")
+    finally:
+        model.opt.disableflags, model.opt.jacobian = flags, jacobian
+
+
+def _newton(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.intp], stiffness: FloatArray,
+            torque: FloatArray) -> int:
+    """Newton iterations on the KKT system of the module docstring, in place; their count."""
+    step = np.zeros(model.nv)
+    n = free.size
+    for iteration in range(1, MAX_NEWTON_ITERATIONS + 1):
+        mujoco.mj_forward(model, data)
+        ne = data.ne
+        force = (data.qfrc_passive + torque - data.qfrc_bias)[free]  # −∇Π (qvel = 0: bias = gravity)
+        jac = data.efc_J.reshape(data.nefc, model.nv)[:ne][:, free]
+        violation = data.efc_pos[:ne]
+        kkt = np.zeros((n + ne, n + ne))
+        kkt[np.arange(n), np.arange(n)] = stiffness
+        kkt[:n, n:] = jac.T
+        kkt[n:, :n] = jac
+        solution = np.linalg.solve(kkt, np.concatenate([force, -violation]))
+        step[:] = 0.0
+        step[free] = solution[:n]
+        mujoco.mj_integratePos(model, data.qpos, step, 1.0)
+        if np.abs(step).max() < NEWTON_TOLERANCE and np.abs(violation).max(initial=0.0) < NEWTON_TOLERANCE:
+            mujoco.mj_forward(model, data)
+            return iteration
+    raise UnloadingError(f"the static solve of the unloaded gear did not converge in {MAX_NEWTON_ITERATIONS} "
+                         f"Newton iterations (last update {np.abs(step).max():.3g}).")
+
+
+def settled_attachment_above_skid(model: mujoco.MjModel, data: mujoco.MjData, controller, sensors,
+                                  touchdown_fuselage_qpos: FloatArray) -> FloatArray:
+    """Attachment heights above the skids of the unloaded gear [m], shape (3,).
+
+    Solved on a copy of ``data`` with the fuselage put back to its touchdown pose
+    (``touchdown_fuselage_qpos`` at ``sensors.fuselage_qpos``), so that the residual
+    deflection is measured in the frame the deflections are (the controller's plastic
+    state is advanced by any reverse yielding).
+    """
+    scratch = mujoco.MjData(model)
+    scratch.qpos[:] = data.qpos
+    scratch.qpos[sensors.fuselage_qpos] = touchdown_fuselage_qpos
+    solve_unloaded(model, scratch, controller, sensors.fuselage_dof)
+    return sensors.attachment_above_skid(scratch)

@@ -1,0 +1,62 @@
+"""The drop is a smooth function of the design (issue #12).
+
+Before: a 1e-9 change of the tread moved the load factor by 0.26 %, and the optimizer's
+noise probe (steps of 0.2 % of the box) measured σ = 0.02–0.35 % of it. Two causes, both
+removed: the touchdown (each skid segment, level within round-off, made its first contact
+on the first or the second step: the gear now starts half a step of travel above the
+ground) and MuJoCo's skid friction (stick–slip events falling on one step or the next: the
+friction is now the callback's continuous law, mjgear.friction). Measured now: a 1e-6
+change of any of the paper's 18 variables moves the load factor by ≤ 1e-6 relative and the
+max strain by ≤ 2e-6 (linear response); the probe's σ is 0.000 % of the load factor.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import mjgear
+from mjgear.design import PARAMETER_TABLE, paper_design_variables
+from mjgear.optimize import NOISE_OFFSETS, NOISE_SPACING
+from mjgear.problem import load_problem
+from mjgear.io import resource_path
+
+
+def _nudged(design: mjgear.GearDesign, name: str, relative: float) -> mjgear.GearDesign:
+    value = getattr(design, name)
+    up = value * (1.0 + relative)
+    return dataclasses.replace(design, **{name: up if up <= PARAMETER_TABLE[name].high else value * (1.0 - relative)})
+
+
+@pytest.mark.slow
+def test_a_1e6_change_of_any_paper_variable_moves_the_drop_by_less_than_the_bars(reference_drop):
+    # issue bars: load factor ≤ 0.01 %, max strain ≤ 0.05 %
+    base = reference_drop.metrics
+    worst = {}
+    for name in paper_design_variables():
+        m = mjgear.drop(_nudged(reference_drop.design, name, 1e-6)).metrics
+        worst[name] = (abs(m.load_factor / base.load_factor - 1.0), abs(m.max_strain / base.max_strain - 1.0))
+    assert max(w[0] for w in worst.values()) <= 1e-4, worst
+    assert max(w[1] for w in worst.values()) <= 5e-4, worst
+
+
+@pytest.mark.slow
+def test_the_optimizers_noise_probe_sees_no_noise():
+    # the probe of mjgear.optimize._measure_noise, at task 1's start along two random
+    # directions: the scatter of the load factor about a parabola through the five drops
+    # (issue bar σ ≤ 0.05 % of the load factor)
+    problem = load_problem(resource_path("data", "problems", "task1-2025kg-n_min.toml"))
+    case = problem.cases[0]
+    u0 = problem.to_unit(problem.x0)
+    offsets = np.array((0,) + NOISE_OFFSETS, dtype=float) * NOISE_SPACING
+    for seed in (0, 1):
+        direction = np.random.default_rng(seed).normal(size=problem.dimension)
+        direction /= np.linalg.norm(direction)
+        values = np.array([mjgear.drop(problem.design(problem.from_unit(np.clip(u0 + t * direction, 0.0, 1.0))), case,
+                                       settings=problem.settings).metrics.load_factor for t in offsets])
+        residual = values - np.polyval(np.polyfit(offsets, values, 2), offsets)
+        sigma = float(np.sqrt(np.sum(residual**2) / (len(offsets) - 3)))
+        assert sigma <= 5e-4 * values[0], (seed, values)
+        assert np.ptp(values) > 100 * sigma  # the probe did see the design change
