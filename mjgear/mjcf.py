@@ -37,10 +37,18 @@ SCENES: dict[str, str] = {
     "pushover": "quasi-static pushover: a driver body slides the support(s) down, leg ends or skids on the ground",
 }
 MAX_TIMESTEP = 1.0e-4
-"""Upper bound of the default time step [s]. The step is β, half the 2β stability limit of
-stiffness-proportional damping (physics-references.md); for the reference gear β = 74 µs.
-Measured on the reference drop: halving this step changes the load factor, deflections and
-max strain by < 2 % (tests/test_drop.py)."""
+"""Upper bound of the default time step of pushovers and standalone members [s]; their step
+is β, half the 2β stability limit of stiffness-proportional damping (physics-references.md)."""
+DROP_STEP_FACTOR = 1.5
+"""A drop's default step is this many β (the stability limit is 2β; β = 74 µs on the
+reference gear, so 110 µs). Since the drop is smooth (issue #12: touchdown half a step above
+the ground, the callback's friction) the step no longer sets its accuracy: against β/2,
+1.5β moves the load factor, deflections and max strain by ≤ 0.12 %, ≤ 0.23 %, ≤ 0.17 % (the
+reference drop and roll 5°), 1.9β by ≤ 0.5 %; at β they moved by ≤ 0.1 %. Before, 1.5β
+moved the max strain by 2.8 %."""
+DROP_MAX_TIMESTEP = 1.5e-4
+"""Upper bound of a drop's default step [s] (the ground contact's time constant,
+CONTACT_SOLREF, is then 27 steps)."""
 CONTACT_SOLREF = (0.004, 1.0)
 """Ground contact time constant [s] and damping ratio."""
 CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
@@ -221,12 +229,13 @@ def damping_coefficient(damping_ratio: float, omega: float) -> float:
     return 2.0 * damping_ratio / omega
 
 
-def default_timestep(beta: float, max_timestep: float = MAX_TIMESTEP) -> float:
-    """Time step from the model [s]: half the ≈2β stability limit of stiffness-proportional
-    damping under implicitfast (physics-references.md), at most ``max_timestep``."""
+def default_timestep(beta: float, max_timestep: float = MAX_TIMESTEP, factor: float = 1.0) -> float:
+    """Time step from the model [s]: ``factor`` β, against the ≈2β stability limit of
+    stiffness-proportional damping under implicitfast (physics-references.md), at most
+    ``max_timestep``."""
     if beta <= 0.0:
         return 1.0e-5
-    return min(max_timestep, beta)
+    return min(max_timestep, factor * beta)
 
 
 # --------------------------------------------------------------------------- chains
@@ -483,7 +492,7 @@ def gear_model(
     skids: bool = True,
     dampers: bool = True,
     timestep: float | None = None,
-    max_timestep: float = MAX_TIMESTEP,
+    max_timestep: float | None = None,
     damping_ratio: float | None = None,
     symmetric: bool = False,
     cone: str | None = None,
@@ -508,8 +517,9 @@ def gear_model(
         Include the rear dampers (drop scene).
     timestep : float, optional
         Override the time step chosen from the model [s].
-    max_timestep : float
-        Upper bound of the chosen time step [s].
+    max_timestep : float, optional
+        Upper bound of the chosen time step [s] (default DROP_MAX_TIMESTEP for drops,
+        MAX_TIMESTEP otherwise).
     damping_ratio : float, optional
         Override the design's structural damping ratio [-] (pushovers use more: it
         does not change a quasi-static curve and lets the step grow).
@@ -550,7 +560,12 @@ def gear_model(
     reference = discs[f"{members[0]}_L"]
     zeta = design.structural_damping_ratio if damping_ratio is None else damping_ratio
     beta = damping_coefficient(zeta, first_mode_frequency(reference))
-    dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
+    if timestep is not None:
+        dt = timestep
+    elif scene == "drop":
+        dt = default_timestep(beta, DROP_MAX_TIMESTEP if max_timestep is None else max_timestep, DROP_STEP_FACTOR)
+    else:
+        dt = default_timestep(beta, MAX_TIMESTEP if max_timestep is None else max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
     condim = _condim(friction, settings.friction_model)
     shoe_contact = f' contype="1" conaffinity="0" condim="{condim}"'

@@ -27,9 +27,9 @@ import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
 
-NEWTON_TOLERANCE = 1.0e-10
+NEWTON_TOLERANCE = 1.0e-9
 """Largest joint update [rad or m] and weld violation at convergence."""
-MAX_NEWTON_ITERATIONS = 30
+MAX_NEWTON_ITERATIONS = 100
 MAX_PLASTIC_PASSES = 10
 """Re-solves when the springback yields a hinge in reverse."""
 PLASTIC_TOLERANCE = 1.0e-12

@@ -44,7 +44,7 @@ def main() -> None:
     commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
     for name, spec in CASES.items():
         design = dataclasses.replace(reference, mass=spec["mass"])
-        beta_step = gear_model(design).timestep
+        beta_step = gear_model(design).damping_coefficient  # β (the default step is 1.5 β)
         case = mjgear.DropCase(pitch=spec.get("pitch", 0.0), roll=spec.get("roll", 0.0), timestep=0.5 * beta_step)
         result = mjgear.drop(design, case)
         out[name] = {"mass": spec["mass"], "case": case.to_dict(), "metrics": result.metrics.to_dict(),
