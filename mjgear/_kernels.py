@@ -152,12 +152,81 @@ def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_
 
 
 @numba.njit(cache=True, nogil=True)
-def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, power,
-                    with_friction, n_contacts, efc_force, efc_address, slots, normal) -> None:  # pragma: no cover - compiled
-    """After a drop's step: the step's powers (:func:`step_work`) and, for the friction
-    law, the normal force of every contact of the step, by slot."""
+def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, works, h, lift,
+                    vz_dof, with_friction, n_contacts, efc_force, efc_address, slots, normal) -> None:  # pragma: no cover - compiled
+    """After a drop's step: v_mid and the work of the step's forces added to ``works``
+    (damper, structural damping, contact incl. friction and the welds, constraint, lift;
+    the welds' split is the caller's: :meth:`mjgear.simulate.EnergyLedger.add_step`) and,
+    for the friction law, the normal force of every contact of the step, by slot."""
+    power = np.empty(4)
     step_work(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, power)
+    works[0] -= h * power[2]
+    works[1] += h * power[0]
+    works[2] -= h * (power[1] + power[3])
+    works[4] += h * lift * v_mid[vz_dof]
     if with_friction:
         normal[:] = 0.0
         for i in range(n_contacts):
             normal[slots[i]] = efc_force[efc_address[i]]
+
+
+@numba.njit(cache=True, nogil=True)
+def ground_forces(geom_pairs, dist, efc_address, frame, efc_force, side_of_geom, half):  # pragma: no cover - compiled
+    """Vertical ground force on the left and right skids [N] and the deepest penetration
+    [m] from frictionless (condim 1) contacts: each one's normal force times its normal's
+    z component (see :class:`mjgear.simulate.DropSensors`)."""
+    left = right = 0.0
+    deepest = 0.0
+    for i in range(geom_pairs.shape[0]):
+        g = geom_pairs[i, 1] if side_of_geom[geom_pairs[i, 0]] == 0 else geom_pairs[i, 0]
+        fz = abs(efc_force[efc_address[i]] * frame[i, 2])
+        if side_of_geom[g] > 0:
+            left += fz
+        else:
+            right += fz
+        if dist[i] < deepest:
+            deepest = dist[i]
+    if half:
+        right = left
+    return left, right, -deepest
+
+
+@numba.njit(cache=True, nogil=True)
+def record_sample(row, scalars, sites, dampers, qpos_out, plastic_out, equivalent_out, time, phase, left, right,
+                  penetration, fuselage, vz_dof, qpos, qvel, xipos, xquat, xfrc_applied, roots, root_mass,
+                  subtree_linvel, body_mass, gravity, kinetic0, potential0, kinetic, ledger, site_ids, site_xpos,
+                  damper_force, damper_tendons, ten_velocity, plastic_rotation, equivalent_rotation):  # pragma: no cover - compiled
+    """One sample of :class:`mjgear.simulate.Recorder` into row ``row`` of its arrays
+    (columns: Recorder.SCALARS; ``ledger`` = damper, structural, contact, constraint, lift
+    work so far)."""
+    potential = 0.0
+    for b in range(body_mass.shape[0]):
+        potential += body_mass[b] * xipos[b, 2]
+    potential *= gravity
+    momentum = 0.0
+    for k in range(roots.shape[0]):
+        momentum += root_mass[k] * subtree_linvel[roots[k], 2]
+    s = scalars[row]
+    s[0] = time
+    s[1] = phase
+    s[2] = left
+    s[3] = right
+    s[4] = penetration
+    s[5] = xipos[fuselage, 2]
+    s[6] = qvel[vz_dof]
+    for a in range(4):
+        s[7 + a] = xquat[fuselage, a]
+    s[11] = xfrc_applied[fuselage, 2]
+    s[12] = momentum
+    s[13] = kinetic0 + (potential0 - potential) + ledger[4]  # the input: ½ m v0² + gravity's and lift's work
+    s[14] = kinetic
+    for a in range(4):
+        s[15 + a] = ledger[a]
+    for k in range(site_ids.shape[0]):
+        sites[row, k] = site_xpos[site_ids[k], 2]
+    for k in range(damper_tendons.shape[0]):
+        dampers[row, 0, k] = damper_force[k]
+        dampers[row, 1, k] = ten_velocity[damper_tendons[k]]
+    qpos_out[row] = qpos
+    plastic_out[row] = plastic_rotation
+    equivalent_out[row] = equivalent_rotation

@@ -39,16 +39,18 @@ SCENES: dict[str, str] = {
 MAX_TIMESTEP = 1.0e-4
 """Upper bound of the default time step of pushovers and standalone members [s]; their step
 is β, half the 2β stability limit of stiffness-proportional damping (physics-references.md)."""
-DROP_STEP_FACTOR = 1.5
+DROP_STEP_FACTOR = 1.0
 """A drop's default step is this many β (the stability limit is 2β; β = 74 µs on the
-reference gear, so 110 µs). Since the drop is smooth (issue #12: touchdown half a step above
-the ground, the callback's friction) the step no longer sets its accuracy: against β/2,
-1.5β moves the load factor, deflections and max strain by ≤ 0.12 %, ≤ 0.23 %, ≤ 0.17 % (the
-reference drop and roll 5°), 1.9β by ≤ 0.5 %; at β they moved by ≤ 0.1 %. Before, 1.5β
-moved the max strain by 2.8 %."""
-DROP_MAX_TIMESTEP = 1.5e-4
-"""Upper bound of a drop's default step [s] (the ground contact's time constant,
-CONTACT_SOLREF, is then 27 steps)."""
+reference gear). Since the drop is smooth (issue #12: touchdown half a step above the
+ground, the callback's friction) the step barely sets its accuracy: against β/2, β moves
+the load factor, deflections and max strain by ≤ 0.03 %, ≤ 0.08 %, ≤ 0.09 %, and 1.5β by
+≤ 0.12 %, ≤ 0.23 %, ≤ 0.17 % (the reference drop and roll 5°; before, 1.5β moved the max
+strain by 2.8 %). 1.5β is not the default: with elements half as long, the welds between
+the lightest segments (the forward centre's carrier, at a weld time constant of two steps)
+pumped energy in and the drop failed; four steps cured it at 1.5β but moved the reference
+drop's deflections by 0.6 % and its residual by 0.47 mm."""
+DROP_MAX_TIMESTEP = 1.0e-4
+"""Upper bound of a drop's default step [s]."""
 CONTACT_SOLREF = (0.004, 1.0)
 """Ground contact time constant [s] and damping ratio."""
 CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)

@@ -106,6 +106,9 @@ class DropSensors:
         self.spring_qpos = model.jnt_qposadr[other].astype(np.intp)
         self.spring_stiffness = model.jnt_stiffness[other].copy()
         self._force = np.zeros(6)
+        # MuJoCo's contacts are frictionless (the callback's friction law, or none)
+        self.frictionless_contacts = bool((model.geom_condim[model.geom_contype > 0] == 1).all()) and \
+            bool((model.geom_condim[model.geom_conaffinity > 0] == 1).all())
 
     def ground_forces(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, float, float]:
         """World-z ground force on the left and right skid [N] and the deepest penetration [m]."""
@@ -114,12 +117,13 @@ class DropSensors:
             return 0.0, 0.0, 0.0
         contact = data.contact
         geoms = contact.geom
-        side = self.side_of_geom[np.where(self.side_of_geom[geoms[:, 0]] == 0, geoms[:, 1], geoms[:, 0])]
-        deepest = float(contact.dist.min())
-        if (contact.dim == 1).all():
+        if self.frictionless_contacts:
             # frictionless rows (the callback's friction is horizontal): the normal force
-            fz = np.abs(data.efc_force[contact.efc_address] * contact.frame[:, 2])
+            return _kernels.ground_forces(geoms, contact.dist, contact.efc_address, contact.frame, data.efc_force,
+                                          self.side_of_geom, self.half)
         else:
+            side = self.side_of_geom[np.where(self.side_of_geom[geoms[:, 0]] == 0, geoms[:, 1], geoms[:, 0])]
+            deepest = float(contact.dist.min())
             fz = np.empty(n)
             buffer = self._force
             for i in range(n):
@@ -233,11 +237,16 @@ class EnergyLedger:
         self.friction = friction  # the callback's ground friction (its Jᵀ F of the step), or None
         self.kinetic0 = float(data.energy[1])
         self.potential0 = self.potential(data)
-        self.damper = self.structural = self.contact = self.constraint = self.lift = 0.0
+        self.works = np.zeros(5)  # damper, structural damping, contact, constraint, lift work so far [J]
         self._v_mid = np.empty(model.nv)
-        self._power = np.zeros(4)
         self._no_friction = np.zeros(model.nv)
         self._row_velocity = np.empty(0)
+
+    damper = property(lambda self: float(self.works[0]), doc="Work done on the dampers so far [J].")
+    structural = property(lambda self: float(self.works[1]), doc="Work of the structural damping so far [J].")
+    contact = property(lambda self: float(self.works[2]), doc="Work done on the ground contacts so far [J].")
+    constraint = property(lambda self: float(self.works[3]), doc="Work done on the welds so far [J].")
+    lift = property(lambda self: float(self.works[4]), doc="Work of the lift so far [J].")
 
     def potential(self, data: mujoco.MjData) -> float:
         """Gravity potential of all bodies [J]."""
@@ -249,35 +258,35 @@ class EnergyLedger:
 
     def add_step(self, model: mujoco.MjModel, data: mujoco.MjData, qvel_before: FloatArray) -> None:
         """Book the work of the step just taken from velocity ``qvel_before`` to ``data.qvel``
-        (and hand the step's normal forces to the friction law, in the same compiled call)."""
-        v_mid, power = self._v_mid, self._power
+        (and hand the step's normal forces to the friction law, in the same compiled call).
+
+        Constraint work: all rows f·(J v_mid) = qfrc_constraint·v_mid; the welds' rows (the
+        equality rows, MuJoCo's first data.ne) apart: ideally none, a soft weld stores and
+        loses a little; the rest is the ground contacts' (normal), to which the callback's
+        friction adds its own (Jᵀ F·v_mid).
+        """
+        v_mid, works = self._v_mid, self.works
         friction = self.friction
+        h = model.opt.timestep
+        lift = float(data.xfrc_applied[self.fuselage, 2])
         if friction is None:
             _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
-                                     self._no_friction, v_mid, power, False, 0, _EMPTY, _NO_INDEX, _NO_INDEX, _EMPTY)
+                                     self._no_friction, v_mid, works, h, lift, self.vz_dof, False, 0, _EMPTY,
+                                     _NO_INDEX, _NO_INDEX, _EMPTY)
         else:
             n = friction._n
             efc = data.contact.efc_address if n else _NO_INDEX
             _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
-                                     friction.qfrc, v_mid, power, True, n, data.efc_force, efc, friction._slots,
-                                     friction.normal)
-        h = model.opt.timestep
-        self.structural += h * power[0]
-        # constraint work: all rows f·(J v_mid) = qfrc_constraint·v_mid; the welds' rows (the
-        # equality rows, MuJoCo's first data.ne) apart: ideally none, a soft weld stores and
-        # loses a little; the rest is the ground contacts' (normal), to which the callback's
-        # friction adds its own
-        welds = 0.0
+                                     friction.qfrc, v_mid, works, h, lift, self.vz_dof, True, n, data.efc_force, efc,
+                                     friction._slots, friction.normal)
         ne = data.ne
         if ne:
             if self._row_velocity.size != data.nefc:
                 self._row_velocity = np.empty(data.nefc)
             mujoco.mj_mulJacVec(model, data, self._row_velocity, v_mid)
-            welds = float(data.efc_force[:ne] @ self._row_velocity[:ne])
-        self.contact -= h * (power[1] - welds + power[3])
-        self.constraint -= h * welds
-        self.damper -= h * power[2]
-        self.lift += h * float(data.xfrc_applied[self.fuselage, 2]) * float(v_mid[self.vz_dof])
+            welds = h * float(data.efc_force[:ne] @ self._row_velocity[:ne])
+            works[2] += welds  # the contacts' share is the total less the welds'
+            works[3] -= welds
 
 
 # =========================================================================== recording
@@ -316,18 +325,15 @@ class Recorder:
         s, c, i, a = self.sensors, self.controller, self.n, self.arrays
         fl, fr, pen = s.ground_forces(model, data)
         mujoco.mj_subtreeVel(model, data)  # from cvel, which is still that of state n
-        quat = data.xquat[s.fuselage]
-        momentum = float(s.root_mass @ data.subtree_linvel[s.roots, 2])  # every tree: fuselage and carriers
-        a["scalars"][i] = (data.time - model.opt.timestep, phase, fl, fr, pen, data.xipos[s.fuselage, 2],
-                           qvel[s.vz_dof], quat[0], quat[1], quat[2], quat[3], data.xfrc_applied[s.fuselage, 2],
-                           momentum, ledger.input(data),
-                           data.energy[1], ledger.damper, ledger.structural, ledger.contact, ledger.constraint)
-        a["sites"][i] = data.site_xpos[self._sites, 2]
-        a["dampers"][i, 0] = c.damper_force
-        a["dampers"][i, 1] = data.ten_velocity[c.damper_tendons]
-        a["qpos"][i] = qpos
-        a["plastic_rotation"][i] = c.state.plastic_rotation
-        a["equivalent_rotation"][i] = c.state.equivalent_rotation
+        state = c.state
+        _kernels.record_sample(
+            i, a["scalars"], a["sites"], a["dampers"], a["qpos"], a["plastic_rotation"], a["equivalent_rotation"],
+            data.time - model.opt.timestep, float(phase), fl, fr, pen, s.fuselage, s.vz_dof, qpos, qvel, data.xipos,
+            data.xquat, data.xfrc_applied, s.roots, s.root_mass, data.subtree_linvel, ledger.body_mass,
+            STANDARD_GRAVITY, ledger.kinetic0, ledger.potential0, float(data.energy[1]), ledger.works, self._sites,
+            data.site_xpos, c.damper_force, c.damper_tendons, data.ten_velocity, state.plastic_rotation,
+            state.equivalent_rotation,
+        )
         self.n += 1
 
     def last(self, name: str) -> float:

@@ -25,18 +25,23 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from mjgear.errors import SimulationError
+
 FloatArray = npt.NDArray[np.float64]
 
 NEWTON_TOLERANCE = 1.0e-9
 """Largest joint update [rad or m] and weld violation at convergence."""
-MAX_NEWTON_ITERATIONS = 100
+ACCEPT_TOLERANCE = 1.0e-6
+"""If the updates stall above NEWTON_TOLERANCE (round-off of the welds' violation: a task-1
+design stalled at 1e-8), a solution whose last update is below this is accepted [rad or m]."""
+MAX_NEWTON_ITERATIONS = 60
 MAX_PLASTIC_PASSES = 10
 """Re-solves when the springback yields a hinge in reverse."""
 PLASTIC_TOLERANCE = 1.0e-12
 """Change of θ_p [rad] below which the plastic state counts as unchanged."""
 
 
-class UnloadingError(RuntimeError):
+class UnloadingError(SimulationError):
     """The static solve of the unloaded gear did not converge."""
 
 
@@ -114,6 +119,9 @@ def _newton(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.int
         if np.abs(step).max() < NEWTON_TOLERANCE and np.abs(violation).max(initial=0.0) < NEWTON_TOLERANCE:
             mujoco.mj_forward(model, data)
             return iteration
+    if np.abs(step).max() < ACCEPT_TOLERANCE and np.abs(violation).max(initial=0.0) < ACCEPT_TOLERANCE:
+        mujoco.mj_forward(model, data)
+        return MAX_NEWTON_ITERATIONS
     raise UnloadingError(f"the static solve of the unloaded gear did not converge in {MAX_NEWTON_ITERATIONS} "
                          f"Newton iterations (last update {np.abs(step).max():.3g}).")
 

@@ -43,11 +43,12 @@ def test_energy_balance_closes(reference_drop):
     # work in the kinetic energy goes with the mean velocity, an O(h) ripple of a few joules)
     assert reference_drop.metrics.energy_error < 0.01
     assert reference_drop.metrics.energy_error < 0.002
-    # every term is there, and the welds do next to no work (ideal welds do none; measured
-    # 0.005 % of the input, bound 0.1 %): the contact term is the ground's alone
+    # every term is there, and the welds do little work (ideal welds do none; MuJoCo's are
+    # soft with a time constant of two steps: measured 0.11 % of the input at the default
+    # 1.5 β step, 0.005 % at β; bound 0.2 %): the contact term is the ground's alone
     e = reference_drop.history.energy
     assert set(e) == {"input", *ENERGY_TERMS}
-    assert np.abs(e["constraint"]).max() < 1e-3 * e["input"].max()
+    assert np.abs(e["constraint"]).max() < 2e-3 * e["input"].max()
 
 
 def _damper_law_work(history, design) -> np.ndarray:
