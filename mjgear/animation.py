@@ -9,6 +9,8 @@ load-factor trace with a moving time marker.
 
 from __future__ import annotations
 
+import dataclasses
+
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -88,10 +90,23 @@ def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto
     return data, used
 
 
+def whole_gear(result: DropResult) -> DropResult:
+    """``result`` on the full model: a drop that ran on the half model by symmetry is run
+    again with ``symmetry="full"`` (the same answer within 0.05 %, tests/test_drop.py), so that
+    pictures show both halves of the gear."""
+    if not result.history.half_model:
+        return result
+    from mjgear.landing import drop
+
+    return drop(result.design, dataclasses.replace(result.case, symmetry="full"))
+
+
 def animate(result: DropResult, path: str | Path, *, n_frames: int = 90, fps: float = 15.0,
             renderer: str = "auto") -> AnimationInfo:
-    """Write the animation of a drop to ``path`` (.gif, or .mp4 where ffmpeg exists)."""
+    """Write the animation of a drop to ``path`` (.gif, or .mp4 where ffmpeg exists); a
+    half-model drop is animated from its full-model run (:func:`whole_gear`)."""
     start = time.perf_counter()
+    result = whole_gear(result)
     indices = _frame_indices(result, n_frames)
     data, used = frame_data(result, indices, renderer=renderer)
     written = plots.write_animation(data, path, fps=fps, max_strain=float(result.history.strain.max()))
@@ -99,7 +114,9 @@ def animate(result: DropResult, path: str | Path, *, n_frames: int = 90, fps: fl
 
 
 def peak_load_still(result: DropResult, path: str | Path, *, renderer: str = "auto") -> Path:
-    """A still of the gear at the instant of peak load (front and side views, strain colours)."""
+    """A still of the gear at the instant of peak load (front and side views, strain colours;
+    a half-model drop from its full-model run, :func:`whole_gear`)."""
+    result = whole_gear(result)
     force = filtered_ground_force(result.history)
     impact = result.history.phase == 0
     peak = int(np.argmax(np.where(impact, force, -np.inf)))

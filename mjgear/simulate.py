@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -19,7 +20,7 @@ import numpy.typing as npt
 from mjgear import _kernels
 from mjgear.cases import DropCase
 from mjgear.controller import DropController, control_callback, hinge_strain
-from mjgear.errors import SimulationError
+from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError
 from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window_mean
 from mjgear.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
 from mjgear.units import STANDARD_GRAVITY
@@ -54,6 +55,11 @@ ENERGY_ERROR_LIMIT = 0.10
 UNSTABLE_WARNINGS = ((mujoco.mjtWarning.mjWARN_BADQPOS, "positions"), (mujoco.mjtWarning.mjWARN_BADQVEL, "velocities"),
                      (mujoco.mjtWarning.mjWARN_BADQACC, "accelerations"))
 """MuJoCo's warnings of a diverged step (after which it resets the data)."""
+WELD_PUMPING_LIMIT = 0.05
+"""A run that loses its energy balance while the welds have put more than this fraction of
+the input in failed numerically (WeldInstabilityError), not physically."""
+WELD_RETRY_FACTORS = (1.0, 0.5, 0.25)
+"""Steps (fractions of the default) at which a drop whose welds went unstable is run again."""
 CHECK_INTERVAL = 5.0e-3
 """The run is checked for divergence (finite state, MuJoCo's warnings, energy balance)
 this often [s]."""
@@ -455,14 +461,21 @@ class DropRun:
         for warning, what in UNSTABLE_WARNINGS:
             if data.warning[warning].number:
                 # MuJoCo has reset the state: the rest of the run would be a new drop
-                raise SimulationError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): MuJoCo reports "
-                                      f"unstable {what} and reset the state.")
+                raise NumericalInstabilityError(f"drop diverged at step {self.step}: MuJoCo reports unstable {what} "
+                                                "and reset the state.")
         i = recorder.n - 1
         a = recorder.arrays
         elastic, plastic = recorder.hinge_energies(a["qpos"][i], a["plastic_rotation"][i], a["equivalent_rotation"][i])
         e_in = recorder.last("e_input")
         e_out = float(elastic + plastic) + sum(recorder.last(f"e_{t}") for t in ENERGY_TERMS if t not in ("elastic", "plastic"))
         if e_in > 0 and abs(e_in - e_out) > ENERGY_ERROR_LIMIT * e_in:
+            welds = recorder.last("e_constraint") * self.sensors.mirror
+            if welds < -WELD_PUMPING_LIMIT * e_in * self.sensors.mirror:
+                raise WeldInstabilityError(
+                    f"drop lost its energy balance at t = {data.time:.6g} s (step {self.step}): the loop-closing "
+                    f"welds put {-welds:.4g} J in ({-welds / (e_in * self.sensors.mirror):.0%} of the input; "
+                    "MuJoCo's soft welds between light segments are unstable at this step)."
+                )
             raise SimulationError(
                 f"drop lost its energy balance at t = {data.time:.6g} s (step {self.step}): error "
                 f"{abs(e_in - e_out) / e_in:.1%} of the input, beyond {ENERGY_ERROR_LIMIT:.0%}."
@@ -557,6 +570,11 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     """Simulate a drop of ``design`` with the model ``generated`` (scene "drop"; the half
     model when ``generated.symmetric``).
 
+    A run that diverges numerically (NumericalInstabilityError: the loop-closing welds pump
+    energy in, MuJoCo's soft welds between the lightest segments being unstable at a time
+    constant of two steps, or MuJoCo reports unstable accelerations) is run again at half
+    and then a quarter of the step (WELD_RETRY_FACTORS): the history says which step ran.
+
     Raises
     ------
     SimulationError
@@ -564,6 +582,18 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         ENERGY_ERROR_LIMIT, with the time and what happened.
     """
     wall_start = time.perf_counter()
+    step = case.timestep if case.timestep is not None else generated.timestep
+    failure: NumericalInstabilityError | None = None
+    for factor in WELD_RETRY_FACTORS:
+        try:
+            return _run_drop_once(design, replace(case, timestep=step * factor), generated, wall_start)
+        except NumericalInstabilityError as error:
+            failure = error
+    raise SimulationError(f"{failure} It did so at {', '.join(f'{f:g}' for f in WELD_RETRY_FACTORS)} times the step "
+                          f"of {step:.3g} s.") from failure
+
+
+def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start: float) -> DropHistory:
     model = _compile(generated, case)
     data = mujoco.MjData(model)
     controller = start_drop(model, data, generated, design, case)
@@ -576,6 +606,8 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
         if case.unload and case.unloading == "dynamic":
             model_weight = float(model.body_mass[run.sensors.fuselage]) * STANDARD_GRAVITY
             settled = _unload_dynamic(run, case.lift_ratio * model_weight, model_weight)
+    if run.recorder.n:
+        run.check()  # the last samples too: a run may end between two checks
     if case.unload and case.unloading == "static":
         settled = settled_attachment_above_skid(model, data, controller, run.sensors, touchdown)
     return run.recorder.history(generated, model, weight=weight, case=case, settled=settled, n_steps=run.step,

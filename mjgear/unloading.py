@@ -34,7 +34,11 @@ NEWTON_TOLERANCE = 1.0e-9
 ACCEPT_TOLERANCE = 1.0e-6
 """If the updates stall above NEWTON_TOLERANCE (round-off of the welds' violation: a task-1
 design stalled at 1e-8), a solution whose last update is below this is accepted [rad or m]."""
-MAX_NEWTON_ITERATIONS = 60
+MAX_NEWTON_ITERATIONS = 40
+GAUSS_NEWTON_ITERATIONS = 12
+"""Steps with the joints' stiffness alone before the full tangent is used."""
+TANGENT_PERTURBATION = 1.0e-7
+"""Forward-difference step of the full tangent [rad or m]."""
 MAX_PLASTIC_PASSES = 10
 """Re-solves when the springback yields a hinge in reverse."""
 PLASTIC_TOLERANCE = 1.0e-12
@@ -97,22 +101,57 @@ def solve_unloaded(model: mujoco.MjModel, data: mujoco.MjData, controller, fixed
         model.opt.disableflags, model.opt.jacobian = flags, jacobian
 
 
+def _equilibrium(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.intp], torque: FloatArray):
+    """−∇Π on the free dofs, the welds' Jacobian and violation at ``data.qpos``."""
+    mujoco.mj_forward(model, data)
+    ne = data.ne
+    force = (data.qfrc_passive + torque - data.qfrc_bias)[free]  # −∇Π (qvel = 0: bias = gravity)
+    jac = data.efc_J.reshape(data.nefc, model.nv)[:ne][:, free].copy()
+    return force, jac, data.efc_pos[:ne].copy()
+
+
+def _tangent(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.intp], torque: FloatArray,
+             multipliers: FloatArray) -> FloatArray:
+    """T = −∂(−∇Π − Jᵀλ)/∂q at fixed λ by forward differences: the springs' stiffness with the
+    geometric terms of gravity and of the welds' forces (which the Gauss–Newton steps leave
+    out: with a self-stressed loop they slowed them to a crawl)."""
+    base = data.qpos.copy()
+    force, jac, _ = _equilibrium(model, data, free, torque)
+    g0 = force - jac.T @ multipliers
+    tangent = np.empty((free.size, free.size))
+    step = np.zeros(model.nv)
+    for k, dof in enumerate(free):
+        step[:] = 0.0
+        step[dof] = TANGENT_PERTURBATION
+        data.qpos[:] = base
+        mujoco.mj_integratePos(model, data.qpos, step, 1.0)
+        force, jac, _ = _equilibrium(model, data, free, torque)
+        tangent[:, k] = -(force - jac.T @ multipliers - g0) / TANGENT_PERTURBATION
+    data.qpos[:] = base
+    return 0.5 * (tangent + tangent.T)
+
+
 def _newton(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.intp], stiffness: FloatArray,
             torque: FloatArray) -> int:
-    """Newton iterations on the KKT system of the module docstring, in place; their count."""
+    """Newton iterations on the KKT system of the module docstring, in place; their count.
+    The first GAUSS_NEWTON_ITERATIONS take the joints' stiffness K for the Hessian; if they
+    have not converged, the rest take the full tangent (:func:`_tangent`)."""
     step = np.zeros(model.nv)
     n = free.size
+    multipliers = None
     for iteration in range(1, MAX_NEWTON_ITERATIONS + 1):
-        mujoco.mj_forward(model, data)
-        ne = data.ne
-        force = (data.qfrc_passive + torque - data.qfrc_bias)[free]  # −∇Π (qvel = 0: bias = gravity)
-        jac = data.efc_J.reshape(data.nefc, model.nv)[:ne][:, free]
-        violation = data.efc_pos[:ne]
+        if iteration > GAUSS_NEWTON_ITERATIONS and multipliers is not None:
+            hessian = _tangent(model, data, free, torque, multipliers)
+        else:
+            hessian = np.diag(stiffness)
+        force, jac, violation = _equilibrium(model, data, free, torque)
+        ne = violation.size
         kkt = np.zeros((n + ne, n + ne))
-        kkt[np.arange(n), np.arange(n)] = stiffness
+        kkt[:n, :n] = hessian
         kkt[:n, n:] = jac.T
         kkt[n:, :n] = jac
         solution = np.linalg.solve(kkt, np.concatenate([force, -violation]))
+        multipliers = solution[n:]
         step[:] = 0.0
         step[free] = solution[:n]
         mujoco.mj_integratePos(model, data.qpos, step, 1.0)

@@ -200,7 +200,7 @@ def test_elastic_gear_has_no_residual_deflection():
 def test_diverging_run_raises_simulation_error():
     # a time step far beyond the stability limit of the hinges: the run must say so
     design = mjgear.GearDesign.reference()
-    with pytest.raises(SimulationError, match=r"diverged at t = |lost its energy balance at t = "):
+    with pytest.raises(SimulationError, match=r"diverged at|lost its energy balance at t = "):
         mjgear.drop(design, DropCase(timestep=1e-3, duration=0.2, unload=False))
 
 

@@ -75,3 +75,36 @@ def test_static_unloading_matches_the_dynamic_one(name):
     # the impact's metrics do not depend on how the residuals are found
     assert static.load_factor == pytest.approx(dynamic.load_factor, rel=1e-9)
     assert static.max_strain == pytest.approx(dynamic.max_strain, rel=1e-9)
+
+
+DESIGNS = resource_path("data", "designs").parent.parent / "tests" / "designs"
+
+
+@pytest.mark.slow
+def test_a_drop_whose_welds_go_unstable_runs_again_at_a_smaller_step(monkeypatch):
+    """A task-1 DOE design (a 12 mm last element under the rear saddle's weld): at the
+    default step the weld pumps energy in (844 % of the input by t = 0.025 s); the drop is
+    run again at a smaller step (half or a quarter: this design needs one or the other
+    with the last digits of its TOML) and succeeds. Without the retry it fails, saying the
+    welds did it."""
+    from mjgear import simulate
+    from mjgear.mjcf import gear_model
+
+    design = mjgear.GearDesign.from_toml(DESIGNS / "weld-unstable-2025kg.toml")
+    result = mjgear.drop(design)
+    step = gear_model(design, symmetric=True).timestep
+    assert any(result.history.timestep == pytest.approx(f * step, rel=1e-12) for f in (0.5, 0.25))
+    assert result.metrics.energy_error < 0.01
+    monkeypatch.setattr(simulate, "WELD_RETRY_FACTORS", (1.0,))
+    with pytest.raises(mjgear.SimulationError, match="welds put"):
+        mjgear.drop(design)
+
+
+@pytest.mark.slow
+def test_the_static_unloading_converges_on_a_self_stressed_design():
+    # a task-1 design whose loop carries large internal forces after yielding: the
+    # Gauss–Newton steps (the joints' stiffness alone) stalled at 1e-5; the full tangent
+    # (mjgear.unloading._tangent) converges (measured: 18 iterations)
+    design = mjgear.GearDesign.from_toml(DESIGNS / "slow-unloading-2025kg.toml")
+    metrics = mjgear.drop(design).metrics
+    assert 0.0 < metrics.residual_deflection_fwd < metrics.deflection_fwd

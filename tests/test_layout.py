@@ -65,7 +65,7 @@ def test_the_circle_check_finds_a_circle(tmp_path, monkeypatch):
         raise AssertionError("the planted circle a ↔ b was not found")
 
 
-DROP_MODULES = ("controller", "cases", "history", "simulate", "unloading", "render", "modes", "errors")
+DROP_MODULES = ("controller", "cases", "history", "simulate", "unloading", "render", "modes", "errors", "friction", "library")
 MAX_FUNCTION_LINES = 80
 
 
