@@ -43,6 +43,12 @@ def test_energy_balance_closes(reference_drop):
     # work in the kinetic energy goes with the mean velocity, an O(h) ripple of a few joules)
     assert reference_drop.metrics.energy_error < 0.01
     assert reference_drop.metrics.energy_error < 0.002
+    # the same bar with MuJoCo's friction, whose stiff contact impulses make the mean-velocity
+    # rule matter (the callback's friction is smooth: with v_{n+1} its error is 0.03 % too)
+    from mjgear.geometry import ModelSettings
+
+    stiff = mjgear.drop(reference_drop.design, reference_drop.case, settings=ModelSettings(friction_model="mujoco"))
+    assert stiff.metrics.energy_error < 0.002
     # every term is there, and the welds do little work (ideal welds do none; MuJoCo's are
     # soft with a time constant of two steps: measured 0.11 % of the input at the default
     # 1.5 β step, 0.005 % at β; bound 0.2 %): the contact term is the ground's alone
