@@ -152,18 +152,35 @@ def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_
 
 
 @numba.njit(cache=True, nogil=True)
-def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, works, h, lift,
-                    vz_dof, with_friction, n_contacts, efc_force, efc_address, slots, normal) -> None:  # pragma: no cover - compiled
-    """After a drop's step: v_mid and the work of the step's forces added to ``works``
-    (damper, structural damping, contact incl. friction and the welds, constraint, lift;
-    the welds' split is the caller's: :meth:`mjgear.simulate.EnergyLedger.add_step`) and,
-    for the friction law, the normal force of every contact of the step, by slot."""
+def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, works, h,
+                    xfrc_applied, fuselage, vz_dof, n_welds, efc_force, efc_j, efc_j_rownnz, efc_j_rowadr, efc_j_colind,
+                    sparse, nv, with_friction, n_contacts, efc_address, slots, normal) -> None:  # pragma: no cover - compiled
+    """After a drop's step, in one call: v_mid; the work of the step's forces added to
+    ``works`` (damper, structural damping, contact, constraint, lift); for the friction law,
+    the normal force of every contact of the step, by slot.
+
+    Constraint work: all rows f·(J v_mid) = qfrc_constraint·v_mid; the welds' rows (the
+    equality rows, MuJoCo's first ``n_welds``, their Jacobian read from ``efc_j``, sparse or
+    dense) apart: ideally none, a soft weld stores and loses a little; the rest is the
+    ground contacts' (normal), to which the callback's friction adds its own."""
     power = np.empty(4)
     step_work(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, power)
+    welds = 0.0
+    for r in range(n_welds):
+        row_velocity = 0.0
+        if sparse:
+            start = efc_j_rowadr[r]
+            for k in range(efc_j_rownnz[r]):
+                row_velocity += efc_j[start + k] * v_mid[efc_j_colind[start + k]]
+        else:
+            for d in range(nv):
+                row_velocity += efc_j[r * nv + d] * v_mid[d]
+        welds += efc_force[r] * row_velocity
     works[0] -= h * power[2]
     works[1] += h * power[0]
-    works[2] -= h * (power[1] + power[3])
-    works[4] += h * lift * v_mid[vz_dof]
+    works[2] -= h * (power[1] - welds + power[3])
+    works[3] -= h * welds
+    works[4] += h * xfrc_applied[fuselage, 2] * v_mid[vz_dof]
     if with_friction:
         normal[:] = 0.0
         for i in range(n_contacts):

@@ -246,7 +246,7 @@ class EnergyLedger:
         self.works = np.zeros(5)  # damper, structural damping, contact, constraint, lift work so far [J]
         self._v_mid = np.empty(model.nv)
         self._no_friction = np.zeros(model.nv)
-        self._row_velocity = np.empty(0)
+        self._sparse = bool(mujoco.mj_isSparse(model))
 
     damper = property(lambda self: float(self.works[0]), doc="Work done on the dampers so far [J].")
     structural = property(lambda self: float(self.works[1]), doc="Work of the structural damping so far [J].")
@@ -271,28 +271,17 @@ class EnergyLedger:
         loses a little; the rest is the ground contacts' (normal), to which the callback's
         friction adds its own (Jᵀ F·v_mid).
         """
-        v_mid, works = self._v_mid, self.works
         friction = self.friction
-        h = model.opt.timestep
-        lift = float(data.xfrc_applied[self.fuselage, 2])
         if friction is None:
-            _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
-                                     self._no_friction, v_mid, works, h, lift, self.vz_dof, False, 0, _EMPTY,
-                                     _NO_INDEX, _NO_INDEX, _EMPTY)
+            qfrc_friction, n, efc, slots, normal = self._no_friction, 0, _NO_INDEX, _NO_INDEX, _EMPTY
         else:
-            n = friction._n
+            qfrc_friction, n, slots, normal = friction.qfrc, friction._n, friction._slots, friction.normal
             efc = data.contact.efc_address if n else _NO_INDEX
-            _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
-                                     friction.qfrc, v_mid, works, h, lift, self.vz_dof, True, n, data.efc_force, efc,
-                                     friction._slots, friction.normal)
-        ne = data.ne
-        if ne:
-            if self._row_velocity.size != data.nefc:
-                self._row_velocity = np.empty(data.nefc)
-            mujoco.mj_mulJacVec(model, data, self._row_velocity, v_mid)
-            welds = h * float(data.efc_force[:ne] @ self._row_velocity[:ne])
-            works[2] += welds  # the contacts' share is the total less the welds'
-            works[3] -= welds
+        _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
+                                 qfrc_friction, self._v_mid, self.works, model.opt.timestep, data.xfrc_applied,
+                                 self.fuselage, self.vz_dof, data.ne, data.efc_force, data.efc_J, data.efc_J_rownnz,
+                                 data.efc_J_rowadr, data.efc_J_colind, self._sparse, model.nv, friction is not None, n,
+                                 efc, slots, normal)
 
 
 # =========================================================================== recording
