@@ -153,10 +153,6 @@ class GroundFriction:
         self.force[:] = 0.0
         self.sliding[:] = False
 
-    def slip_energy(self) -> float:
-        """Elastic energy stored in the bristles now, ½ Σ |F|²/k [J] (part of the contacts' work)."""
-        return float(0.5 * np.sum(np.sum(self.force**2, axis=1) / self.stiffness))
-
 
 @numba.njit(cache=True, nogil=True)
 def friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, cdof, subtree_com, body_root,

@@ -248,19 +248,9 @@ class EnergyLedger:
         self._no_friction = np.zeros(model.nv)
         self._sparse = bool(mujoco.mj_isSparse(model))
 
-    damper = property(lambda self: float(self.works[0]), doc="Work done on the dampers so far [J].")
-    structural = property(lambda self: float(self.works[1]), doc="Work of the structural damping so far [J].")
-    contact = property(lambda self: float(self.works[2]), doc="Work done on the ground contacts so far [J].")
-    constraint = property(lambda self: float(self.works[3]), doc="Work done on the welds so far [J].")
-    lift = property(lambda self: float(self.works[4]), doc="Work of the lift so far [J].")
-
     def potential(self, data: mujoco.MjData) -> float:
         """Gravity potential of all bodies [J]."""
         return float(STANDARD_GRAVITY * self.body_mass @ data.xipos[:, 2])
-
-    def input(self, data: mujoco.MjData) -> float:
-        """½ m v0² + the work of gravity and lift so far [J]."""
-        return self.kinetic0 + (self.potential0 - self.potential(data)) + self.lift
 
     def add_step(self, model: mujoco.MjModel, data: mujoco.MjData, qvel_before: FloatArray) -> None:
         """Book the work of the step just taken from velocity ``qvel_before`` to ``data.qvel``
