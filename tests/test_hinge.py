@@ -445,3 +445,13 @@ def test_the_curvature_grid_must_start_at_zero(curve):
     with pytest.raises(ValueError, match=exactly(
             "curves[1] is not on a uniform curvature grid from 0 (use moment_curvature()).")):
         HingeLaw.from_curves([curve, shifted], [SEGMENT, SEGMENT])
+
+
+def test_kernel_tables_are_the_laws_own(law):
+    # what the compiled update reads (mjgear._kernels): 1/Δθ per hinge, the failure rotation
+    # and the plastic table, C-contiguous (the kernel indexes it row by row)
+    inverse_step, failure, table = law.kernel_tables()
+    np.testing.assert_allclose(inverse_step * law.rotation_step, 1.0, rtol=1e-15)
+    np.testing.assert_array_equal(failure, law.failure_rotation)
+    np.testing.assert_array_equal(table, law.plastic_table)
+    assert table.flags.c_contiguous and inverse_step.shape == failure.shape == (law.n_hinges,)
