@@ -5,7 +5,7 @@ given explicitly) joined, at every hinge, by three hinge joints: in-plane bendin
 (about the member-plane normal), out-of-plane bending and torsion. The joints
 carry the *elastic* hinge stiffness and stiffness-proportional damping natively,
 so the generated file is an elastic gear in MuJoCo's own viewer; the plastic
-part is added at run time by the control callback of :mod:`mjgear.simulate`.
+part is added at run time by the control callback of :mod:`mjgear.controller`.
 
 Loops (the forward member's two fuselage attachments, the rear saddles on the
 skids) are closed by nearly hard weld equality constraints. Every body, joint and site is

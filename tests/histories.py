@@ -60,7 +60,7 @@ def _knots(knots: dict[float, float | tuple[float, ...]]) -> np.ndarray:
 
 
 def synthetic_history(**fields: Any) -> DropHistory:
-    """A complete :class:`~mjgear.simulate.DropHistory` with every array of its documented
+    """A complete :class:`~mjgear.history.DropHistory` with every array of its documented
     shape: a gear at rest (constant heights, no force, no strain) unless ``fields`` give
     other histories.
 
