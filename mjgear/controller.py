@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear import _kernels
-from mjgear.friction import GroundFriction
+from mjgear.friction import NO_FRICTION_KERNEL_STATE, NO_PAIRS, NO_POSITIONS, GroundFriction
 from mjgear.hinge import HingeLaw, HingeState, material_rotation
 from mjgear.mjcf import GeneratedModel
 
@@ -167,7 +167,7 @@ class DropController(PlasticHingeController):
         if friction is not None:
             pairs, positions = friction.contacts(data)
         else:
-            pairs, positions = _NO_PAIRS, _NO_POSITIONS
+            pairs, positions = NO_PAIRS, NO_POSITIONS
         _kernels.drop_callback(
             data.qpos, data.qvel, data.qfrc_applied, data.ten_velocity, data.ctrl, data.geom_xpos, data.geom_xmat,
             data.cdof, data.subtree_com, *self._hinge_arguments, *self._damper_arguments, friction is not None,
@@ -184,18 +184,7 @@ class DropController(PlasticHingeController):
         self._damper_arguments = (self.damper_tendons, float(self.rate), float(self.cutoff), self.damper_force,
                                   self.damper_actuators)
         friction = self.friction
-        if friction is not None:
-            self._friction_arguments = (friction.ground, friction.geom_body, friction.body_root, *friction.kernel_state())
-        else:
-            self._friction_arguments = (-1, _NO_INDEX, _NO_INDEX, _NO_INDEX, _NO_INDEX, _EMPTY, _EMPTY, 0.0,
-                                        np.zeros((0, 2)), np.zeros(0, dtype=np.bool_), _EMPTY, np.zeros((0, 2)),
-                                        np.zeros(0, dtype=np.bool_), _NO_INDEX, _EMPTY)
-
-
-_NO_PAIRS = np.zeros((0, 2), dtype=np.int32)
-_NO_POSITIONS = np.zeros((0, 3))
-_NO_INDEX = np.zeros(0, dtype=np.intp)
-_EMPTY = np.zeros(0)
+        self._friction_arguments = friction.kernel_state() if friction is not None else NO_FRICTION_KERNEL_STATE
 
 
 def _has(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> bool:

@@ -47,8 +47,12 @@ stable below ≈ 1 (with damping); at 0.5 the bristles' frequency is 0.71/h. The
 arch's unloading (sticking, then sliding back) follows the frame solution within 3.6 % of
 the stroke (1.7 % at twice the stiffness); the reference drop moves by ≤ 0.03 % at half of
 it, 0.15 % at a tenth."""
-_NO_PAIRS = np.zeros((0, 2), dtype=np.int32)
-_NO_POSITIONS = np.zeros((0, 3))
+NO_PAIRS = np.zeros((0, 2), dtype=np.int32)
+"""No contacts: geom pairs and positions of an empty contact list, and empty index and
+float arrays (the compiled kernels' arguments where a drop has no friction law)."""
+NO_POSITIONS = np.zeros((0, 3))
+NO_INDEX = np.zeros(0, dtype=np.intp)
+NO_FLOATS = np.zeros(0)
 STICK_DAMPING_RATIO = 0.7
 """Damping ratio of a bristle on its segment's mass [-] (c h/m = 2 ζ √0.5 = 0.99: the
 explicit damping is stable below 2)."""
@@ -131,13 +135,16 @@ class GroundFriction:
         if n:
             contact = data.contact
             return contact.geom, contact.pos
-        return _NO_PAIRS, _NO_POSITIONS
+        return NO_PAIRS, NO_POSITIONS
 
     def kernel_state(self) -> tuple:
         """The arguments of :func:`friction_kernel` after the contacts and the MuJoCo arrays
         (for the fused drop callback of :mod:`mjgear._kernels`)."""
-        return (self.dof_pointer, self.dof_index, self.stiffness, self.damping, self.friction, self.anchor, self.active,
-                self.normal, self.force, self.sliding, self._slots, self.qfrc)
+        return (self.ground, self.geom_body, self.body_root, self.dof_pointer, self.dof_index, self.stiffness,
+                self.damping, self.friction, self.anchor, self.active, self.normal, self.force, self.sliding,
+                self._slots, self.qfrc)
+
+
 
     def after_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Keep the normal force of every contact of the step just solved for the next one
@@ -152,6 +159,12 @@ class GroundFriction:
         self.normal[:] = 0.0
         self.force[:] = 0.0
         self.sliding[:] = False
+
+
+NO_FRICTION_KERNEL_STATE = (-1, NO_INDEX, NO_INDEX, NO_INDEX, NO_INDEX, NO_FLOATS, NO_FLOATS, 0.0, np.zeros((0, 2)),
+                            np.zeros(0, dtype=np.bool_), NO_FLOATS, np.zeros((0, 2)), np.zeros(0, dtype=np.bool_),
+                            NO_INDEX, NO_FLOATS)
+"""GroundFriction.kernel_state of a drop without the friction law (the kernel skips it)."""
 
 
 @numba.njit(cache=True, nogil=True)

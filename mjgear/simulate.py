@@ -21,14 +21,13 @@ from mjgear import _kernels
 from mjgear.cases import DropCase
 from mjgear.controller import DropController, control_callback, hinge_strain
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError
+from mjgear.friction import NO_FLOATS, NO_INDEX
 from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window_mean
 from mjgear.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
 from mjgear.units import STANDARD_GRAVITY
 from mjgear.unloading import settled_attachment_above_skid
 
 FloatArray = npt.NDArray[np.float64]
-_EMPTY = np.zeros(0)
-_NO_INDEX = np.zeros(0, dtype=np.intp)
 
 MAX_IMPACT_DURATION = 1.0
 """Longest impact phase before unloading [s]."""
@@ -263,10 +262,10 @@ class EnergyLedger:
         """
         friction = self.friction
         if friction is None:
-            qfrc_friction, n, efc, slots, normal = self._no_friction, 0, _NO_INDEX, _NO_INDEX, _EMPTY
+            qfrc_friction, n, efc, slots, normal = self._no_friction, 0, NO_INDEX, NO_INDEX, NO_FLOATS
         else:
             qfrc_friction, n, slots, normal = friction.qfrc, friction._n, friction._slots, friction.normal
-            efc = data.contact.efc_address if n else _NO_INDEX
+            efc = data.contact.efc_address if n else NO_INDEX
         _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
                                  qfrc_friction, self._v_mid, self.works, model.opt.timestep, data.xfrc_applied,
                                  self.fuselage, self.vz_dof, data.ne, data.efc_force, data.efc_J, data.efc_J_rownnz,

@@ -16,14 +16,10 @@ with MuJoCo's friction against the model before them.
 from __future__ import annotations
 
 import dataclasses
-import datetime
 import math
-import platform
-import subprocess
 import sys
 
-import mujoco
-import numpy as np
+from _provenance import environment
 
 import mjgear
 from mjgear.io import resource_path, write_json
@@ -41,7 +37,6 @@ CASES = {
 def main() -> None:
     out = {}
     reference = mjgear.GearDesign.reference()
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
     for name, spec in CASES.items():
         design = dataclasses.replace(reference, mass=spec["mass"])
         beta_step = gear_model(design).damping_coefficient  # β (the default step is 1.5 β)
@@ -58,14 +53,8 @@ def main() -> None:
                     "at half the default step (beta/2)",
             "model": "the default numerics of this commit (half model where symmetric, bristle friction, "
                      "static unloading)",
-            "commit": commit,
             "produced_by": "scripts/reference_converged.py",
-            "mjgear_version": mjgear.__version__,
-            "mujoco_version": mujoco.__version__,
-            "numpy_version": np.__version__,
-            "python": platform.python_version(),
-            "machine": platform.machine(),
-            "date": datetime.date.today().isoformat(),
+            **environment(),
             "tolerance": "the default numerics must stay within 1 % on load factor and deflections and 2 % on "
                          "max strain (issue #12)",
         },

@@ -7,11 +7,7 @@ later run with this file.
 
 from __future__ import annotations
 
-import datetime
-import platform
-
-import mujoco
-import numpy as np
+from _provenance import environment
 
 import mjgear
 from mjgear.io import resource_path, write_json
@@ -26,12 +22,7 @@ def main() -> None:
         "provenance": {
             "what": "metrics of mjgear.drop(GearDesign.reference(), DropCase()) — 2 m/s, L = 2/3, friction 0.35, level",
             "produced_by": "scripts/reference_drop.py",
-            "mjgear_version": mjgear.__version__,
-            "mujoco_version": mujoco.__version__,
-            "numpy_version": np.__version__,
-            "python": platform.python_version(),
-            "machine": platform.machine(),
-            "date": datetime.date.today().isoformat(),
+            **environment(),
             "tolerance": "tests compare with rel 0.1 % (load factor, strains, efficiency) and 0.1 mm (deflections, "
                          "clearance, residuals, delta deflection): the drop is smooth in its inputs (a 1e-9 change "
                          "of the design moves it by ~1e-9, issue #12), so only a change of the model or of MuJoCo's "
