@@ -10,10 +10,11 @@ a pitch 5° drop (half model) and a roll 5° drop (full model), in one run:
   callback, recording, energy accounting, the static unloading, metrics;
 * (b) the raw ``mj_step`` loop of the same compiled model for the same number of steps,
   from the same touchdown state, with no callback and no recording;
-* the breakdown of (a)'s steps from MuJoCo's timers and a timed callback: smooth
-  dynamics (all of ``mj_step`` but the constraint solver and the callback), constraint
-  solver, callback (hinge law, dampers, friction), and what the Python loop adds (ledger,
-  recorder); the Newton iterations per step and ``solver_nnz`` (non-zeros of the
+* the breakdown of (a)'s steps from MuJoCo's timers: smooth dynamics (``mj_step1`` and
+  ``mj_step2`` but the constraint solver), constraint solver, and the rest of the
+  compiled step loop (:mod:`mjgear._loop`: the hinge law, dampers and friction between
+  the two halves of the step, the ledger, the recorder, and the Python between its
+  calls); the Newton iterations per step and ``solver_nnz`` (non-zeros of the
   constraint Hessian: a dense triangle of nv = 110 has 6,105).
 
 Prints medians over repeats (machines here are shared and noisy). Targets (issue #12):
@@ -52,45 +53,30 @@ LEVERS = (
 
 def breakdown(design: mjgear.GearDesign, case: mjgear.DropCase) -> dict[str, float]:
     """The impact phase of the drop loop, timed part by part (µs per step)."""
-    generated = gear_model(design, friction=case.friction, symmetric=case.half_model)
-    model = generated.compile()
-    data = mujoco.MjData(model)
-    controller = start_drop(model, data, generated, design, case)
-    run = DropRun(model, data, generated, controller)
-    spent = [0.0]
-    call = controller.__call__
 
-    def timed(m, d):
-        start = time.perf_counter()
-        call(m, d)
-        spent[0] += time.perf_counter() - start
+    def fresh() -> DropRun:
+        generated = gear_model(design, friction=case.friction, symmetric=case.half_model)
+        model = generated.compile()
+        data = mujoco.MjData(model)
+        return DropRun(model, data, generated, start_drop(model, data, generated, design, case))
 
-    iterations, nnz = [], []
-    step = run.advance
-
-    def advance(phase):
-        recorded = step(phase)
-        iterations.append(int(data.solver_niter[0]))
-        nnz.append(int(np.ravel(data.solver_nnz)[0]))
-        return recorded
-
-    run.advance = advance
-    mujoco.set_mjcb_control(timed)
-    try:
-        start = time.perf_counter()
-        _impact(run, case, design.mass * STANDARD_GRAVITY)  # the impact phase, with the timed callback
-        wall = time.perf_counter() - start
-    finally:
-        mujoco.set_mjcb_control(None)
-    steps = run.step
-    total = data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)].duration
+    run = fresh()
+    start = time.perf_counter()
+    _impact(run, case, design.mass * STANDARD_GRAVITY)  # as drop() runs it
+    wall = time.perf_counter() - start
+    steps, data = run.step, run.data
+    total = data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)].duration  # mj_step1 + mj_step2
     solver = data.timer[int(mujoco.mjtTimer.mjTIMER_CONSTRAINT)].duration
-    callback = spent[0]
+    # Newton iterations and the Hessian's fill, step by step (one compiled call a step)
+    run, iterations, nnz = fresh(), [], []
+    while run.step < steps:
+        run.advance(0)
+        iterations.append(int(run.data.solver_niter[0]))
+        nnz.append(int(np.ravel(run.data.solver_nnz)[0]))
     return {
-        "steps": steps, "nv": model.nv, "wall_per_step": wall / steps * 1e6,
-        "smooth": (total - solver - callback) / steps * 1e6, "solver": solver / steps * 1e6,
-        "callback": callback / steps * 1e6, "python": (wall - total) / steps * 1e6,
-        "newton": float(np.mean(iterations)), "nnz": float(np.median(nnz)),
+        "steps": steps, "nv": run.model.nv, "wall_per_step": wall / steps * 1e6,
+        "smooth": (total - solver) / steps * 1e6, "solver": solver / steps * 1e6,
+        "mjgear": (wall - total) / steps * 1e6, "newton": float(np.mean(iterations)), "nnz": float(np.median(nnz)),
     }
 
 
@@ -130,7 +116,7 @@ def main() -> None:
         print(f"  (b) raw mj_step, same model {raw_time:6.3f} s")
         print(f"  ratio (a)/(b)               {drop_time / raw_time:6.2f}   (target ≤ 1.3)")
         print(f"  per step: smooth dynamics {parts['smooth']:.0f} µs, constraint solver {parts['solver']:.0f} µs, "
-              f"callback {parts['callback']:.0f} µs, Python loop {parts['python']:.0f} µs; "
+              f"mjgear's compiled loop {parts['mjgear']:.0f} µs (callback, ledger, recorder); "
               f"{parts['newton']:.2f} Newton iterations, solver_nnz {parts['nnz']:.0f}")
     if args.levers:
         print("\nlevers, one change at a time (reference drop; medians of "

@@ -17,6 +17,10 @@ __version__ = "0.1.0"
 if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY") or _sys.platform == "darwin"):
     _os.environ.setdefault("MUJOCO_GL", "egl")
 
+from mjgear import _jit
+
+_jit.refresh_cache()  # before anything is compiled
+
 from mjgear.library import get_material
 from mjgear.materials import Material
 from mjgear.section import MomentCurvature, TubeSection, moment_curvature

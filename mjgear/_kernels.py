@@ -188,27 +188,6 @@ def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, 
 
 
 @numba.njit(cache=True, nogil=True)
-def ground_forces(geom_pairs, dist, efc_address, frame, efc_force, side_of_geom, half):  # pragma: no cover - compiled
-    """Vertical ground force on the left and right skids [N] and the deepest penetration
-    [m] from frictionless (condim 1) contacts: each one's normal force times its normal's
-    z component (see :class:`mjgear.simulate.DropSensors`)."""
-    left = right = 0.0
-    deepest = 0.0
-    for i in range(geom_pairs.shape[0]):
-        g = geom_pairs[i, 1] if side_of_geom[geom_pairs[i, 0]] == 0 else geom_pairs[i, 0]
-        fz = abs(efc_force[efc_address[i]] * frame[i, 2])
-        if side_of_geom[g] > 0:
-            left += fz
-        else:
-            right += fz
-        if dist[i] < deepest:
-            deepest = dist[i]
-    if half:
-        right = left
-    return left, right, -deepest
-
-
-@numba.njit(cache=True, nogil=True)
 def record_sample(row, scalars, sites, dampers, qpos_out, plastic_out, equivalent_out, time, phase, left, right,
                   penetration, fuselage, vz_dof, qpos, qvel, xipos, xquat, xfrc_applied, roots, root_mass,
                   subtree_linvel, body_mass, gravity, kinetic0, potential0, kinetic, ledger, site_ids, site_xpos,

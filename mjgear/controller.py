@@ -7,8 +7,12 @@ with the law's permanent rotation θ_p, the joint torque must be
 −k_e (θ − θ_p) = −k_e θ + k_e θ_p, so the callback adds k_e θ_p to
 ``qfrc_applied`` on the two bending joints of every hinge.
 
-``mujoco.set_mjcb_control`` is process-global: :func:`control_callback`
-installs a callback only for the duration of a run and restores the previous one.
+A drop installs no callback: its compiled step loop (:mod:`mjgear._loop`) runs
+``mj_step1``, the :class:`DropController`'s kernel and ``mj_step2``. The pushovers
+(:mod:`mjgear.static`) and the replays (:mod:`mjgear.render`) call the controllers
+from MuJoCo's control callback; ``mujoco.set_mjcb_control`` is process-global, so
+:func:`control_callback` installs one only for the duration of a run and restores
+the previous one.
 """
 
 from __future__ import annotations
@@ -73,8 +77,9 @@ class PlasticHingeController:
         Updated in place at every step; reset with :meth:`reset`.
     friction : GroundFriction or None
         The ground friction law, where the model's friction is the callback's
-        (``generated.friction_model == "bristle"``); the step loop calls
-        :meth:`after_step` after every ``mj_step`` to hand it the normal forces.
+        (``generated.friction_model == "bristle"``); a step loop that runs the controller
+        as MuJoCo's callback calls :meth:`after_step` after every ``mj_step`` to hand it
+        the normal forces (the drop's compiled loop does so itself).
     """
 
     def __init__(self, model: mujoco.MjModel, generated: GeneratedModel, *, plastic: bool = True) -> None:
@@ -161,8 +166,8 @@ class DropController(PlasticHingeController):
         self._bind_kernel_arguments()
 
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        # hinges, friction and dampers in one compiled call (the per-step Python cost of a
-        # drop is its overhead on MuJoCo's step: benchmarks/bench_drop.py)
+        # hinges, friction and dampers in one compiled call, with the arguments the drop's
+        # compiled step loop (mjgear._loop) passes it too
         friction = self.friction
         if friction is not None:
             pairs, positions = friction.contacts(data)

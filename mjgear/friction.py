@@ -39,6 +39,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from mjgear.errors import SimulationError
+
 FloatArray = npt.NDArray[np.float64]
 
 STICK_STIFFNESS_FACTOR = 0.5
@@ -56,6 +58,12 @@ NO_FLOATS = np.zeros(0)
 STICK_DAMPING_RATIO = 0.7
 """Damping ratio of a bristle on its segment's mass [-] (c h/m = 2 ζ √0.5 = 0.99: the
 explicit damping is stable below 2)."""
+
+
+def contact_capacity(model: mujoco.MjModel) -> int:
+    """Most contacts a drop model can have at once: MuJoCo's collision of a geom with the
+    ground plane gives at most 4 (a capsule 2), other geom pairs are excluded."""
+    return 4 * model.ngeom
 
 
 class GroundFriction:
@@ -105,15 +113,12 @@ class GroundFriction:
         self.dof_index = np.array([d for x in dofs for d in x], dtype=np.intp)
         self.body_root = model.body_rootid.astype(np.intp)
         self.geom_body = model.geom_bodyid.astype(np.intp)
-        self._slots = np.zeros(64, dtype=np.intp)
+        self._slots = np.zeros(contact_capacity(model), dtype=np.intp)  # fixed: compiled code holds it
         self._n = 0
 
     def apply(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Compute this step's friction forces and add their Jᵀ F to ``data.qfrc_applied``."""
-        n = data.ncon
-        if self._slots.size < n:
-            self._slots = np.zeros(2 * n, dtype=np.intp)
-        self._n = n
+        n = self._count(data)
         if n:
             contact = data.contact
             geom, pos = contact.geom, contact.pos
@@ -128,14 +133,17 @@ class GroundFriction:
     def contacts(self, data: mujoco.MjData) -> tuple[npt.NDArray[np.int32], FloatArray]:
         """The current contacts' geom pairs and positions (empty arrays without contacts);
         ``apply`` also sizes the slot buffer for them."""
-        n = data.ncon
-        self._n = n
-        if self._slots.size < n:
-            self._slots = np.zeros(2 * n, dtype=np.intp)
-        if n:
+        if self._count(data):
             contact = data.contact
             return contact.geom, contact.pos
         return NO_PAIRS, NO_POSITIONS
+
+    def _count(self, data: mujoco.MjData) -> int:
+        n = self._n = data.ncon
+        if n > self._slots.size:
+            raise SimulationError(f"{n} contacts at t = {data.time:.6g} s, more than the friction law's "
+                                  f"{self._slots.size} slots.")
+        return n
 
     def kernel_state(self) -> tuple:
         """The arguments of :func:`friction_kernel` after the contacts and the MuJoCo arrays

@@ -17,11 +17,11 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from mjgear import _kernels
+from mjgear import _loop, _native
 from mjgear.cases import DropCase
-from mjgear.controller import DropController, control_callback, hinge_strain
+from mjgear.controller import DropController, hinge_strain
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError
-from mjgear.friction import NO_FLOATS, NO_INDEX
+from mjgear.friction import NO_FLOATS, NO_INDEX, contact_capacity
 from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window_mean
 from mjgear.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
 from mjgear.units import STANDARD_GRAVITY
@@ -49,6 +49,12 @@ the largest compression, with the ground force below UNLOADED_FORCE_FRACTION of 
 PLASTIC_QUIET_ROTATION = 1.0e-9
 """Growth of the summed accumulated plastic rotation Σα below which no hinge yields [rad]."""
 UNLOADED_FORCE_FRACTION = 0.9
+REBOUND_SPEED = 0.05
+"""The gear rebounds once the fuselage rises faster than this after the largest compression [m/s]."""
+SETTLED_SPEED = 0.02
+"""A fuselage slower than this [m/s] after the largest compression, for SETTLE_TIME [s], has settled."""
+SETTLE_TIME = 0.03
+"""See SETTLED_SPEED [s]."""
 ENERGY_ERROR_LIMIT = 0.10
 """An energy error beyond this fraction of the input stops the run as diverged."""
 UNSTABLE_WARNINGS = ((mujoco.mjtWarning.mjWARN_BADQPOS, "positions"), (mujoco.mjtWarning.mjWARN_BADQVEL, "velocities"),
@@ -110,34 +116,10 @@ class DropSensors:
         other = [j for j in range(model.njnt) if model.jnt_stiffness[j] > 0 and j not in hinge_joints]
         self.spring_qpos = model.jnt_qposadr[other].astype(np.intp)
         self.spring_stiffness = model.jnt_stiffness[other].copy()
-        self._force = np.zeros(6)
-        # MuJoCo's contacts are frictionless (the callback's friction law, or none)
+        # MuJoCo's contacts are frictionless (the callback's friction law, or none): the
+        # ground force is each contact's normal force (else mj_contactForce)
         self.frictionless_contacts = bool((model.geom_condim[model.geom_contype > 0] == 1).all()) and \
             bool((model.geom_condim[model.geom_conaffinity > 0] == 1).all())
-
-    def ground_forces(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, float, float]:
-        """World-z ground force on the left and right skid [N] and the deepest penetration [m]."""
-        n = data.ncon
-        if n == 0:
-            return 0.0, 0.0, 0.0
-        contact = data.contact
-        geoms = contact.geom
-        if self.frictionless_contacts:
-            # frictionless rows (the callback's friction is horizontal): the normal force
-            return _kernels.ground_forces(geoms, contact.dist, contact.efc_address, contact.frame, data.efc_force,
-                                          self.side_of_geom, self.half)
-        else:
-            side = self.side_of_geom[np.where(self.side_of_geom[geoms[:, 0]] == 0, geoms[:, 1], geoms[:, 0])]
-            deepest = float(contact.dist.min())
-            fz = np.empty(n)
-            buffer = self._force
-            for i in range(n):
-                mujoco.mj_contactForce(model, data, i, buffer)
-                frame = contact.frame[i]
-                fz[i] = abs(buffer[0] * frame[2] + buffer[1] * frame[5] + buffer[2] * frame[8])
-        left = float(fz[side > 0].sum())
-        right = left if self.half else float(fz[side <= 0].sum())
-        return left, right, max(0.0, -deepest)
 
     def attachment_above_skid(self, data: mujoco.MjData) -> FloatArray:
         """Height of the attachments above their leg ends [m], shape (3,) (see DropHistory)."""
@@ -229,6 +211,13 @@ class EnergyLedger:
     skids' velocity a lot in one step, were under-counted by ≈ h² fᵀM⁻¹f/2 a step. The
     structural damping is implicit: its force is −D v_{n+1} (D = dof_damping, the only
     velocity derivative of these models: checked here).
+
+    Constraint work: all rows f·(J v_mid) = qfrc_constraint·v_mid; the welds' rows (the
+    equality rows, MuJoCo's first ``ne``) apart: ideally none, a soft weld stores and
+    loses a little; the rest is the ground contacts' (normal), to which the callback's
+    friction adds its own (Jᵀ F·v_mid). The compiled step loop books it
+    (:func:`mjgear._kernels.after_drop_step`, which also hands the step's normal forces
+    to the friction law) into ``works``.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, sensors: DropSensors, friction=None) -> None:
@@ -251,26 +240,15 @@ class EnergyLedger:
         """Gravity potential of all bodies [J]."""
         return float(STANDARD_GRAVITY * self.body_mass @ data.xipos[:, 2])
 
-    def add_step(self, model: mujoco.MjModel, data: mujoco.MjData, qvel_before: FloatArray) -> None:
-        """Book the work of the step just taken from velocity ``qvel_before`` to ``data.qvel``
-        (and hand the step's normal forces to the friction law, in the same compiled call).
-
-        Constraint work: all rows f·(J v_mid) = qfrc_constraint·v_mid; the welds' rows (the
-        equality rows, MuJoCo's first data.ne) apart: ideally none, a soft weld stores and
-        loses a little; the rest is the ground contacts' (normal), to which the callback's
-        friction adds its own (Jᵀ F·v_mid).
-        """
+    def kernel_arguments(self, qvel_before: FloatArray, qpos_before: FloatArray, h: float) -> tuple:
+        """The ``ledger`` tuple of :func:`mjgear._loop.drop_steps` (step length ``h`` [s])."""
         friction = self.friction
         if friction is None:
-            qfrc_friction, n, efc, slots, normal = self._no_friction, 0, NO_INDEX, NO_INDEX, NO_FLOATS
+            qfrc_friction, slots, normal = self._no_friction, NO_INDEX, NO_FLOATS
         else:
-            qfrc_friction, n, slots, normal = friction.qfrc, friction._n, friction._slots, friction.normal
-            efc = data.contact.efc_address if n else NO_INDEX
-        _kernels.after_drop_step(qvel_before, data.qvel, self.damping, data.qfrc_constraint, data.qfrc_actuator,
-                                 qfrc_friction, self._v_mid, self.works, model.opt.timestep, data.xfrc_applied,
-                                 self.fuselage, self.vz_dof, data.ne, data.efc_force, data.efc_J, data.efc_J_rownnz,
-                                 data.efc_J_rowadr, data.efc_J_colind, self._sparse, model.nv, friction is not None, n,
-                                 efc, slots, normal)
+            qfrc_friction, slots, normal = friction.qfrc, friction._slots, friction.normal
+        return (qvel_before, qpos_before, self.damping, self._v_mid, self.works, h, self.fuselage, self.vz_dof,
+                self._sparse, self.damping.size, qfrc_friction, slots, normal)
 
 
 # =========================================================================== recording
@@ -298,27 +276,18 @@ class Recorder:
                         "qpos": (model.nq,), "plastic_rotation": (2, n_hinges), "equivalent_rotation": (n_hinges,)}
         self.arrays = {name: np.empty((256, *shape)) for name, shape in self._shapes.items()}
 
-    def _grow(self) -> None:
-        for name, array in self.arrays.items():
-            self.arrays[name] = np.concatenate([array, np.empty_like(array)])
+    def reserve(self, samples: int) -> None:
+        """Make room for ``samples`` more samples."""
+        while self.n + samples > self.arrays["qpos"].shape[0]:
+            for name, array in self.arrays.items():
+                self.arrays[name] = np.concatenate([array, np.empty_like(array)])
 
-    def record(self, model: mujoco.MjModel, data: mujoco.MjData, qpos: FloatArray, qvel: FloatArray,
-               phase: int, ledger: EnergyLedger) -> None:
-        if self.n == self.arrays["qpos"].shape[0]:
-            self._grow()
-        s, c, i, a = self.sensors, self.controller, self.n, self.arrays
-        fl, fr, pen = s.ground_forces(model, data)
-        mujoco.mj_subtreeVel(model, data)  # from cvel, which is still that of state n
-        state = c.state
-        _kernels.record_sample(
-            i, a["scalars"], a["sites"], a["dampers"], a["qpos"], a["plastic_rotation"], a["equivalent_rotation"],
-            data.time - model.opt.timestep, float(phase), fl, fr, pen, s.fuselage, s.vz_dof, qpos, qvel, data.xipos,
-            data.xquat, data.xfrc_applied, s.roots, s.root_mass, data.subtree_linvel, ledger.body_mass,
-            STANDARD_GRAVITY, ledger.kinetic0, ledger.potential0, float(data.energy[1]), ledger.works, self._sites,
-            data.site_xpos, c.damper_force, c.damper_tendons, data.ten_velocity, state.plastic_rotation,
-            state.equivalent_rotation,
-        )
-        self.n += 1
+    def kernel_arguments(self, ledger: EnergyLedger, record_every: int) -> tuple:
+        """The ``recorder`` tuple of :func:`mjgear._loop.drop_steps` (rebuilt after :meth:`reserve`)."""
+        s, a = self.sensors, self.arrays
+        return (record_every, a["scalars"], a["sites"], a["dampers"], a["qpos"], a["plastic_rotation"],
+                a["equivalent_rotation"], s.side_of_geom, s.half, s.frictionless_contacts, s.roots, s.root_mass,
+                ledger.body_mass, STANDARD_GRAVITY, ledger.kinetic0, ledger.potential0, self._sites, s.mirror)
 
     def last(self, name: str) -> float:
         """The last sample of a scalar (``SCALARS``)."""
@@ -399,7 +368,13 @@ class Recorder:
 # =========================================================================== stepping
 class DropRun:
     """A drop in progress: MuJoCo's model and data with the controller, the ledger and the
-    recorder; :meth:`advance` takes one step."""
+    recorder; :meth:`advance` takes steps, in one compiled call (:mod:`mjgear._loop`).
+
+    A step is ``mj_step1``, the controller's kernel (hinges, friction, dampers: what
+    MuJoCo's control callback would run there, so no callback is installed), ``mj_step2``;
+    then, every ``record_every`` steps, a sample of the state the step started from, and
+    the work of the step's forces booked by the ledger.
+    """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, generated: GeneratedModel,
                  controller: DropController) -> None:
@@ -410,26 +385,41 @@ class DropRun:
         dt = float(model.opt.timestep)
         self.record_every = max(1, int(round(RECORD_INTERVAL / dt)))
         self.check_every = self.record_every * max(1, int(round(CHECK_INTERVAL / (self.record_every * dt))))
-        self.step = 0
-        self._qpos = np.empty(model.nq)
-        self._qvel = np.empty(model.nv)
+        self.counters = np.zeros(2, dtype=np.int64)  # steps, samples
+        data_offsets, contact_offsets, contact_size = _native.layout()
+        self._addresses = np.concatenate([[model._address, data._address], _native.function_addresses()]).astype(np.int64)
+        self._layout, self._contact_layout = data_offsets, np.append(contact_offsets, contact_size)
+        d = data
+        self._views = (d.qpos, d.qvel, d.qfrc_applied, d.ten_velocity, d.ctrl, d.geom_xpos, d.geom_xmat, d.cdof,
+                       d.subtree_com, d.qfrc_constraint, d.qfrc_actuator, d.xfrc_applied, d.xipos, d.xquat,
+                       d.subtree_linvel, d.site_xpos, d.energy)
+        capacity = contact_capacity(model)
+        self._contacts = (np.zeros((capacity, 2), dtype=np.int32), np.zeros((capacity, 3)), np.zeros((capacity, 9)),
+                          np.zeros(capacity), np.zeros(capacity, dtype=np.int32), np.zeros(6))
+        self._ledger = self.ledger.kernel_arguments(np.empty(model.nv), np.empty(model.nq), dt)
 
-    def advance(self, phase: int) -> bool:
-        """One MuJoCo step with its bookkeeping; True when it took a sample."""
-        model, data = self.model, self.data
-        self.step += 1
-        recording = self.step % self.record_every == 0
-        np.copyto(self._qvel, data.qvel)
-        if recording:
-            np.copyto(self._qpos, data.qpos)
-        mujoco.mj_step(model, data)
-        if recording:
-            # the state energies are those of q_n, v_n: record before adding step n's work
-            self.recorder.record(model, data, self._qpos, self._qvel, phase, self.ledger)
-            if self.step % self.check_every == 0:
-                self.check()
-        self.ledger.add_step(model, data, self._qvel)  # also the friction law's after-step
-        return recording
+    @property
+    def step(self) -> int:
+        """Steps taken."""
+        return int(self.counters[0])
+
+    def advance(self, phase: int, steps: int = 1, *, t_end: float = math.inf, watch: ImpactWatch | None = None) -> int:
+        """Take up to ``steps`` steps before the time ``t_end`` [s] (stopping where ``watch``
+        says the impact is over); the status of :func:`mjgear._loop.drop_steps`."""
+        c, recorder = self.controller, self.recorder
+        recorder.reserve(steps // self.record_every + 1)
+        self.counters[1] = recorder.n
+        status = _loop.drop_steps(
+            steps, t_end, float(phase), self._addresses, self._layout, self._contact_layout, self.counters,
+            self._views, self._contacts, c._hinge_arguments, c._damper_arguments, c.friction is not None,
+            c._friction_arguments, self._ledger, recorder.kernel_arguments(self.ledger, self.record_every),
+            watch is not None, watch.arguments if watch is not None else ImpactWatch.UNWATCHED,
+        )
+        recorder.n = int(self.counters[1])
+        if status == _loop.TOO_MANY_CONTACTS:
+            raise SimulationError(f"drop stopped at t = {self.data.time:.6g} s (step {self.step}): {self.data.ncon} "
+                                  f"contacts, more than the {self._contacts[0].shape[0]} the step loop holds.")
+        return status
 
     def check(self) -> None:
         """Raise SimulationError if the run has diverged (its last sample)."""
@@ -461,7 +451,8 @@ class DropRun:
 
 
 class ImpactWatch:
-    """Decides from the samples when the impact phase is over.
+    """Decides from the samples when the impact phase is over (the compiled
+    :func:`mjgear._loop.impact_over`, on this watch's state).
 
     Always over once the rebound has passed (apex reached, or the skids off the ground
     for LIFTOFF_TIME) or the gear has settled without rebound. With ``early`` (static
@@ -470,50 +461,27 @@ class ImpactWatch:
     the rest of the rebound is elastic and the unloaded shape follows from a static solve.
     """
 
+    LIMITS = np.array([LIFTOFF_FORCE, LIFTOFF_TIME, PLASTIC_QUIET_ROTATION, PLASTIC_QUIET_TIME, UNLOADED_FORCE_FRACTION,
+                       REBOUND_SPEED, SETTLED_SPEED, SETTLE_TIME])
+    UNWATCHED = (_loop.initial_watch_state(), 0.0, False, LIMITS)
+    """The ``watch`` tuple of a run without a watch."""
+
     def __init__(self, weight: float, *, early: bool) -> None:
-        self.weight, self.early = weight, early
-        self.compressed = self.rebounding = False
-        self.settle_since: float | None = None
-        self.airborne_since: float | None = None
-        self.peak_force = 0.0
-        self.plastic_sum = 0.0
-        self.yielded_at = 0.0
+        self.state = _loop.initial_watch_state()
+        self.arguments = (self.state, float(weight), bool(early), self.LIMITS)
 
     def over(self, t: float, vz: float, ground_force: float, plastic_sum: float) -> bool:
-        if not self.compressed and vz >= 0.0:
-            self.compressed = True  # maximum compression passed
-        if self.compressed and not self.rebounding and vz > 0.05:
-            self.rebounding = True
-        self.peak_force = max(self.peak_force, ground_force)
-        if plastic_sum > self.plastic_sum + PLASTIC_QUIET_ROTATION:
-            self.plastic_sum, self.yielded_at = plastic_sum, t
-        if ground_force < LIFTOFF_FORCE * self.weight:
-            self.airborne_since = t if self.airborne_since is None else self.airborne_since
-        else:
-            self.airborne_since = None
-        if self.rebounding and (vz <= 0.0 or (self.airborne_since is not None and t - self.airborne_since > LIFTOFF_TIME)):
-            return True  # the rebound has passed: apex reached, or the skids have left the ground
-        if self.early and self.compressed and t - self.yielded_at > PLASTIC_QUIET_TIME \
-                and ground_force < UNLOADED_FORCE_FRACTION * self.peak_force:
-            return True  # plastic state frozen and the gear unloading
-        if self.compressed and abs(vz) < 0.02:
-            self.settle_since = self.settle_since if self.settle_since is not None else t
-            return t - self.settle_since > 0.03  # no rebound: the gear has settled
-        self.settle_since = None
-        return False
+        """Whether the impact is over after a sample at time ``t`` [s] with fuselage sink
+        velocity ``vz`` [m/s], ground force [N] and summed plastic rotation Σα [rad]."""
+        _, weight, early, limits = self.arguments
+        return bool(_loop.impact_over(self.state, t, vz, ground_force, plastic_sum, weight, early, limits))
 
 
 def _impact(run: DropRun, case: DropCase, weight: float) -> None:
-    watch = ImpactWatch(weight, early=case.unload and case.unloading == "static")
+    watch = ImpactWatch(weight, early=case.unload and case.unloading == "static") if case.duration is None else None
     t_end = case.duration if case.duration is not None else MAX_IMPACT_DURATION
-    recorder = run.recorder
-    state = run.controller.state
-    while run.data.time < t_end:
-        if run.advance(0) and case.duration is None:
-            ground = recorder.last("fz_left") + recorder.last("fz_right")
-            if watch.over(run.data.time, recorder.last("cg_vz"), ground * run.sensors.mirror,
-                          float(state.accumulated_plastic_rotation.sum())):
-                break
+    while run.advance(0, run.check_every - run.step % run.check_every, t_end=t_end, watch=watch) == _loop.STEPS_DONE:
+        run.check()
 
 
 def _unload_dynamic(run: DropRun, lift_force: float, weight: float) -> FloatArray:
@@ -529,6 +497,8 @@ def _unload_dynamic(run: DropRun, lift_force: float, weight: float) -> FloatArra
         blend = 0.5 - 0.5 * math.cos(math.pi * w)
         data.xfrc_applied[fuselage, 2] = lift_force + blend * (weight - lift_force)
         run.advance(1)
+        if run.step % run.check_every == 0:
+            run.check()
     recorder = run.recorder
     a = recorder.arrays["sites"][: recorder.n]
     above = a[:, 0:3] - 0.5 * (a[:, 3:6] + a[:, 6:9])
@@ -579,11 +549,10 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
     weight = design.mass * STANDARD_GRAVITY
     touchdown = data.qpos[run.sensors.fuselage_qpos].copy()
     settled = np.full(3, np.nan)
-    with control_callback(controller):
-        _impact(run, case, weight)
-        if case.unload and case.unloading == "dynamic":
-            model_weight = float(model.body_mass[run.sensors.fuselage]) * STANDARD_GRAVITY
-            settled = _unload_dynamic(run, case.lift_ratio * model_weight, model_weight)
+    _impact(run, case, weight)
+    if case.unload and case.unloading == "dynamic":
+        model_weight = float(model.body_mass[run.sensors.fuselage]) * STANDARD_GRAVITY
+        settled = _unload_dynamic(run, case.lift_ratio * model_weight, model_weight)
     if run.recorder.n:
         run.check()  # the last samples too: a run may end between two checks
     if case.unload and case.unloading == "static":
