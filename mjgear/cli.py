@@ -249,6 +249,8 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
         f"mjgear {__version__} — drop of {design.name}: {design.mass:.0f} kg, sink {case.sink_speed:.3f} m/s, "
         f"lift {case.lift_ratio:.3f} W, friction {case.friction}, pitch {args.pitch}°, roll {args.roll}°\n"
     )
+    if m.failed:
+        out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
     _table(rows, out)
     if args.output:
         directory = Path(args.output)
@@ -265,7 +267,7 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
 
         written.append(peak_load_still(result, directory / "peak_load.png"))
         out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
-    return 0
+    return 1 if m.failed else 0
 
 
 def _add_drop_options(parser: argparse.ArgumentParser) -> None:
@@ -484,7 +486,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None) -> int:
-    """Entry point; returns the exit status (0 ok, 2 bad input)."""
+    """Entry point; returns the exit status (0 ok, 1 a failed check or landing, 2 bad input)."""
     out = out if out is not None else sys.stdout
     args = build_parser().parse_args(argv)
     try:

@@ -152,9 +152,10 @@ class DesignEvaluation:
         Worst (largest) objective over the cases; nan if any case failed or lacks it.
     margins : ndarray
         Normalized constraint margins (metric constraints, worst over the cases, then the
-        geometry ones); ≥ 0 when satisfied, −inf for a failed evaluation.
+        geometry ones); ≥ 0 when satisfied, −inf for a failed evaluation or landing.
     message : str
-        Why it failed ('' when every case is ok).
+        Why it failed ('' when every case is ok): a drop that could not run, or a landing
+        that failed (``DropMetrics.failure``).
     """
 
     x: np.ndarray
@@ -188,6 +189,9 @@ def combine(problem: Problem, x: np.ndarray, evaluations: Sequence[Evaluation], 
     """Objective and margins of a design from its per-case evaluations."""
     geometry = problem.geometry_margins(x)
     failed = [e.message for e in evaluations if not e.ok]
+    # a landing that fails (the fuselage on the ground, a tube broken) is infeasible
+    # whatever its metrics say: they are numbers past the failure
+    failed += [f"landing failed: {e.metrics['failure']}" for e in evaluations if e.ok and e.metrics and e.metrics.get("failure")]
     if message or failed:
         margins = np.full(len(problem.metric_constraints) + geometry.size, -np.inf)
         return DesignEvaluation(np.asarray(x, float), tuple(evaluations), math.nan, margins, message or failed[0])

@@ -143,12 +143,19 @@ class DropHistory:
         return out
 
 
+def unloading_window(time: FloatArray, phase: npt.NDArray[np.int8]) -> npt.NDArray[np.bool_]:
+    """The samples of the last RESIDUAL_WINDOW of the unloading (phase 1), a mask."""
+    unloading = phase == 1
+    if not unloading.any():
+        return unloading
+    return unloading & (time >= time[unloading][-1] - RESIDUAL_WINDOW)
+
+
 def unloading_window_mean(time: FloatArray, phase: npt.NDArray[np.int8], attachment_above_skid: FloatArray) -> FloatArray:
     """Mean ``attachment_above_skid`` over the last RESIDUAL_WINDOW of the unloading
     (phase 1) samples [m], shape (3,): the settled shape of a dynamic unloading (NaN
     without unloading samples)."""
-    unloading = phase == 1
-    if not unloading.any():
+    window = unloading_window(time, phase)
+    if not window.any():
         return np.full(attachment_above_skid.shape[1], np.nan)
-    window = unloading & (time >= time[unloading][-1] - RESIDUAL_WINDOW)
     return attachment_above_skid[window].mean(axis=0)

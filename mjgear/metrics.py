@@ -19,12 +19,14 @@ from mjgear.history import DropHistory, ENERGY_TERMS
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 5
+METRICS_VERSION = 6
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under an older definition are not reused (2: max_strain and the strain
 distributions include the strains recovered at element edges; 3: lines through
 two hinges never cross a point load, free ends left out; 4: the energy balance takes each
-force's work with the step's mean velocity and counts the welds' work on its own)."""
+force's work with the step's mean velocity and counts the welds' work on its own; 5: the
+drop of issue #12; 6: the energy error relative to the largest input, and the landing's
+failure: a design whose landing fails is infeasible)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 
@@ -88,9 +90,19 @@ class DropMetrics:
     margin_of_safety : float
         δ_U/δ0 − 1 with δ_U from a static pushover (nan unless computed).
     energy_error : float
-        Largest |E_in − (E_kin + E_el + E_pl + E_damper + E_struct + E_contact + E_constraint)| / E_in [-].
+        Largest |E_in − (E_kin + E_el + E_pl + E_damper + E_struct + E_contact + E_constraint)|
+        over the history, relative to the largest input E_in [-] (not to the input at that
+        instant: a slow touchdown brings in a few mJ in its first steps, against which the
+        soft welds' settling of 1 mJ read as 15 %).
     peak_ground_force, peak_penetration, max_damper_force, max_roll, max_pitch, time_of_peak : float
         [N], [m], [N], [rad], [rad], [s].
+    failure : str
+        Why the landing failed, where and when ('' if it did not, see
+        :func:`landing_failure`): the fuselage reaches the ground, or a tube passes its
+        material's failure strain. The other metrics of a failed landing are numbers
+        past that point (a tube beyond its failure strain, a fuselage below the ground).
+    failure_time : float
+        When it failed [s] (nan if it did not).
     """
 
     ground_load_factor: float
@@ -117,6 +129,8 @@ class DropMetrics:
     max_roll: float
     max_pitch: float
     time_of_peak: float
+    failure: str = ""
+    failure_time: float = math.nan
 
     SCALARS = (
         "ground_load_factor", "load_factor", "deflection_fwd", "deflection_rear", "delta_deflection", "clearance",
@@ -127,24 +141,34 @@ class DropMetrics:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (SI): scalars, and the strain distributions as lists."""
-        data: dict[str, Any] = {"schema_version": 1}
+        data: dict[str, Any] = {"schema_version": 2}  # 2: failure, failure_time
         for name in self.SCALARS:
             value = float(getattr(self, name))
             data[name] = value if math.isfinite(value) else None
         for name in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length"):
             data[name] = [float(v) for v in getattr(self, name)]
+        data["failure"] = self.failure
+        data["failure_time"] = self.failure_time if math.isfinite(self.failure_time) else None
         return data
+
+    @property
+    def failed(self) -> bool:
+        """Whether the landing failed (``failure``)."""
+        return bool(self.failure)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> DropMetrics:
         """Inverse of :meth:`to_dict`; unknown keys are an error."""
-        known = set(cls.SCALARS) | {"strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length", "schema_version"}
+        known = set(cls.SCALARS) | {"strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length",
+                                    "schema_version", "failure", "failure_time"}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"unknown metric keys {unknown}; valid keys are {sorted(known)}.")
         values = {k: (math.nan if data[k] is None else float(data[k])) for k in cls.SCALARS}
         arrays = {k: np.array(data[k], dtype=float) for k in ("strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length")}
-        return cls(**values, **arrays)
+        failure_time = data.get("failure_time")
+        return cls(**values, **arrays, failure=str(data.get("failure", "")),
+                   failure_time=math.nan if failure_time is None else float(failure_time))
 
 
 def _member_mask(history: DropHistory, prefix: str) -> npt.NDArray[np.bool_]:
@@ -339,6 +363,46 @@ def strain_statistics(history: DropHistory, peak_strain: FloatArray) -> tuple[fl
     return average, math.sqrt(variance)
 
 
+MEMBER_TITLES = {"fwd": "forward cross member", "rear": "rear cross member", "skid": "skid"}
+SIDE_TITLES = {"L": "left", "R": "right"}
+
+
+def member_title(member: str) -> str:
+    """What a model's member name means: ``fwd_L`` → "left forward cross member"."""
+    kind, _, side = member.partition("_")
+    title = MEMBER_TITLES.get(kind, kind)
+    return f"{SIDE_TITLES[side]} {title}" if side in SIDE_TITLES else title
+
+
+def landing_failure(history: DropHistory) -> tuple[str, float]:
+    """Why the landing failed, where and when ('' and nan if it did not), and when [s].
+
+    Two events end a landing as a failure, whichever comes first: the fuselage reaches the
+    ground (a belly reference point at or below it), or a tube passes its material's
+    failure strain (the end of its hinge's table: beyond it the hinge law holds the last
+    moment, and its strain is an extrapolation, not a result).
+    """
+    time = history.time
+    events: list[tuple[float, str]] = []
+    struck = np.flatnonzero((history.belly_height <= 0.0).any(axis=1))
+    if struck.size:
+        i = int(struck[0])
+        point = int(np.argmin(history.belly_height[i]))
+        events.append((float(time[i]), f"the fuselage reaches the ground (belly point {point}) at t = {time[i]:.4f} s"))
+    failure_strain = history.backbone_strain[:, -1]
+    beyond = np.flatnonzero((history.strain > failure_strain).any(axis=1))
+    if beyond.size:
+        i = int(beyond[0])
+        j = int(np.argmax(history.strain[i] / failure_strain))
+        events.append((float(time[i]), (
+            f"the {member_title(str(history.hinge_member[j]))} passes its failure strain {failure_strain[j]:.4g} "
+            f"at arc length {history.hinge_arc_length[j]:.3f} m (strain {history.strain[i, j]:.4g}) at t = {time[i]:.4f} s")))
+    if not events:
+        return "", math.nan
+    when, why = min(events)
+    return why, when
+
+
 def compute_metrics(history: DropHistory, *, failure_deflection: float = math.nan) -> DropMetrics:
     """All drop metrics of a history; ``failure_deflection`` δ_U [m] (from a pushover) gives MS."""
     impact = history.phase == 0
@@ -376,8 +440,9 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     efficiency = work / (float(force[: bottom + 1].max()) * float(stroke[bottom])) if stroke[bottom] > 0 else math.nan
     e = history.energy
     out = sum(e[name] for name in ENERGY_TERMS)
-    energy_error = float(np.max(np.abs(e["input"] - out) / np.maximum(e["input"], 1e-12)))
+    energy_error = float(np.max(np.abs(e["input"] - out)) / max(float(np.max(e["input"])), 1e-12))
     max_deflection = max(float(d_fwd[impact].max()), float(d_rear[impact].max()))
+    failure, failure_time = landing_failure(history)
     return DropMetrics(
         ground_load_factor=ground_load_factor,
         load_factor=ground_load_factor + history.lift_ratio,
@@ -403,4 +468,6 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         max_roll=float(np.abs(history.roll).max()),
         max_pitch=float(np.abs(history.pitch).max()),
         time_of_peak=float(history.time[peak_index]),
+        failure=failure,
+        failure_time=failure_time,
     )

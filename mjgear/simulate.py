@@ -22,7 +22,7 @@ from mjgear.cases import DropCase
 from mjgear.controller import DropController, hinge_strain
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError
 from mjgear.friction import NO_FLOATS, NO_INDEX, contact_capacity
-from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window_mean
+from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window, unloading_window_mean
 from mjgear.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
 from mjgear.units import STANDARD_GRAVITY
 from mjgear.unloading import settled_attachment_above_skid
@@ -34,8 +34,14 @@ MAX_IMPACT_DURATION = 1.0
 UNLOAD_RAMP = 0.05
 """Dynamic unloading: time over which the lift is ramped from L·W to W [s]."""
 UNLOAD_HOLD = 0.07
-"""Dynamic unloading: settling time after the ramp; residuals are averaged over its last
-RESIDUAL_WINDOW [s]."""
+"""Dynamic unloading: shortest settling time after the ramp; residuals are averaged over
+its last RESIDUAL_WINDOW [s]."""
+UNLOAD_MAX_HOLD = 2.0
+"""Dynamic unloading: longest settling time after the ramp [s] (the hold ends sooner once
+the attachments move by less than SETTLED_SPREAD over RESIDUAL_WINDOW)."""
+SETTLED_SPREAD = 2.0e-5
+"""Dynamic unloading: largest range of the attachment heights above the skids over the
+last RESIDUAL_WINDOW of a settled gear [m]."""
 UNLOAD_DAMPING_FACTOR = 10.0
 """Dynamic unloading: structural damping is raised this many times (the residual
 deflection is a static quantity, so the ringing is damped out quickly)."""
@@ -435,18 +441,19 @@ class DropRun:
         a = recorder.arrays
         elastic, plastic = recorder.hinge_energies(a["qpos"][i], a["plastic_rotation"][i], a["equivalent_rotation"][i])
         e_in = recorder.last("e_input")
+        scale = float(recorder.column("e_input").max())  # the largest input so far (see DropMetrics.energy_error)
         e_out = float(elastic + plastic) + sum(recorder.last(f"e_{t}") for t in ENERGY_TERMS if t not in ("elastic", "plastic"))
-        if e_in > 0 and abs(e_in - e_out) > ENERGY_ERROR_LIMIT * e_in:
+        if scale > 0 and abs(e_in - e_out) > ENERGY_ERROR_LIMIT * scale:
             welds = recorder.last("e_constraint") * self.sensors.mirror
-            if welds < -WELD_PUMPING_LIMIT * e_in * self.sensors.mirror:
+            if welds < -WELD_PUMPING_LIMIT * scale * self.sensors.mirror:
                 raise WeldInstabilityError(
                     f"drop lost its energy balance at t = {data.time:.6g} s (step {self.step}): the loop-closing "
-                    f"welds put {-welds:.4g} J in ({-welds / (e_in * self.sensors.mirror):.0%} of the input; "
+                    f"welds put {-welds:.4g} J in ({-welds / (scale * self.sensors.mirror):.0%} of the input; "
                     "MuJoCo's soft welds between light segments are unstable at this step)."
                 )
             raise SimulationError(
                 f"drop lost its energy balance at t = {data.time:.6g} s (step {self.step}): error "
-                f"{abs(e_in - e_out) / e_in:.1%} of the input, beyond {ENERGY_ERROR_LIMIT:.0%}."
+                f"{abs(e_in - e_out) / scale:.1%} of the input, beyond {ENERGY_ERROR_LIMIT:.0%}."
             )
 
 
@@ -486,23 +493,36 @@ def _impact(run: DropRun, case: DropCase, weight: float) -> None:
 
 def _unload_dynamic(run: DropRun, lift_force: float, weight: float) -> FloatArray:
     """Ramp the lift from L·W to W, settle, and return the mean attachment heights above the
-    skids over the last RESIDUAL_WINDOW [m]."""
+    skids over the last RESIDUAL_WINDOW [m].
+
+    The hold lasts until the gear has settled: a fixed 0.07 s ended with the fuselage
+    still bouncing on an elastic gear after a slow touchdown (2.3 Hz, hardly damped), and
+    an elastic gear at 1 mm/s read 5.5 mm of residual deflection instead of its 0.3 mm.
+    """
     model, data = run.model, run.data
     model.dof_damping[:] *= UNLOAD_DAMPING_FACTOR
     run.ledger.damping *= UNLOAD_DAMPING_FACTOR
     t0 = data.time
     fuselage = run.sensors.fuselage
-    while data.time < t0 + UNLOAD_RAMP + UNLOAD_HOLD:
+    while data.time < t0 + UNLOAD_RAMP + UNLOAD_MAX_HOLD:
         w = min(1.0, (data.time - t0) / UNLOAD_RAMP)
         blend = 0.5 - 0.5 * math.cos(math.pi * w)
         data.xfrc_applied[fuselage, 2] = lift_force + blend * (weight - lift_force)
         run.advance(1)
         if run.step % run.check_every == 0:
             run.check()
+            if data.time >= t0 + UNLOAD_RAMP + UNLOAD_HOLD and np.ptp(_attachments_above_skids(run)[
+                    unloading_window(run.recorder.column("time"), run.recorder.column("phase"))], axis=0).max() < SETTLED_SPREAD:
+                break
+    recorder = run.recorder
+    return unloading_window_mean(recorder.column("time"), recorder.column("phase"), _attachments_above_skids(run))
+
+
+def _attachments_above_skids(run: DropRun) -> FloatArray:
+    """Attachment heights above the skids of every sample so far [m], shape (n, 3)."""
     recorder = run.recorder
     a = recorder.arrays["sites"][: recorder.n]
-    above = a[:, 0:3] - 0.5 * (a[:, 3:6] + a[:, 6:9])
-    return unloading_window_mean(recorder.column("time"), recorder.column("phase"), above)
+    return a[:, 0:3] - 0.5 * (a[:, 3:6] + a[:, 6:9])
 
 
 def _compile(generated: GeneratedModel, case: DropCase) -> mujoco.MjModel:

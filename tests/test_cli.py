@@ -99,6 +99,20 @@ def test_drop_command_writes_the_report(tmp_path):
     assert (tmp_path / "model.xml").read_text().startswith("<!--")
 
 
+@pytest.mark.slow
+def test_a_drop_whose_landing_fails_says_so_and_exits_1():
+    """15 m/s, inside the accepted sink speeds: the forward tube passes its failure strain
+    (11 %) at 28 ms, and the fuselage later goes 0.9 m below the ground. Once reported as a
+    normal row with exit 0."""
+    out = io.StringIO()
+    assert main(["drop", "--sink-speed", "15"], out=out) == 1
+    text = out.getvalue()
+    assert "LANDING FAILED: the left forward cross member passes its failure strain 0.11" in text
+    assert "not a result (exit 1)" in text
+    out = io.StringIO()
+    assert main(["drop"], out=out) == 0 and "LANDING FAILED" not in out.getvalue()
+
+
 def test_drop_command_rejects_conflicting_options(capsys):
     assert main(["drop", "--sink-speed", "2", "--drop-height", "0.25"], out=io.StringIO()) == 2
     assert "give --sink-speed or --drop-height, not both" in capsys.readouterr().err

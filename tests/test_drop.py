@@ -194,13 +194,30 @@ def test_reference_drop_metrics_are_physical(reference_drop):
 
 
 @pytest.mark.slow
-def test_elastic_gear_has_no_residual_deflection():
-    # an elastic gear (no yielding) springs back: residual deflection < 1 mm (issue bar)
+@pytest.mark.parametrize("case", [DropCase(plastic=False), DropCase(plastic=False, sink_speed=0.001, friction=0.0)],
+                         ids=["2 m/s", "1 mm/s frictionless"])
+def test_an_elastic_gear_leaves_no_permanent_set(case):
+    """An elastic gear springs back. What is left is its own weight's sag (0.3 mm; 0.000 mm
+    with gravity off in the unloaded solve), bounded by the gear's weight W_g over its
+    secant stiffness k (peak ground force over the largest compression of this drop). The
+    dynamic unloading (the gear standing on the ground under a lift of W) agrees with the
+    static one within the unloading bar, 0.5 mm (measured ≤ 0.01 mm).
+
+    The 1 mm/s frictionless drop once reported 5.5 mm (21 mm with a 1 s impact) and an
+    energy error of 5.65–15 %: the dynamic unloading's fixed 0.07 s hold ended with the
+    fuselage still bouncing on the gear (2.3 Hz, hardly damped), and the energy error was
+    taken relative to the input at each instant, 8 mJ in the first 0.4 ms."""
     design = mjgear.GearDesign.reference()
-    result = mjgear.drop(design, DropCase(plastic=False))
-    assert abs(result.metrics.residual_deflection_fwd) < 1e-3
-    assert abs(result.metrics.residual_deflection_rear) < 1e-3
-    assert result.metrics.energy_error < 0.01
+    static = mjgear.drop(design, case)
+    dynamic = mjgear.drop(design, dataclasses.replace(case, unloading="dynamic"))
+    h, m = static.history, static.metrics
+    gear_weight = (h.total_mass - design.mass) * STANDARD_GRAVITY
+    stiffness = m.peak_ground_force / max(m.deflection_fwd, m.deflection_rear)
+    sag = gear_weight / stiffness  # 0.2–0.6 mm
+    for name in ("residual_deflection_fwd", "residual_deflection_rear"):
+        assert abs(getattr(m, name)) <= sag, name
+        assert getattr(dynamic.metrics, name) == pytest.approx(getattr(m, name), abs=5e-4), name
+    assert m.energy_error < 0.01 and dynamic.metrics.energy_error < 0.01
 
 
 def test_diverging_run_raises_simulation_error():

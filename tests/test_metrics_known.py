@@ -282,20 +282,64 @@ def test_attitude_and_penetration_peaks():
     np.testing.assert_allclose(metrics.peak_penetration, 1.5e-3, rtol=1e-12, atol=0.0)
 
 
-def test_energy_error_is_the_largest_relative_imbalance():
+def test_energy_error_is_the_largest_imbalance_over_the_largest_input():
     t = _time()
     e_input = 1000.0 + 1000.0 * t / t[-1]  # 1 → 2 kJ [J]
     i_over, i_under = 200, 1000  # t = 0.04 s (input 1181.8 J), 0.2 s (1909.1 J)
     # out exceeds the input by 3 % at 0.04 s (35.5 J) and falls short by 2.5 % at 0.2 s
-    # (47.7 J): the largest absolute imbalance is not the largest relative one, and the
-    # largest signed one (in − out) is the 2.5 %
+    # (47.7 J): the largest relative imbalance is not the largest absolute one, which
+    # counts, over the largest input (2 kJ)
     relative = np.zeros_like(t)
     relative[i_over], relative[i_under] = -0.03, 0.025
     terms = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
     terms["contact"] = terms["contact"] - relative * e_input
     metrics = compute_metrics(synthetic_history(energy={"input": e_input, **terms}))
     # a sum of seven terms of order 200 J: round-off, 1e-12 relative
-    np.testing.assert_allclose(metrics.energy_error, 0.03, rtol=1e-12, atol=0.0)
+    np.testing.assert_allclose(metrics.energy_error, 0.025 * e_input[i_under] / 2000.0, rtol=1e-12, atol=0.0)
     # balanced, the error is round-off only: every term is counted (one left out: 1/7)
     balanced = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
     assert compute_metrics(synthetic_history(energy={"input": e_input, **balanced})).energy_error < 1e-14
+
+
+def test_energy_error_of_a_slow_touchdown_is_not_its_first_millijoules():
+    """An elastic touchdown at 1 mm/s brings in 8 mJ in its first 0.4 ms, while the soft
+    welds settle by 1 mJ; the drop then takes in 254 J and never loses more than 0.16 J
+    (measured). Relative to the input at each instant that read 15 %; relative to the
+    largest input it is the 0.06 % it is."""
+    t = _time()
+    e_input = 254.0 * np.minimum(1.0, (t / 0.2) ** 2)  # 0 → 254 J [J]
+    imbalance = np.where(t < 1e-3, 1.2e-3, 0.16 * np.sin(np.pi * t / t[-1]))  # [J]
+    terms = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
+    terms["constraint"] = terms["constraint"] - imbalance
+    metrics = compute_metrics(synthetic_history(energy={"input": e_input, **terms}))
+    np.testing.assert_allclose(metrics.energy_error, np.abs(imbalance).max() / 254.0, rtol=1e-9)
+    assert metrics.energy_error < 1e-3
+
+
+def test_a_landing_fails_where_and_when_the_fuselage_reaches_the_ground_or_a_tube_breaks():
+    """The synthetic backbone ends at 2 % strain (its failure strain). Strains up to it
+    and a belly above the ground are a landing that holds; the first of a belly point at
+    the ground or a hinge past 2 % is the failure, named with the member, place and time."""
+    base = synthetic_history()
+    n, n_hinges = base.strain.shape
+    strain = np.zeros((n, n_hinges))
+    strain[100:, 3] = 0.02  # at the failure strain: still whole
+    held = compute_metrics(synthetic_history(strain=strain))
+    assert held.failure == "" and not held.failed and math.isnan(held.failure_time)
+    broken = strain.copy()
+    broken[300:, 5] = 0.0201  # past it from sample 300
+    belly = np.tile(BELLY_HEIGHT, (n, 1))
+    belly[400:, 2] = -0.001  # a belly point below the ground from sample 400
+    m = compute_metrics(synthetic_history(strain=broken, belly_height=belly))
+    member = str(base.hinge_member[5])
+    assert m.failed and m.failure_time == pytest.approx(base.time[300], rel=1e-12)
+    assert f"passes its failure strain 0.02 at arc length {base.hinge_arc_length[5]:.3f} m" in m.failure
+    assert member.split("_")[0] in ("fwd", "rear", "skid")
+    # the fuselage first: it fails the landing before the tube does
+    belly[200:, 2] = 0.0
+    m = compute_metrics(synthetic_history(strain=broken, belly_height=belly))
+    assert m.failure.startswith("the fuselage reaches the ground (belly point 2)")
+    assert m.failure_time == pytest.approx(base.time[200], rel=1e-12)
+    # the failure survives the round trip through plain data (archives, metrics.json)
+    again = type(m).from_dict(m.to_dict())
+    assert again.failure == m.failure and again.failure_time == m.failure_time

@@ -80,14 +80,16 @@ def _drop_metrics() -> DropMetrics:
 
 def test_to_dict_is_plain_data_with_a_schema_version():
     data = _drop_metrics().to_dict()
-    expected = {"schema_version": 1}
+    expected = {"schema_version": 2}
     expected.update({name: 0.5 + k for k, name in enumerate(DropMetrics.SCALARS)})
     expected["margin_of_safety"] = None  # not finite → None (JSON has no NaN / inf)
     expected["residual_deflection_rear"] = None
     expected.update(strain_fwd=[1e-3, 2.5e-3, 4e-3], strain_rear=[7e-3, 6e-3],
-                    strain_fwd_arc_length=[0.0, 0.1, 0.3], strain_rear_arc_length=[0.05, 0.2])
+                    strain_fwd_arc_length=[0.0, 0.1, 0.3], strain_rear_arc_length=[0.05, 0.2],
+                    failure="", failure_time=None)
     assert data == expected
-    assert list(data) == list(expected)  # schema_version first, then SCALARS' order, then the arrays
+    # schema_version first, then SCALARS' order, the arrays, the landing's failure
+    assert list(data) == list(expected)
     # plain Python floats (json and sqlite take no numpy scalars)
     for name in DropMetrics.SCALARS:
         assert data[name] is None or type(data[name]) is float, name
@@ -122,12 +124,20 @@ def test_from_dict_takes_integers_and_no_schema_version():
     np.testing.assert_array_equal(back.strain_fwd_arc_length, [0.0, 2.0])
 
 
+def test_from_dict_reads_the_first_schema_as_a_landing_that_held():
+    data = _drop_metrics().to_dict()
+    del data["failure"], data["failure_time"]
+    data["schema_version"] = 1
+    back = DropMetrics.from_dict(data)
+    assert back.failure == "" and not back.failed and math.isnan(back.failure_time)
+
+
 def test_from_dict_rejects_unknown_keys_naming_them_and_the_valid_ones():
     data = _drop_metrics().to_dict()
     data["zeta"] = 1.0
     data["alpha"] = 2.0
     valid = sorted([*DropMetrics.SCALARS, "strain_fwd", "strain_rear", "strain_fwd_arc_length",
-                    "strain_rear_arc_length", "schema_version"])
+                    "strain_rear_arc_length", "schema_version", "failure", "failure_time"])
     message = f"unknown metric keys ['alpha', 'zeta']; valid keys are {valid}."
     with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
         DropMetrics.from_dict(data)

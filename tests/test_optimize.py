@@ -337,6 +337,24 @@ def test_a_failed_case_fails_the_design():
         assert result.margins[0] == -np.inf and not result.feasible
 
 
+def test_a_failed_landing_in_any_case_makes_the_design_infeasible():
+    """Metrics that satisfy every constraint, but one case's landing failed (its fuselage
+    reached the ground): the design is infeasible, and says why."""
+    problem = three_case_problem()
+    for case in range(3):
+        evaluations = three_case_evaluations(problem)
+        failure = "the fuselage reaches the ground (belly point 1) at t = 0.1200 s"
+        evaluations[case] = dataclasses.replace(evaluations[case], metrics={**evaluations[case].metrics,
+                                                                            "failure": failure, "failure_time": 0.12})
+        result = combine(problem, np.array([2.2, 0.45]), evaluations)
+        assert not result.ok and not result.feasible and result.violation == math.inf, case
+        assert np.all(result.margins == -np.inf) and result.message == f"landing failed: {failure}"
+    # a landing that held (failure '') is a normal evaluation
+    evaluations = [dataclasses.replace(e, metrics={**e.metrics, "failure": "", "failure_time": None})
+                   for e in three_case_evaluations(problem)]
+    assert combine(problem, np.array([2.2, 0.45]), evaluations).feasible
+
+
 def test_the_evaluator_runs_every_case_of_every_design(tmp_path):
     problem = three_case_problem()
     with Archive(tmp_path / "archive.sqlite") as archive:
