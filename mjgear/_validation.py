@@ -70,6 +70,9 @@ def check_range(
     """
     name, value = _single_keyword(kwargs)
     allowed = range_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
+    # text and booleans are not numbers, whatever float() makes of them ("2.2", True)
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise TypeError(f"{name} must be a number in {allowed}; got {value!r}.")
     try:
         number = float(value)
     except (TypeError, ValueError) as error:
@@ -79,6 +82,25 @@ def check_range(
     if not (math.isfinite(number) and inside_low and inside_high):
         raise ValueError(f"{name} must be in {allowed}; got {_format_number(number)}.")
     return number
+
+
+def check_integer(*, low: float = -math.inf, high: float = math.inf, **kwargs: Any) -> int:
+    """Check that one parameter, passed as a keyword, is an integer in [low, high].
+
+    Raises
+    ------
+    TypeError
+        ``"<name> must be an integer in [low, high]; got <value>."`` for anything but an
+        integer (4.5, "4", True).
+    ValueError
+        For an integer out of range (as :func:`check_range`).
+    """
+    name, value = _single_keyword(kwargs)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer in {range_text(low, high, low_inclusive=True, high_inclusive=True)}; "
+                        f"got {value!r}.")
+    check_range(low=low, high=high, **{name: value})
+    return int(value)
 
 
 def check_array(

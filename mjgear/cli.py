@@ -7,6 +7,8 @@ results through :mod:`mjgear.io` and :mod:`mjgear.plots`.
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -425,6 +427,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mjgear``."""
     parser = argparse.ArgumentParser(prog="mjgear", description="Helicopter skid landing-gear design with MuJoCo.")
     parser.add_argument("--version", action="version", version=f"mjgear {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
     commands = parser.add_subparsers(dest="command", required=True)
 
     section = commands.add_parser("section", help="tube section properties and moment–curvature curves")
@@ -433,7 +436,7 @@ def build_parser() -> argparse.ArgumentParser:
     section.add_argument("--inner", type=float, default=None, help="inner diameter [m] (instead of --wall)")
     section.add_argument("--sleeve", type=float, default=0.0, help="reinforcing sleeve thickness [m] (default 0)")
     section.add_argument("--material", default="Al7075-T6", help=f"material name (known: {', '.join(material_names())})")
-    section.add_argument("--points", type=int, default=DEFAULT_N_POINTS, help="curvature samples")
+    section.add_argument("--points", type=_at_least(3), default=DEFAULT_N_POINTS, help="curvature samples (≥ 3)")
     section.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
     section.set_defaults(handler=_cmd_section)
 
@@ -460,8 +463,8 @@ def build_parser() -> argparse.ArgumentParser:
     animate = commands.add_parser("animate", help="animation of a drop (front and side views, strain colours)")
     _add_drop_options(animate)
     animate.add_argument("-o", "--output", default="drop.gif", help="drop.gif (or .mp4 where ffmpeg exists)")
-    animate.add_argument("--frames", type=int, default=60, help="number of frames (default 60)")
-    animate.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")
+    animate.add_argument("--frames", type=_at_least(2), default=60, help="number of frames (≥ 2, default 60)")
+    animate.add_argument("--fps", type=_positive, default=12.0, help="frames per second (> 0, default 12)")
     animate.add_argument("--renderer", default="auto", choices=("auto", "mujoco", "matplotlib"),
                          help="MuJoCo's off-screen renderer where OpenGL (MUJOCO_GL=egl|osmesa) works, else matplotlib")
     animate.set_defaults(handler=_cmd_animate)
@@ -473,10 +476,12 @@ def build_parser() -> argparse.ArgumentParser:
     optimize = commands.add_parser("optimize", help="surrogate-screened SQP optimization of a design problem")
     optimize.add_argument("problem", nargs="?", default=None, help="problem TOML (see data/problems/)")
     optimize.add_argument("-o", "--output", default=None, help="run directory (default out/optimize/<problem>)")
-    optimize.add_argument("--workers", type=int, default=None, help="local worker processes (default: the cores)")
+    optimize.add_argument("--workers", type=_at_least(1), default=None,
+                          help="local worker processes (≥ 1, default: the cores)")
     optimize.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
     optimize.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
-    optimize.add_argument("--budget", type=int, default=None, help="most new drops; stop with the best so far")
+    optimize.add_argument("--budget", type=_at_least(1), default=None,
+                          help="most new drops (≥ 1); stop with the best so far")
     optimize.set_defaults(handler=_cmd_optimize)
 
     verify = commands.add_parser("verify", help="run the verification suite")
@@ -486,17 +491,74 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None) -> int:
-    """Entry point; returns the exit status (0 ok, 1 a failed check or landing, 2 bad input)."""
+    """Entry point; returns the exit status: 0 ok, 1 a failed check or landing, 2 bad input
+    (or any other error: one line, ``mjgear --debug ...`` for the traceback), 3 a
+    simulation that failed."""
     out = out if out is not None else sys.stdout
     args = build_parser().parse_args(argv)
     try:
+        _check_outputs(args)  # before anything is computed: no result is lost to a late error
         return int(args.handler(args, out))
-    except SimulationError as error:
-        sys.stderr.write(f"mjgear {args.command}: simulation failed: {error}\n")
-        return 3
-    except (ValueError, FileNotFoundError) as error:
-        sys.stderr.write(f"mjgear {args.command}: error: {error}\n")
-        return 2
+    except Exception as error:
+        if args.debug:
+            raise
+        sys.stderr.write(f"mjgear {args.command}: {_error_line(error)}\n")
+        return 3 if isinstance(error, SimulationError) else 2
+
+
+def _error_line(error: Exception) -> str:
+    """One line for an error: what went wrong, with the file it concerns."""
+    if isinstance(error, SimulationError):
+        return f"simulation failed: {error}"
+    if isinstance(error, OSError) and error.filename is not None:
+        return f"error: {error.filename}: {error.strerror or error}."
+    if isinstance(error, (ValueError, TypeError, OSError)):  # TypeError: a value of the wrong kind
+        return f"error: {error}"
+    return f"error: {type(error).__name__}: {error} (run 'mjgear --debug ...' for the traceback)"
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse an output that cannot be written (a file where a folder goes, a folder that
+    cannot be created or written) before any work is done."""
+    output = getattr(args, "output", None)
+    if output is None or args.command in ("optimize", "template"):
+        return  # optimize prepares its run directory itself; template writes one file at the end
+    path = Path(output)
+    folder = path.parent if args.command == "animate" else path
+    if args.command == "animate" and path.is_dir():
+        raise ValueError(f"-o {output}: is a folder; give the animation's file name (drop.gif or drop.mp4).")
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"-o {output}: {folder} is a file, not a folder.")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"-o {output}: cannot create the folder {folder}: {error.strerror or error}.") from error
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"-o {output}: the folder {folder} is not writable.")
+
+
+def _at_least(low: float, kind=int):
+    """An argparse type: a number ``kind`` ≥ ``low``, else an error naming the range."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}; got {text!r}.")
+        if not value >= low:
+            raise argparse.ArgumentTypeError(f"must be ≥ {low:g}; got {text}.")
+        return value
+    return parse
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number; got {text!r}.")
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0; got {text}.")
+    return value
 
 
 if __name__ == "__main__":

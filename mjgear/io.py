@@ -49,9 +49,16 @@ def resource_path(kind: str, *parts: str) -> Path:
 def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Parse a TOML file; the error names the file."""
     path = Path(path)
+    raw = path.read_bytes()
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]  # a UTF-8 byte-order mark (some editors write one): not TOML, but harmless
     try:
-        with path.open("rb") as handle:
-            return tomllib.load(handle)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise ValueError(f"{path}: not UTF-8 text (TOML must be): byte 0x{raw[error.start]:02x} on line {line}.") from error
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{path}: invalid TOML: {error}") from error
 

@@ -11,7 +11,7 @@ A problem is read from a TOML file (``data/problems/`` holds the paper's four ta
     mass = 2025.0
 
     [variables]
-    names = "paper"                    # the paper's 18, or a list of GearDesign parameters
+    names = "paper"                    # required: the paper's 18, or a list of GearDesign parameters
     bounds = { tread = [1.8, 2.6] }    # optional; default: PAPER_VARIABLE_BOUNDS for "paper",
                                        # else the parameter table's range
 
@@ -148,15 +148,15 @@ class OptimizerSettings:
     surrogate: bool = True
 
     def __post_init__(self) -> None:
-        from mjgear._validation import check_range
+        from mjgear._validation import check_integer, check_range
 
         if self.doe_size is not None:
-            check_range(doe_size=self.doe_size, low=2, high=10000)
-        check_range(infill_rounds=self.infill_rounds, low=0, high=100)
-        check_range(infill_per_round=self.infill_per_round, low=1, high=100)
-        check_range(screening_starts=self.screening_starts, low=1, high=1000)
+            check_integer(doe_size=self.doe_size, low=2, high=10000)
+        check_integer(infill_rounds=self.infill_rounds, low=0, high=100)
+        check_integer(infill_per_round=self.infill_per_round, low=1, high=100)
+        check_integer(screening_starts=self.screening_starts, low=1, high=1000)
         check_range(feasibility_sigma=self.feasibility_sigma, low=0.0, high=10.0)
-        check_range(sqp_iterations=self.sqp_iterations, low=0, high=1000)
+        check_integer(sqp_iterations=self.sqp_iterations, low=0, high=1000)
         check_range(sqp_tolerance=self.sqp_tolerance, low=0.0, low_inclusive=False, high=1.0)
         if self.fd_step is not None:
             check_range(fd_step=self.fd_step, low=1e-8, high=0.5)
@@ -289,7 +289,12 @@ def _evaluate(expression: str, values: dict[str, float]) -> float:
                 )
             return float(values[node.id])
         if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
-            return _OPERATORS[type(node.op)](walk(node.left), walk(node.right))
+            left, right = walk(node.left), walk(node.right)
+            try:
+                return _OPERATORS[type(node.op)](left, right)
+            except ArithmeticError as error:  # a division by zero, an overflow
+                raise ValueError(f"constraints.expression {expression!r}: {error} (with {left:.6g} and "
+                                 f"{right:.6g}).") from error
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
             return -walk(node.operand)
         raise ValueError(f"constraints.expression {expression!r}: only numbers, parameter names and + - * / ** are allowed.")
@@ -385,11 +390,17 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
             raise ValueError(f"fixed: unknown parameter {name!r}; valid parameters are {', '.join(PARAMETER_TABLE)}.")
     design = dataclasses.replace(design, **fixed)
 
-    variables_spec = data.get("variables", {"names": "paper"})
+    if "variables" not in data or "names" not in data["variables"]:
+        # an empty or partial file is not the paper's task by default: say which variables
+        raise ValueError(f'{source}: no [variables] names: give the design variables, e.g. names = ["tread", '
+                         '"height"], or names = "paper" for the paper\'s 18.')
+    variables_spec = data["variables"]
     _check_keys("variables", variables_spec, ("names", "bounds"))
-    names = variables_spec.get("names", "paper")
+    names = variables_spec["names"]
     paper = names == "paper"
     names = paper_design_variables() if paper else list(names)
+    if not names:
+        raise ValueError('variables.names: give at least one design variable (or "paper" for the paper\'s 18).')
     for name in names:
         if name not in PARAMETER_TABLE:
             raise ValueError(f"variables.names: unknown parameter {name!r}; valid parameters are {', '.join(PARAMETER_TABLE)}.")

@@ -533,10 +533,18 @@ def test_a_problem_can_start_from_another_runs_result(tmp_path):
     ({"optimizer": {"doe": 3}}, ["doe", "doe_size"]),
     ({"fixed": {"mas": 2000.0}}, ["mas", "mass"]),
     ({"start": {"run": "no/such/run"}}, ["start.run", "best_design.toml"]),
+    ({"optimizer": {"doe_size": 4.5}}, ["doe_size must be an integer", "4.5"]),
+    ({"variables": {"names": []}}, ["variables.names", "at least one"]),
+    ({"constraints": [{"expression": "tread / (height - height)", "max": 1.0}]}, ["division by zero"]),
+    ({"constraints": [{"expression": "tread ** 1e6", "max": 1.0}]}, ["tread ** 1e6", "out of range"]),
+    ({}, ["no [variables] names", '"paper"']),  # an empty file is not the paper's task by default
+    ({"name": "x", "variables": {}}, ["no [variables] names"]),
 ])
 def test_problem_errors_name_the_offending_key(data, names):
-    with pytest.raises(ValueError) as error:
-        problem_from_dict(data)
+    # the paper's variables where the case is about something else
+    full = {"variables": {"names": "paper"}, **data} if data and "name" not in data else data
+    with pytest.raises((ValueError, TypeError)) as error:
+        problem_from_dict(full)
     for name in names:
         assert name in str(error.value)
 

@@ -1,0 +1,142 @@
+"""Every error path of the command line ends in one line that names the input, exit 2.
+
+Bad options and unwritable outputs are refused before any simulation runs (a drop's
+result was once computed and then lost to an unwritable -o). None of these runs a drop.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+from pathlib import Path
+
+import pytest
+
+from mjgear.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+REFERENCE = REPO / "data" / "designs" / "prototype-2700kg.toml"
+SMOKE = REPO / "data" / "problems" / "smoke-2025kg-n_min.toml"
+
+
+def _run(argv, capsys) -> tuple[int, str]:
+    """Exit status and stderr of ``mjgear argv`` (argparse's refusals included)."""
+    try:
+        status = main([str(a) for a in argv], out=io.StringIO())
+    except SystemExit as stop:  # argparse: usage and one error line
+        status = stop.code
+    return status, capsys.readouterr().err
+
+
+def _edited(tmp_path: Path, source: Path, old: str, new: str, name: str = "edited.toml") -> Path:
+    text = source.read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+def _one_error_line(err: str, *needles: str) -> None:
+    lines = [line for line in err.splitlines() if "error" in line]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+
+
+def test_a_folder_given_as_an_input_file(tmp_path, capsys):
+    for argv in (["drop", "--design", tmp_path], ["optimize", tmp_path, "-o", tmp_path / "run"]):
+        status, err = _run(argv, capsys)
+        assert status == 2
+        _one_error_line(err, str(tmp_path), "Is a directory")
+
+
+def test_outputs_that_cannot_be_written_are_refused_before_the_drop(tmp_path, capsys):
+    a_file = tmp_path / "taken"
+    a_file.write_text("x")
+    status, err = _run(["drop", "-o", a_file], capsys)
+    assert status == 2
+    _one_error_line(err, f"-o {a_file}", "is a file, not a folder")
+    status, err = _run(["animate", "-o", tmp_path], capsys)
+    assert status == 2
+    _one_error_line(err, f"-o {tmp_path}", "is a folder")
+    status, err = _run(["drop", "-o", a_file / "below"], capsys)
+    assert status == 2
+    _one_error_line(err, "-o", "cannot create the folder", "Not a directory")
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes anywhere")
+def test_a_read_only_output_folder_is_refused(tmp_path, capsys):
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        status, err = _run(["drop", "-o", folder], capsys)
+    finally:
+        folder.chmod(0o700)
+    assert status == 2
+    _one_error_line(err, "not writable")
+
+
+@pytest.mark.parametrize(("argv", "option", "rule"), [
+    (["animate", "--frames", "0"], "--frames", "≥ 2"),
+    (["animate", "--frames", "-5"], "--frames", "≥ 2"),
+    (["animate", "--fps", "0"], "--fps", "> 0"),
+    (["animate", "--fps", "nan"], "--fps", "> 0"),
+    (["optimize", SMOKE, "--budget", "0"], "--budget", "≥ 1"),
+    (["optimize", SMOKE, "--workers", "0"], "--workers", "≥ 1"),
+    (["optimize", SMOKE, "--workers", "two"], "--workers", "an integer"),
+    (["section", "--points", "2"], "--points", "≥ 3"),
+])
+def test_options_out_of_range_are_refused_by_the_parser(argv, option, rule, capsys):
+    status, err = _run(argv, capsys)
+    assert status == 2
+    _one_error_line(err, option, rule)
+
+
+@pytest.mark.parametrize(("old", "new", "needles"), [
+    ("tread = { value = 2.2,", 'tread = { value = "2.2",', ("tread must be a number", "'2.2'")),
+    ("damper_rate = { value = 12000.0,", "damper_rate = { value = true,", ("damper_rate must be a number", "True")),
+])
+def test_a_design_value_of_the_wrong_kind_is_refused(tmp_path, capsys, old, new, needles):
+    status, err = _run(["template", "--design", _edited(tmp_path, REFERENCE, old, new)], capsys)
+    assert status == 2
+    _one_error_line(err, *needles)
+
+
+def test_problem_files_with_wrong_values_are_refused_naming_the_key(tmp_path, capsys):
+    cases = [
+        (("doe_size = 4", "doe_size = 4.5"), ("doe_size must be an integer", "4.5")),
+        (("mass = 2025.0", 'mass = "heavy"'), ("mass must be a number", "'heavy'")),
+        (('names = ["height", "fwd_diameter_2", "rear_diameter_2"]', "names = []"), ("variables.names",)),
+    ]
+    for (old, new), needles in cases:
+        problem = _edited(tmp_path, SMOKE, old, new)
+        status, err = _run(["optimize", problem, "-o", tmp_path / "run"], capsys)
+        assert status == 2, (old, new)
+        _one_error_line(err, *needles)
+    empty = tmp_path / "empty.toml"
+    empty.write_text("")
+    status, err = _run(["optimize", empty, "-o", tmp_path / "run"], capsys)
+    assert status == 2
+    _one_error_line(err, str(empty), "no [variables] names")
+
+
+def test_toml_encodings(tmp_path, capsys):
+    """A UTF-8 byte-order mark is read past; bytes that are not UTF-8 are an error that
+    names the file and the line."""
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + REFERENCE.read_bytes())
+    assert _run(["template", "--design", bom, "-o", tmp_path / "model.xml"], capsys)[0] == 0
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(REFERENCE.read_bytes().replace(b'name = "prototype-2700kg"', b'name = "prototype-\xe9"', 1))
+    status, err = _run(["template", "--design", latin], capsys)
+    assert status == 2
+    _one_error_line(err, str(latin), "not UTF-8", "0xe9")
+    line = REFERENCE.read_bytes().split(b"\n").index(b'name = "prototype-2700kg"') + 1
+    assert re.search(rf"line {line}\b", err)
+
+
+def test_debug_shows_the_traceback(tmp_path):
+    with pytest.raises(IsADirectoryError):
+        main(["--debug", "drop", "--design", str(tmp_path)], out=io.StringIO())
