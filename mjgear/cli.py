@@ -209,7 +209,6 @@ def _design_with_mass(args: argparse.Namespace):
 
 
 def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear import io, plots
     from mjgear.landing import drop
 
     design = _design_with_mass(args)
@@ -255,19 +254,7 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
         out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
     _table(rows, out)
     if args.output:
-        directory = Path(args.output)
-        directory.mkdir(parents=True, exist_ok=True)
-        io.write_json(directory / "metrics.json", {
-            "mjgear_version": __version__, "design": design.to_dict(), "case": case.to_dict(), "metrics": m.to_dict(),
-        })
-        io.write_npz(directory / "history.npz", result.history.arrays())
-        with io.atomic_open(directory / "model.xml", "w", encoding="utf-8") as handle:
-            handle.write(result.xml)
-        written = [directory / "metrics.json", directory / "history.npz", directory / "model.xml"]
-        written += plots.plot_drop_report(result, directory)
-        from mjgear.animation import peak_load_still
-
-        written.append(peak_load_still(result, directory / "peak_load.png"))
+        written = result.save(args.output)
         out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 1 if m.failed else 0
 

@@ -21,6 +21,7 @@ the half member (centre to skid). The inner diameter is shared by both members.
 from __future__ import annotations
 
 import dataclasses
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -29,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear._validation import check_choice, check_range
+from mjgear.units import to_si
 
 SCHEMA_VERSION = 1
 ATTACHMENTS: tuple[str, ...] = ("pinned", "clamped")
@@ -268,17 +270,36 @@ class GearDesign:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], *, source: str = "design") -> GearDesign:
-        """Inverse of :meth:`to_dict`. Unknown keys, unknown parameters and missing or
-        wrong units are errors; missing parameters take their defaults."""
-        allowed = {"schema_version", "name", "material", "skid_material", "attachment", "parameters", "notes"}
+        """Inverse of :meth:`to_dict`. Unknown keys, unknown parameters and unknown units
+        are errors; a value in another unit of the same kind (mm for m, kN for N, deg for
+        rad: :data:`mjgear.units.INPUT_UNITS`) is converted to SI.
+
+        Every parameter and the materials and attachment must be given, unless the file
+        says ``base = "reference"``: then what it does not give is the reference
+        prototype's (a missing line must not pass unnoticed as the prototype's value).
+        """
+        allowed = {"schema_version", "name", "material", "skid_material", "attachment", "parameters", "notes", "base"}
         unknown = sorted(set(data) - allowed)
         if unknown:
             raise ValueError(f"{source}: unknown keys {unknown}; valid keys are {sorted(allowed)}.")
         version = data.get("schema_version", SCHEMA_VERSION)
         if version != SCHEMA_VERSION:
             raise ValueError(f"{source}: schema_version must be {SCHEMA_VERSION}; got {version!r}.")
+        base = data.get("base")
+        if base not in (None, "reference"):
+            raise ValueError(f'{source}: base must be "reference" (the prototype fills what the file leaves out); '
+                             f"got {base!r}.")
+        parameters = data.get("parameters", {})
+        if not isinstance(parameters, dict):
+            raise ValueError(f"{source}: [parameters] must be a table of name = {{ value = ..., unit = ... }}.")
+        if base is None:
+            missing = [k for k in ("material", "skid_material", "attachment") if k not in data]
+            missing += [p.name for p in PARAMETERS if p.name not in parameters]
+            if missing:
+                raise ValueError(f"{source}: missing {', '.join(missing)}; give them, or base = \"reference\" to take "
+                                 "the reference prototype's values for what the file leaves out.")
         values: dict[str, Any] = {k: data[k] for k in ("name", "material", "skid_material", "attachment") if k in data}
-        for name, entry in data.get("parameters", {}).items():
+        for name, entry in parameters.items():
             if name not in PARAMETER_TABLE:
                 raise ValueError(
                     f"{source}: unknown parameter {name!r}; valid parameters are {', '.join(_numeric_fields())}."
@@ -289,9 +310,17 @@ class GearDesign:
             extra = sorted(set(entry) - {"value", "unit", "note"})
             if extra:
                 raise ValueError(f"{source}: parameter {name!r} has unknown keys {extra}; valid: value, unit, note.")
+            value = entry["value"]
             if entry["unit"] != unit:
-                raise ValueError(f"{source}: parameter {name!r} must be in {unit!r}; got unit {entry['unit']!r}.")
-            values[name] = entry["value"]
+                if isinstance(value, (str, bool)) or not isinstance(value, (int, float)):
+                    raise TypeError(f"{source}: parameter {name!r} must be a number; got {value!r}.")
+                try:
+                    value = to_si(float(value), entry["unit"], unit)
+                except ValueError as error:
+                    raise ValueError(f"{source}: parameter {name!r}: {error}") from error
+            values[name] = value
+        if base == "reference":
+            return dataclasses.replace(cls.reference(), **values)
         return cls(**values)
 
     def to_toml(self, path: str | Path | None = None, *, notes: str = "") -> str:
@@ -299,13 +328,13 @@ class GearDesign:
         also written atomically to ``path`` when given."""
         lines = []
         if notes:
-            lines += [f"# {line}".rstrip() for line in notes.splitlines()]
+            lines += [f"# {_comment_text(line)}".rstrip() for line in notes.splitlines()]
         lines += [
             f"schema_version = {SCHEMA_VERSION}",
-            f'name = "{self.name}"',
-            f'material = "{self.material}"',
-            f'skid_material = "{self.skid_material}"',
-            f'attachment = "{self.attachment}"',
+            f"name = {_toml_string(self.name)}",
+            f"material = {_toml_string(self.material)}",
+            f"skid_material = {_toml_string(self.skid_material)}",
+            f"attachment = {_toml_string(self.attachment)}",
             "",
             "[parameters]",
         ]
@@ -325,6 +354,17 @@ class GearDesign:
         from mjgear.io import read_toml
 
         return cls.from_dict(read_toml(path), source=str(path))
+
+
+def _toml_string(text: str) -> str:
+    """``text`` as a TOML basic string: JSON's escapes (quote, backslash, control
+    characters as \\uXXXX) are all TOML escapes too."""
+    return json.dumps(str(text), ensure_ascii=False)
+
+
+def _comment_text(text: str) -> str:
+    """``text`` fit for a TOML comment (no control characters but tab)."""
+    return "".join(c if c == "\t" or (ord(c) >= 0x20 and ord(c) != 0x7F) else " " for c in text)
 
 
 def _toml_float(value: float) -> str:

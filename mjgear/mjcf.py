@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import string
+import xml.sax.saxutils
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -201,6 +202,11 @@ class GeneratedModel:
         import mujoco
 
         return mujoco.MjModel.from_xml_string(self.xml)
+
+
+def xml_attribute(text: str) -> str:
+    """``text`` escaped for an XML attribute value in double quotes."""
+    return xml.sax.saxutils.escape(str(text), {'"': "&quot;", "\n": "&#10;", "\r": "&#13;", "\t": "&#9;"})
 
 
 def template_text(scene: str) -> str:
@@ -689,7 +695,7 @@ def gear_model(
     gear_xml = "\n".join(gear_parts)
     equality = "\n".join(_weld(c) for c in connections)
     fields = {
-        "model_name": f"{design.name}-{scene}",
+        "model_name": xml_attribute(f"{design.name}-{scene}"),
         "timestep": f"{dt:.6g}",
         "gravity": f"{STANDARD_GRAVITY}",
         "friction": f"{friction}",
@@ -945,7 +951,7 @@ def member_pushover_model(
         drive = PushoverDrive(actuator="drive", kind="joint", ground_sites=("end",), lateral_site="end",
                               lateral_direction=horizontal / norm if norm > 0 else np.array([1.0, 0.0, 0.0]))
     fields = {
-        "model_name": f"{member.name}-pushover",
+        "model_name": xml_attribute(f"{member.name}-pushover"),
         "timestep": f"{dt:.6g}",
         "friction": f"{friction}",
         "condim": str(_condim(friction, settings.friction_model)),

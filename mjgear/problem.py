@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from mjgear._validation import check_range
 from mjgear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
 from mjgear.geometry import ModelSettings
 from mjgear.metrics import DropMetrics
@@ -343,6 +344,9 @@ def _constraint_from(where: str, entry: dict) -> Constraint:
         raise ValueError(f"{where}: give exactly one of 'metric' or 'expression'.")
     if ("min" in entry) == ("max" in entry):
         raise ValueError(f"{where}: give exactly one of 'min' or 'max'.")
+    for bound in ("min", "max"):
+        if bound in entry:
+            check_range(**{f"{where}.{bound}": entry[bound]})  # a number, finite (nan bounds nothing)
     return Constraint(
         metric=str(entry.get("metric", "")), expression=str(entry.get("expression", "")),
         lower=float(entry.get("min", -math.inf)), upper=float(entry.get("max", math.inf)),
@@ -404,6 +408,10 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
     for name in names:
         if name not in PARAMETER_TABLE:
             raise ValueError(f"variables.names: unknown parameter {name!r}; valid parameters are {', '.join(PARAMETER_TABLE)}.")
+    both = sorted(set(names) & set(fixed))
+    if both:
+        raise ValueError(f"{', '.join(both)}: both fixed (in [fixed]) and a variable (in variables.names); "
+                         "choose one.")
     if len(set(names)) != len(names):
         raise ValueError(f"variables.names: repeated names in {names}.")
     bounds = {n: (PAPER_VARIABLE_BOUNDS if paper else DESIGN_BOUNDS)[n] for n in names}
@@ -423,7 +431,10 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
     if kind is not None:
         if kind not in FORMULATIONS:
             raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {kind!r}.")
-        objective, constraints = formulation(kind, n_max=float(data.get("n_max", DEFAULT_N_MAX)))
+        if "n_max" in data and kind != "strain_uniformity":
+            raise ValueError(f'n_max is only used with formulation = "strain_uniformity"; this problem is {kind!r}.')
+        n_max = check_range(n_max=data.get("n_max", DEFAULT_N_MAX), low=1.0, high=20.0, unit="g")
+        objective, constraints = formulation(kind, n_max=n_max)
     else:
         if "n_max" in data:
             raise ValueError("n_max is only used with formulation = \"strain_uniformity\".")

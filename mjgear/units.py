@@ -41,3 +41,35 @@ def to_microstrain(strain: float) -> float:
 def to_g(acceleration: float) -> float:
     """Acceleration [m/s²] -> multiples of standard gravity [g]."""
     return acceleration / STANDARD_GRAVITY
+
+
+POUND = 0.45359237
+"""One pound (avoirdupois) [kg]."""
+POUND_FORCE = POUND * STANDARD_GRAVITY
+"""One pound-force [N]."""
+
+INPUT_UNITS: dict[str, dict[str, float]] = {
+    "m": {"m": 1.0, "mm": 1.0e-3, "cm": 1.0e-2, "in": INCH},
+    "kg": {"kg": 1.0, "g": 1.0e-3, "lb": POUND},
+    "N": {"N": 1.0, "kN": 1.0e3, "lbf": POUND_FORCE},
+    "N·s/m": {"N·s/m": 1.0, "kN·s/m": 1.0e3, "lbf·s/in": POUND_FORCE / INCH},
+    "kg·m²": {"kg·m²": 1.0},
+    "rad": {"rad": 1.0, "deg": 3.141592653589793 / 180.0},
+    "-": {"-": 1.0},
+}
+"""Units a design file may give each SI unit in, with the factor to SI (the file's value
+× factor = SI value); converted on reading, written back in SI."""
+
+
+def to_si(value: float, unit: str, si_unit: str) -> float:
+    """``value`` in ``unit`` converted to ``si_unit``.
+
+    Raises
+    ------
+    ValueError
+        ``unit`` is not one of INPUT_UNITS[si_unit].
+    """
+    factors = INPUT_UNITS[si_unit]
+    if unit not in factors:
+        raise ValueError(f"unit {unit!r} is not a unit of {si_unit!r}; give one of {', '.join(factors)}.")
+    return value * factors[unit]

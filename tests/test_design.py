@@ -54,14 +54,37 @@ def test_toml_errors_name_the_key(tmp_path):
         "unknown key": ("wheels = 3\n" + good, r"unknown keys \['wheels'\]"),
         "missing unit": (good.replace('tread = { value = 2.2, unit = "m" }', "tread = { value = 2.2 }"),
                          r"parameter 'tread' must be given as \{ value = \.\.\., unit = \"m\" \}"),
-        "wrong unit": (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2200, unit = "mm" }'),
-                       r"parameter 'tread' must be in 'm'; got unit 'mm'"),
+        "unknown unit": (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2200, unit = "furlong" }'),
+                         r"parameter 'tread': unit 'furlong' is not a unit of 'm'; give one of m, mm, cm, in"),
+        "unit of another kind": (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2.2, unit = "kg" }'),
+                                 r"parameter 'tread': unit 'kg' is not a unit of 'm'"),
+        "missing parameter": (good.replace('tread = { value = 2.2, unit = "m" }', ""),
+                              r"missing tread; give them, or base = \"reference\""),
+        "missing table": (good.split("[parameters]")[0], r"missing .*tread, height"),
+        "empty file": ("", r"missing material, skid_material, attachment, tread"),
+        "unknown base": ('base = "mine"\n' + good, r'base must be "reference"'),
     }
     for name, (text, message) in cases.items():
         path = tmp_path / f"{name}.toml"
         path.write_text(text)
         with pytest.raises(ValueError, match=message):
             GearDesign.from_toml(path)
+
+
+def test_other_units_are_converted_and_a_base_fills_in_explicitly(tmp_path):
+    good = GearDesign().to_toml()
+    converted = (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2050, unit = "mm" }')
+                 .replace('mass = { value = 2700.0, unit = "kg" }', 'mass = { value = 6000, unit = "lb" }'))
+    path = tmp_path / "units.toml"
+    path.write_text(converted)
+    design = GearDesign.from_toml(path)
+    assert design.tread == pytest.approx(2.05, rel=1e-12)
+    assert design.mass == pytest.approx(6000 * 0.45359237, rel=1e-12)  # the avoirdupois pound, exactly
+    assert 'tread = { value = 2.05, unit = "m" }' in design.to_toml()  # written back in SI
+    partial = tmp_path / "partial.toml"
+    partial.write_text('base = "reference"\n[parameters]\ntread = { value = 2.4, unit = "m" }\n')
+    design = GearDesign.from_toml(partial)
+    assert design.tread == 2.4 and design.height == GearDesign().height
 
 
 def test_vectors_for_any_subset():
@@ -143,3 +166,20 @@ def test_closure_puts_the_skid_end_at_tread_over_two(tread, height, half, r1, r2
     assert end[1] == pytest.approx(tread / 2, abs=1e-9)
     assert end[2] == pytest.approx(design.skid_outer_diameter / 2, abs=1e-9)
     assert 0.0 <= geometry.leg_angle["fwd"] <= math.radians(80)
+
+
+HOSTILE_NAMES = ['quote " inside', "new\nline", "back\\slash \\n", "tab\tand \x07 bell", "<xml & 'attr'> -->", "ünïcødé"]
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES)
+def test_any_name_survives_the_toml_and_mjcf_round_trip(tmp_path, name):
+    """Names were written into TOML and MJCF unescaped: a quote or a newline made the
+    best design of a run unreadable. The design file reads back equal, and the model compiles."""
+    from mjgear.mjcf import gear_model
+
+    design = dataclasses.replace(GearDesign(), name=name)
+    path = tmp_path / "d.toml"
+    design.to_toml(path, notes=f"notes with the name: {name}")
+    assert GearDesign.from_toml(path) == design
+    model = gear_model(design, symmetric=True).compile()
+    assert model.nbody > 10

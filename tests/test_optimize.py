@@ -538,6 +538,10 @@ def test_a_problem_can_start_from_another_runs_result(tmp_path):
     ({"constraints": [{"expression": "tread / (height - height)", "max": 1.0}]}, ["division by zero"]),
     ({"constraints": [{"expression": "tread ** 1e6", "max": 1.0}]}, ["tread ** 1e6", "out of range"]),
     ({}, ["no [variables] names", '"paper"']),  # an empty file is not the paper's task by default
+    ({"formulation": "n_min", "n_max": 3.5}, ["n_max is only used with", "'n_min'"]),
+    ({"formulation": "strain_uniformity", "n_max": "3.5"}, ["n_max must be a number"]),
+    ({"constraints": [{"metric": "clearance", "min": float("nan")}]}, ["constraints[0].min", "nan"]),
+    ({"fixed": {"tread": 2.2}, "variables": {"names": ["tread", "height"]}}, ["tread: both fixed", "choose one"]),
     ({"name": "x", "variables": {}}, ["no [variables] names"]),
 ])
 def test_problem_errors_name_the_offending_key(data, names):
