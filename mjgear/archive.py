@@ -91,16 +91,50 @@ class Evaluation:
         return math.nan if v is None else float(v)
 
 
+class ArchiveError(ValueError):
+    """An archive that cannot be read: corrupt, truncated or not an archive at all."""
+
+
+_SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+def _unreadable(path: Path, reason: str) -> str:
+    return (f"{path}: the archive cannot be read ({reason}); nothing was written. Restore it from a copy, or move "
+            "it away to start the run afresh (its drops would be run again).")
+
+
+def _check_readable(path: Path) -> None:
+    """Raise ArchiveError if ``path`` is not an SQLite file: SQLite would take an empty
+    (truncated) file as a new archive, and the run would start over silently."""
+    with path.open("rb") as handle:
+        header = handle.read(len(_SQLITE_HEADER))
+    if not header:
+        raise ArchiveError(_unreadable(path, "it is empty: 0 bytes"))
+    if header != _SQLITE_HEADER:
+        raise ArchiveError(_unreadable(path, "not an SQLite file"))
+
+
 class Archive:
     """The SQLite archive of a run directory (``DIR/archive.sqlite``)."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        existing = self.path.exists()
+        if existing:
+            _check_readable(self.path)  # never start afresh over an archive that can't be read
         self._connection = sqlite3.connect(self.path, timeout=60.0, isolation_level=None)
-        self._connection.execute("PRAGMA journal_mode=WAL")
-        self._connection.execute("PRAGMA synchronous=FULL")
-        self._connection.execute(SCHEMA)
+        try:
+            if existing:
+                check = self._connection.execute("PRAGMA quick_check").fetchone()[0]
+                if check != "ok":
+                    raise sqlite3.DatabaseError(check)
+            self._connection.execute("PRAGMA journal_mode=WAL")
+            self._connection.execute("PRAGMA synchronous=FULL")
+            self._connection.execute(SCHEMA)
+        except sqlite3.DatabaseError as error:
+            self._connection.close()
+            raise ArchiveError(_unreadable(self.path, str(error))) from error
 
     def close(self) -> None:
         self._connection.close()

@@ -254,7 +254,9 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
         out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
     _table(rows, out)
     if args.output:
-        written = result.save(args.output)
+        from mjgear.report import save_report
+
+        written = save_report(result, args.output)
         out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 1 if m.failed else 0
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from mjgear.design import GearDesign
 from mjgear.geometry import ModelSettings
@@ -41,32 +40,6 @@ class DropResult:
         return (f"DropResult({self.design.name!r}, {self.design.mass:g} kg, sink {self.case.sink_speed:g} m/s: "
                 f"load factor {m.load_factor:.3f}, deflection {m.deflection_fwd:.4f} / {m.deflection_rear:.4f} m, "
                 f"max strain {m.max_strain:.4g}, {landing})")
-
-    def save(self, directory: str | Path, *, plots: bool = True) -> list[Path]:
-        """Write the drop's report to ``directory`` (created if needed): ``metrics.json``
-        (version, design, case, metrics, SI), ``history.npz`` (every history array, SI),
-        ``model.xml`` (the MJCF that ran) and, with ``plots``, the report's figures (load
-        factor and ground reaction, deflections, dampers, strains, energy balance, the
-        gear at peak load). Each file is written atomically; returns their paths."""
-        from mjgear import __version__, io
-
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        io.write_json(directory / "metrics.json", {
-            "mjgear_version": __version__, "design": self.design.to_dict(), "case": self.case.to_dict(),
-            "metrics": self.metrics.to_dict(),
-        })
-        io.write_npz(directory / "history.npz", self.history.arrays())
-        with io.atomic_open(directory / "model.xml", "w", encoding="utf-8") as handle:
-            handle.write(self.xml)
-        written = [directory / "metrics.json", directory / "history.npz", directory / "model.xml"]
-        if plots:
-            from mjgear import plots as figures
-            from mjgear.animation import peak_load_still
-
-            written += figures.plot_drop_report(self, directory)
-            written.append(peak_load_still(self, directory / "peak_load.png"))
-        return written
 
 
 def drop(

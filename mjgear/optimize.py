@@ -25,6 +25,7 @@ import concurrent.futures
 import dataclasses
 import math
 import multiprocessing
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -558,13 +559,19 @@ def optimize(
     bar = progress if isinstance(progress, Progress) else (
         Progress(planned_evaluations(problem), problem.objective) if progress else None)
     own_pool = None
+    lock = RunLock(run_dir)  # one optimization per run directory at a time
+    try:
+        archive = Archive(run_dir / "archive.sqlite")
+    except BaseException:
+        lock.release()
+        raise
     if executor is None:
         workers = default_workers() if workers is None else workers
         if workers > 1:
             own_pool = concurrent.futures.ProcessPoolExecutor(
-                max_workers=workers, mp_context=multiprocessing.get_context("forkserver"))
+                max_workers=workers, mp_context=multiprocessing.get_context("forkserver"),
+                initializer=end_with_parent, initargs=(os.getpid(),))
             executor = own_pool
-    archive = Archive(run_dir / "archive.sqlite")
     evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar)
     run = _Run(problem, evaluator, callback)
     message, finished = "", False
@@ -581,6 +588,7 @@ def optimize(
         if bar is not None:
             bar.close()
         archive.close()
+        lock.release()
     best = evaluator.best
     initial = next((d for d in evaluator.history), None)
     if best is None or initial is None:
@@ -652,6 +660,62 @@ def _pipeline(run: _Run) -> None:
 
 
 # --------------------------------------------------------------------------- run directories
+class RunLock:
+    """An exclusive lock on a run directory (``DIR/.lock``, holding the owner's pid), so
+    that two optimizations on one ``-o`` do not both run every drop. The operating system
+    releases it when its process ends, killed or not."""
+
+    def __init__(self, run_dir: Path) -> None:
+        self.path = Path(run_dir) / ".lock"
+        self._handle = self.path.open("a+", encoding="utf-8")
+        try:
+            import fcntl
+        except ImportError:  # not POSIX: no lock
+            return
+        try:
+            fcntl.flock(self._handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            self._handle.seek(0)
+            owner = self._handle.read().strip() or "another process"
+            self._handle.close()
+            raise ValueError(f"{run_dir} is in use by another mjgear optimize (pid {owner}); wait for it, or give "
+                             "another -o.") from error
+        self._handle.seek(0)
+        self._handle.truncate()
+        self._handle.write(str(os.getpid()))
+        self._handle.flush()
+
+    def release(self) -> None:
+        if not self._handle.closed:
+            self._handle.close()  # closing releases the lock
+
+
+def end_with_parent(parent: int, interval: float = 1.0) -> None:
+    """Worker initializer: end this worker once process ``parent`` has gone (killed with
+    SIGKILL, the pool's parent cannot shut its workers down: they idled on, ≈ 600 MB)."""
+    import threading
+    import time
+
+    def watch() -> None:
+        while True:
+            time.sleep(interval)
+            try:
+                os.kill(parent, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # alive, another user's
+                pass
+
+    threading.Thread(target=watch, name="mjgear-parent-watch", daemon=True).start()
+
+
+def problem_fingerprint(text: str) -> str:
+    """SHA-256 of a problem file's text (``DIR/problem.sha256`` records the run's)."""
+    import hashlib
+
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, resume: bool) -> Problem:
     """Set up (or reopen, ``resume``) a run directory and return its problem.
 
@@ -664,9 +728,18 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
 
     run_dir = Path(run_dir)
     stored_problem, stored_start = run_dir / "problem.toml", run_dir / "start_design.toml"
+    stored_hash = run_dir / "problem.sha256"
     if resume:
         if not stored_problem.is_file() or not stored_start.is_file():
             raise ValueError(f"--resume {run_dir}: not a run directory (no problem.toml and start_design.toml).")
+        text = stored_problem.read_text(encoding="utf-8")
+        if stored_hash.is_file() and stored_hash.read_text(encoding="utf-8").strip() != problem_fingerprint(text):
+            raise ValueError(f"--resume {run_dir}: {stored_problem} was edited after the run started, and its archive "
+                             "holds the drops of the problem as it was: restore the file, or start a new run with the "
+                             "edited problem in another directory.")
+        if problem_path is not None and Path(problem_path).read_text(encoding="utf-8") != text:
+            raise ValueError(f"--resume {run_dir}: {problem_path} is not the problem of that run ({stored_problem}); "
+                             "give --resume alone, or the same problem file.")
         return load_problem(stored_problem, start=GearDesign.from_toml(stored_start))
     if problem_path is None:
         raise ValueError("a problem file is needed (or --resume DIR).")
@@ -677,6 +750,8 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
     run_dir.mkdir(parents=True, exist_ok=True)
     with atomic_open(stored_problem, "w", encoding="utf-8") as handle:
         handle.write(text)
+    with atomic_open(stored_hash, "w", encoding="utf-8") as handle:
+        handle.write(problem_fingerprint(text) + "\n")
     problem.start.to_toml(stored_start, notes=f"start design of {problem.name} (resolved from {problem_path})")
     return problem
 

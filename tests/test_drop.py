@@ -531,13 +531,15 @@ def test_sliding_skids_dissipate_what_coulomb_friction_says():
 
 
 def test_a_result_has_a_short_repr_and_saves_its_report(tmp_path):
-    """repr(DropResult) was one line of every design parameter; save() writes the report
+    """repr(DropResult) was one line of every design parameter; save_report() writes the report
     the CLI writes (without plots here: they are the CLI test's)."""
     result = mjgear.drop(mjgear.GearDesign.reference(), DropCase(duration=0.02, unload=False))
     text = repr(result)
     assert len(text) < 250 and "\n" not in text
     assert text.startswith("DropResult('prototype-2700kg', 2700 kg, sink 2 m/s: load factor ") and "landing held" in text
-    written = result.save(tmp_path / "report", plots=False)
+    from mjgear.report import save_report
+
+    written = save_report(result, tmp_path / "report", plots=False)
     assert [p.name for p in written] == ["metrics.json", "history.npz", "model.xml"]
     saved = json.loads((tmp_path / "report" / "metrics.json").read_text())
     assert mjgear.DropMetrics.from_dict(saved["metrics"]).load_factor == result.metrics.load_factor
