@@ -362,6 +362,8 @@ def resolve_start(spec: Any, base_dir: Path) -> GearDesign:
     if isinstance(spec, dict):
         _check_keys("start", spec, ("run", "design"))
         if "run" in spec:
+            if not isinstance(spec["run"], str):
+                raise ValueError(f"start.run must be a run directory; got {spec['run']!r}.")
             run_dir = _find(Path(spec["run"]), base_dir)
             path = run_dir / "best_design.toml"
             if not path.is_file():
@@ -370,7 +372,11 @@ def resolve_start(spec: Any, base_dir: Path) -> GearDesign:
         spec = spec.get("design", "reference")
         return resolve_start(spec, base_dir)
     if isinstance(spec, str):
-        return GearDesign.from_toml(_find(Path(spec), base_dir))
+        path = _find(Path(spec), base_dir)
+        if not path.is_file():
+            raise ValueError(f"start = {spec!r}: no design file {path} (a path is tried against the working "
+                             "directory, then the problem file's folder).")
+        return GearDesign.from_toml(path)
     raise ValueError(f"start must be 'reference', a design file or {{ run = DIR }}; got {spec!r}.")
 
 
