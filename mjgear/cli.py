@@ -185,7 +185,7 @@ def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-# the paper's constraint set (DESIGN.md §7) shown next to the drop metrics
+# the paper's constraint set (docs/design.md §7) shown next to the drop metrics
 PAPER_LIMITS = {"clearance": (">=", 0.370), "delta_deflection": ("<=", 0.025), "max_strain": ("<=", 0.022)}
 
 

@@ -151,7 +151,7 @@ def hinge_strain(law: HingeLaw, flexibility: FloatArray, theta: FloatArray, plas
 class DropController(PlasticHingeController):
     """The drop's control callback: plastic hinges plus the viscous dampers with cut-off.
 
-    Damper force along its tendon (DESIGN.md §4): F = −sign(v) min(c |v|, F_cut).
+    Damper force along its tendon (docs/design.md §4): F = −sign(v) min(c |v|, F_cut).
     """
 
     def __init__(self, model: mujoco.MjModel, generated: GeneratedModel, *, rate: float, cutoff: float,

@@ -4,7 +4,7 @@
 the optimizer's bounds and surrogate sampling (``DESIGN_BOUNDS``). Defaults are
 the reference prototype (``data/designs/prototype-2700kg.toml``).
 
-Frame (DESIGN.md §1): x forward, y left, z up, ground z = 0. Each cross member
+Frame (docs/design.md §1): x forward, y left, z up, ground z = 0. Each cross member
 lies in a vertical plane x = const and is symmetric about y = 0. Its half axis,
 from the centre (s = 0) to the skid, is: a central straight of half-length
 ``*_center_half_length`` at the attachment height, an upper bend of radius
@@ -117,7 +117,7 @@ def _numeric_fields() -> list[str]:
 
 @dataclass(frozen=True)
 class GearDesign:
-    """A skid landing gear: all of DESIGN.md §2 (SI units, see ``PARAMETERS``).
+    """A skid landing gear: all of docs/design.md §2 (SI units, see ``PARAMETERS``).
 
     Create the prototype with :meth:`reference`, change with
     :func:`dataclasses.replace`, read and write with :meth:`from_toml` /

@@ -62,7 +62,7 @@ class ModelSettings:
         Target element length of the skid tubes [m].
     bend_flexibility : bool
         Apply the ASME B31.3 flexibility factor to the elastic stiffness of hinges in
-        bends (DESIGN.md §3); False gives plain beam theory.
+        bends (docs/design.md §3); False gives plain beam theory.
     moment_curvature_method : {"fiber", "cozzone"}
         How hinge backbones are computed.
     n_curve_points : int

@@ -1,7 +1,7 @@
 """Elastic–plastic hinge law for lumped tube segments, vectorized over hinges.
 
 A segment of length l carries a hinge whose rotation θ is the segment's unit
-rotation times l (θ = κ l). For every hinge (DESIGN.md §3):
+rotation times l (θ = κ l). For every hinge (docs/design.md §3):
 
 * the bending rotation is a 2-vector (two bending axes of a round tube);
   yielding acts on its magnitude (radial return), torsion is elastic GJ/l;

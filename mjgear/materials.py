@@ -1,6 +1,6 @@
 """Materials: the Ramberg–Osgood stress–strain law and tabulated test curves.
 
-The law (MIL-HDBK-5H eq. 9.3.2.4(b), DESIGN.md §3)::
+The law (MIL-HDBK-5H eq. 9.3.2.4(b), docs/design.md §3)::
 
     ε = σ/E + 0.002 (σ/Fty)^n
 

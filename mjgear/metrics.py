@@ -1,4 +1,4 @@
-"""Drop metrics (DESIGN.md §5): DropHistory → DropMetrics. Pure functions, no MuJoCo.
+"""Drop metrics (docs/design.md §5): DropHistory → DropMetrics. Pure functions, no MuJoCo.
 
 Ground loads are filtered with the SAE J211-1 channel frequency class CFC 60
 (4-pole phaseless Butterworth, −3 dB at 100 Hz) before peaks are taken, as in
@@ -57,7 +57,7 @@ def cfc_filter(signal: npt.ArrayLike, sample_interval: float, cfc: float = GROUN
 
 @dataclass(frozen=True, eq=False)
 class DropMetrics:
-    """The numbers a landing-gear engineer signs off on (SI; names are DESIGN.md §5).
+    """The numbers a landing-gear engineer signs off on (SI; names are docs/design.md §5).
 
     Attributes
     ----------
@@ -354,7 +354,7 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
 
 
 def strain_statistics(history: DropHistory, peak_strain: FloatArray) -> tuple[float, float]:
-    """(ε_AVE, f_Δε) of DESIGN.md §5 from each hinge's max-over-time strain [-]."""
+    """(ε_AVE, f_Δε) of docs/design.md §5 from each hinge's max-over-time strain [-]."""
     lengths = history.hinge_length
     members = [_member_mask(history, p) for p in ("fwd_", "rear_")]
     total = sum(float(lengths[m].sum()) for m in members)

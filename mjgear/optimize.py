@@ -1,4 +1,4 @@
-"""Surrogate-screened SQP optimization of gear designs (DESIGN.md §7).
+"""Surrogate-screened SQP optimization of gear designs (docs/design.md §7).
 
 The pipeline, on the unit box of the problem's design variables:
 

@@ -56,7 +56,7 @@ from mjgear.cases import DropCase
 FloatArray = npt.NDArray[np.float64]
 
 METRICS: tuple[str, ...] = DropMetrics.SCALARS
-"""Metric names usable as objective or constraint (DESIGN.md §5)."""
+"""Metric names usable as objective or constraint (docs/design.md §5)."""
 MODELS: tuple[str, ...] = ("drop", "analytic")
 FORMULATIONS: tuple[str, ...] = ("n_min", "strain_uniformity")
 DEFAULT_N_MAX = 3.5
@@ -107,7 +107,7 @@ PAPER_CONSTRAINTS: tuple[Constraint, ...] = (
     Constraint(metric="max_strain", upper=0.022),
     Constraint(expression="tread * height", upper=1.0),
 )
-"""The paper's constraint set (DESIGN.md §7–8): clearance ≥ 370 mm, Δδ ≤ 25 mm,
+"""The paper's constraint set (docs/design.md §7–8): clearance ≥ 370 mm, Δδ ≤ 25 mm,
 ε_max ≤ 22,000 µε, tread × height ≤ 1.0 m²."""
 
 

@@ -1,6 +1,6 @@
 """Circular tube sections and their moment–curvature curves.
 
-Two methods (DESIGN.md §3):
+Two methods (docs/design.md §3):
 
 * ``"fiber"``: exact integration of σ(ε = κ y) over the annulus
   (Kirchhoff–Love: plane sections stay plane). In polar coordinates
@@ -262,7 +262,7 @@ def bend_flexibility_factor(section: TubeSection, bend_radius: float) -> float:
     """ASME B31.3 flexibility factor of a bend, k = 1.65/h ≥ 1 [-].
 
     h = t R_b / r_m², t the wall thickness, R_b the bend radius of the axis, r_m
-    the mean radius of the tube (DESIGN.md §3): 76.2 × 6.35 mm at R_b = 150 mm
+    the mean radius of the tube (docs/design.md §3): 76.2 × 6.35 mm at R_b = 150 mm
     gives k ≈ 2.1.
     """
     radius = check_range(bend_radius=bend_radius, low=0.0, low_inclusive=False, high=1e3, unit="m")

@@ -83,7 +83,7 @@ class StaticCurve:
     n_steps: int = 0
 
     def margin_of_safety(self, deflection: float) -> float:
-        """MS = δ_U/δ0 − 1 for a landing deflection δ0 [m] (DESIGN.md §5; nan without δ_U)."""
+        """MS = δ_U/δ0 − 1 for a landing deflection δ0 [m] (docs/design.md §5; nan without δ_U)."""
         return self.failure_deflection / deflection - 1.0
 
     def bilinear(self) -> tuple[float, float, float, float]:

@@ -250,7 +250,7 @@ def test_reference_drop_regression(reference_drop):
 @pytest.mark.slow
 def test_reference_prototype_meets_the_paper_constraints(reference_drop):
     # the paper's prototype at 2700 kg: every constraint holds, and its load factor lies in
-    # the 3.2–3.8 g band of the paper's gears of this class (DESIGN.md §5: its designs reach
+    # the 3.2–3.8 g band of the paper's gears of this class (docs/design.md §5: its designs reach
     # 3.2–3.5 g; the prototype, which the optimizer improves on, may sit above them)
     m = reference_drop.metrics
     assert m.clearance >= 0.370

@@ -129,7 +129,7 @@ def test_bends_carry_the_flexibility_factor(al7075):
     for k in np.flatnonzero(in_bend):
         radius = member.bend_radius_at(on.hinge_arc_length[k])
         assert on.flexibility_factor[k] == pytest.approx(bend_flexibility_factor(on.hinge_sections[k], radius), rel=1e-12)
-    # DESIGN.md §3: 76.2 × 6.35 mm at R_b = 150 mm gives k ≈ 2.1
+    # docs/design.md §3: 76.2 × 6.35 mm at R_b = 150 mm gives k ≈ 2.1
     assert bend_flexibility_factor(TubeSection.from_wall(0.0762, 0.00635), 0.15) == pytest.approx(2.11, abs=0.01)
 
 

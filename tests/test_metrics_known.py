@@ -163,7 +163,7 @@ RESIDUAL = np.array([0.004, 0.002, 0.006])  # fwd-left, fwd-right, rear [m]
 def _deflection_history() -> DropHistory:
     """Attachments that sink as the knots say during the impact, with the skids on the
     ground: the height lost and the loss of height above the skids are the same, so the
-    deflections hold for either reading of DESIGN.md §5 (the code takes the height lost
+    deflections hold for either reading of docs/design.md §5 (the code takes the height lost
     since contact, §5 the compression in the fuselage frame). While unloading, larger
     values that only a metric reading the unloading would see."""
     t_unload = T_IMPACT_END + DT

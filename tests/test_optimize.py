@@ -462,7 +462,7 @@ def test_exact_leave_one_out_matches_refitting_without_each_point():
 
 
 # --------------------------------------------------------------------------- problems
-# DESIGN.md §8 and the README's task table: mass [kg], objective, load-factor cap (None for
+# docs/design.md §8 and the README's task table: mass [kg], objective, load-factor cap (None for
 # n_min). Task 4's cap is 3.6, not the paper's 3.5: the README explains that 3.5 g is below
 # every feasible 3375 kg design task 3 found (3.57 g).
 PAPER_TASKS = {
@@ -495,7 +495,7 @@ def test_paper_tasks_load(tmp_path, monkeypatch):
         assert set(PAPER_CONSTRAINTS) <= set(problem.constraints)
         caps = [c.upper for c in problem.constraints if c.metric == "load_factor"]
         assert caps == ([] if n_max is None else [n_max])
-        # the paper's drop: 2 m/s, lift 2/3 of the weight, friction 0.35 (DESIGN.md §8)
+        # the paper's drop: 2 m/s, lift 2/3 of the weight, friction 0.35 (docs/design.md §8)
         assert problem.cases == (DropCase(sink_speed=2.0, lift_ratio=2 / 3, friction=0.35),)
         # tasks 1–3 start from the prototype with the mass changed, task 4 from task 3's best
         start = best3 if name.startswith("task4") else dataclasses.replace(GearDesign.reference(), mass=mass)
