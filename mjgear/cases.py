@@ -12,6 +12,10 @@ from mjgear.units import INCH, STANDARD_GRAVITY
 LIMIT_DROP_HEIGHTS = (8.0 * INCH, 13.0 * INCH)
 """FAR 27.725 limit drop height range [m] (8–13 in)."""
 
+ATTITUDE_LIMIT = 0.5
+"""Largest pitch or roll at touchdown [rad] (28.6°)."""
+
+
 @dataclass(frozen=True)
 class DropCase:
     """A landing: how the gear meets the ground.
@@ -67,8 +71,8 @@ class DropCase:
         check_range(sink_speed=self.sink_speed, low=0.0, low_inclusive=False, high=15.0, unit="m/s")
         check_range(lift_ratio=self.lift_ratio, low=0.0, high=1.5)
         check_range(friction=self.friction, low=0.0, high=2.0)
-        check_range(pitch=self.pitch, low=-0.5, high=0.5, unit="rad")
-        check_range(roll=self.roll, low=-0.5, high=0.5, unit="rad")
+        check_range(pitch=self.pitch, low=-ATTITUDE_LIMIT, high=ATTITUDE_LIMIT, unit="rad")
+        check_range(roll=self.roll, low=-ATTITUDE_LIMIT, high=ATTITUDE_LIMIT, unit="rad")
         check_range(forward_speed=self.forward_speed, low=0.0, high=40.0, unit="m/s")
         if self.duration is not None:
             check_range(duration=self.duration, low=0.0, low_inclusive=False, high=10.0, unit="s")

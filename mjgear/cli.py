@@ -49,8 +49,11 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
 
     out.write(f"mjgear {__version__} — tube section\n")
     out.write(
-        f"tube {section.outer_diameter * MM_PER_M:.2f} × {section.wall_thickness * MM_PER_M:.2f} mm"
-        + (f" + sleeve {section.sleeve_thickness * MM_PER_M:.2f} mm" if section.sleeve_thickness else "")
+        # the bare tube (its own diameter and wall), then the sleeve over it
+        f"tube {section.outer_diameter * MM_PER_M:.2f} × "
+        f"{0.5 * (section.outer_diameter - section.inner_diameter) * MM_PER_M:.2f} mm"
+        + (f" + sleeve {section.sleeve_thickness * MM_PER_M:.2f} mm (outside {section.effective_outer_diameter * MM_PER_M:.2f}"
+           f" × {section.wall_thickness * MM_PER_M:.2f} mm)" if section.sleeve_thickness else "")
         + f", {material.name} ({material.basis}): E {material.youngs_modulus / 1e9:.1f} GPa, "
         f"Fty {material.yield_stress / 1e6:.0f} MPa, Ftu {material.ultimate_stress / 1e6:.0f} MPa, "
         f"n {material.ramberg_osgood_n:.1f}, failure strain {material.failure_strain * MICROSTRAIN_PER_STRAIN:.0f} µε\n\n"
@@ -157,6 +160,8 @@ def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.static import pushover
 
     design = _load_design(args.design)
+    _stage("curve", f"pushover of the {args.member} to {args.max_deflection * MM_PER_M:.0f} mm and back "
+                    "(a few seconds) ...")
     curve = pushover(design, args.max_deflection, member=args.member, friction=args.friction)
     rows = [
         ("quantity", "value", "unit"),
@@ -190,10 +195,14 @@ PAPER_LIMITS = {"clearance": (">=", 0.370), "delta_deflection": ("<=", 0.025), "
 
 
 def _drop_case(args: argparse.Namespace):
-    from mjgear.cases import DropCase
+    from mjgear.cases import ATTITUDE_LIMIT, DropCase
 
     if args.sink_speed is not None and args.drop_height is not None:
         raise ValueError("give --sink-speed or --drop-height, not both.")
+    limit = math.degrees(ATTITUDE_LIMIT)  # DropCase's limit in radians, said in the option's degrees
+    for option, value in (("--pitch", args.pitch), ("--roll", args.roll)):
+        if not abs(value) <= limit:
+            raise ValueError(f"{option} must be in [{-limit:.1f}, {limit:.1f}]°; got {value:g}.")
     common = dict(friction=args.friction, pitch=np.radians(args.pitch), roll=np.radians(args.roll),
                   forward_speed=args.forward_speed)
     if args.drop_height is not None:
@@ -281,7 +290,9 @@ def _cmd_animate(args: argparse.Namespace, out: TextIO) -> int:
 
     start = time.perf_counter()
     design = _design_with_mass(args)
+    _stage("animate", "drop ...")
     result = drop(design, _drop_case(args))
+    _stage("animate", f"{args.frames} frames (the drop again on the full model, then rendering: up to a minute) ...")
     info = animate(result, args.output, n_frames=args.frames, fps=args.fps, renderer=args.renderer)
     out.write(
         f"wrote {info.path}: {info.n_frames} frames, rendered by {info.renderer}; drop {result.history.wall_time:.1f} s, "
@@ -316,11 +327,15 @@ def _cmd_view(args: argparse.Namespace, out: TextIO) -> int:
 def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.verification import run_verification
 
-    rows = run_verification(tuple(args.case) if args.case else ("1", "2", "3"))
-    table = [("case", "quantity", "mjgear", "reference", "error", "tolerance", "pass")]
+    cases = tuple(args.case) if args.case else ("1", "2", "3")
+    rows = []
+    for i, case in enumerate(cases, 1):
+        _stage("verify", f"case {case} ({i} of {len(cases)}) ...")
+        rows += run_verification((case,))
+    table = [("case", "quantity", "mjgear", "reference", "unit", "error", "tolerance", "pass")]
     for r in rows:
-        table.append((r.case, r.quantity, f"{r.value:.6g}", f"{r.reference:.6g}", f"{100 * r.error:+.3f} %",
-                      f"{100 * r.tolerance:.1f} %", "pass" if r.passed else "FAIL"))
+        table.append((r.case, r.quantity, f"{r.value:.6g}", f"{r.reference:.6g}", r.unit or "-",
+                      f"{100 * r.error:+.3f} %", f"{100 * r.tolerance:.1f} %", "pass" if r.passed else "FAIL"))
     _table(table, out)
     failed = sum(not r.passed for r in rows)
     out.write(f"\n{len(rows) - failed} passed, {failed} failed\n")
@@ -504,6 +519,12 @@ def _error_line(error: Exception) -> str:
     if isinstance(error, (ValueError, TypeError, OSError)):  # TypeError: a value of the wrong kind
         return f"error: {error}"
     return f"error: {type(error).__name__}: {error} (run 'mjgear --debug ...' for the traceback)"
+
+
+def _stage(command: str, what: str) -> None:
+    """A line on stderr saying what a command is doing (commands run for seconds)."""
+    sys.stderr.write(f"mjgear {command}: {what}\n")
+    sys.stderr.flush()
 
 
 def _check_outputs(args: argparse.Namespace) -> None:

@@ -94,14 +94,13 @@ def plot_static_curve(curve, path: str | os.PathLike[str], *, title: str = "") -
         (curve.failure_deflection, "δ_U", "-."),
         (curve.residual_deflection, "δ_res", "--"),
     ):
-        if np.isfinite(value):
-            left.axvline(value * MM_PER_M, ls=style, color="0.4", lw=0.8)
-            left.text(value * MM_PER_M, 0.02 * max(f.max(), 1e-9), f" {label}", rotation=90, va="bottom", fontsize=8)
+        if np.isfinite(value):  # named in the legend: a label on the plot hid behind it
+            left.axvline(value * MM_PER_M, ls=style, color="0.4", lw=1.0, label=f"{label} = {value * MM_PER_M:.1f} mm")
     left.set_xlabel("deflection δ [mm]")
     left.set_ylabel("vertical load R_V [kN]")
     left.set_title(title or f"pushover (η = {curve.efficiency:.2f})")
     left.grid(True, alpha=0.3)
-    left.legend(loc="lower right")
+    left.legend(loc="upper left", fontsize=9)
     right.plot(d, curve.horizontal_displacement * MM_PER_M, color="C2")
     right.set_xlabel("deflection δ [mm]")
     right.set_ylabel("skid-end outward travel [mm]")
@@ -109,13 +108,26 @@ def plot_static_curve(curve, path: str | os.PathLike[str], *, title: str = "") -
     return _save(figure, path)
 
 
+MAX_STRAIN_LIMIT = 0.022
+"""The paper's strain limit [-] (22,000 µε, docs/design.md §7), drawn on strain figures."""
+
+
 def _finish_strain_figure(figure, axes, names, ylabel: str, path) -> Path:
-    """Axis labels, grid and legend of a two-member strain figure; saves it."""
+    """Axis labels, grid, the paper's strain limit and one legend below both panels (it
+    covered the rear sleeve-end peak inside the axes); saves it."""
+    from mjgear.units import MICROSTRAIN_PER_STRAIN
+
     for axis, name in zip(axes, names):
         axis.set_xlabel(f"arc length from centre, {name} member, left half [mm]")
         axis.grid(True, alpha=0.3)
+        axis.axhline(MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN, color="C3", ls="-.", lw=1.2,
+                     label=f"paper's limit {MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN:,.0f} µε")
+        axis.set_ylim(bottom=0.0, top=max(axis.get_ylim()[1], 1.08 * MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN))
     axes[0].set_ylabel(ylabel)
-    axes[1].legend()
+    handles, labels = axes[1].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=min(3, len(labels)), frameon=False,
+                  bbox_to_anchor=(0.5, -0.02))
+    figure.tight_layout(rect=(0.0, 0.12, 1.0, 1.0))
     return _save(figure, path)
 
 
@@ -164,9 +176,15 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     paths.append(_save(figure, directory / "deflection.png"))
 
     figure, axis = plt.subplots(figsize=(8, 4.2))
-    for k in range(h.damper_force.shape[1]):
-        axis.plot(t, -h.damper_force[:, k] * KN_PER_N, label=("left", "right")[k] + " damper")
-    axis.axhline(result.design.damper_cutoff_force * KN_PER_N, color="C3", ls=":", label="cut-off")
+    forces = -h.damper_force * KN_PER_N
+    if forces.shape[1] == 2 and np.array_equal(forces[:, 0], forces[:, 1]):
+        axis.plot(t, forces[:, 0], color="C0", label="left = right damper (symmetric drop)")
+    else:  # the right one dashed over the left one, so that neither hides the other
+        for k, style in zip(range(forces.shape[1]), (dict(color="C0", lw=2.2), dict(color="C1", lw=1.2, ls="--"))):
+            axis.plot(t, forces[:, k], label=("left", "right")[k] + " damper", **style)
+    cutoff = result.design.damper_cutoff_force * KN_PER_N
+    for sign in (1.0, -1.0):
+        axis.axhline(sign * cutoff, color="C3", ls=":", label=f"cut-off ±{cutoff:.1f} kN" if sign > 0 else None)
     axis.set_xlabel("time [ms]")
     axis.set_ylabel("damper force (compression +) [kN]")
     axis.set_title(title)
@@ -249,12 +267,14 @@ def _trace(axis, time_ms, load_factor, now_ms) -> None:
     axis.grid(True, alpha=0.3)
 
 
-def _layout(max_strain: float):
+def _layout(max_strain: float, *, figsize: tuple[float, float] = (12.0, 6.6), views: float = 1.3):
+    """Front and side views over the load-factor trace, with the strain colour bar;
+    ``views`` is the views' height relative to the trace's."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    figure = plt.figure(figsize=(12.0, 6.6), dpi=80)
-    grid = figure.add_gridspec(2, 3, width_ratios=(1.25, 1.0, 0.05), height_ratios=(1.3, 1.0))
+    figure = plt.figure(figsize=figsize, dpi=80)
+    grid = figure.add_gridspec(2, 3, width_ratios=(1.25, 1.0, 0.05), height_ratios=(views, 1.0))
     front = figure.add_subplot(grid[0, 0])
     side = figure.add_subplot(grid[0, 1])
     trace = figure.add_subplot(grid[1, 0:2])
@@ -310,8 +330,8 @@ def write_animation(frames: list[dict], path: str | os.PathLike[str], *, fps: fl
 
 
 def plot_frame(frame_data: dict, path: str | os.PathLike[str], *, max_strain: float) -> Path:
-    """A still of one animation frame (PNG)."""
-    figure, front, side, trace = _layout(max_strain)
+    """A still of one animation frame (PNG), larger than a frame: a figure for a report."""
+    figure, front, side, trace = _layout(max_strain, figsize=(15.0, 10.0), views=2.2)
     draw_animation_frame((front, side, trace), frame_data)
     return _save(figure, path)
 

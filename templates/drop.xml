@@ -11,7 +11,11 @@
   <size memory="64M"/>
   <visual>
     <global offwidth="1280" offheight="720"/>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.55 0.55 0.55" specular="0.1 0.1 0.1"/>
   </visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.93 0.95 0.98" rgb2="0.72 0.78 0.86" width="256" height="256"/>
+  </asset>
   <default>
     <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1" solref="${contact_solref}" solimp="${contact_solimp}"/>
     <joint type="hinge" springref="0" limited="false"/>
@@ -21,7 +25,7 @@
     <light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>
     <geom name="ground" type="plane" size="20 20 0.1" contype="0" conaffinity="1" condim="${condim}"
           friction="${friction} 0.005 0.0001" solref="${contact_solref}" solimp="${contact_solimp}"
-          rgba="0.35 0.38 0.35 1"/>
+          rgba="0.62 0.64 0.60 1"/>
     <body name="fuselage" pos="${cg}">
 ${fuselage_joint}
       <inertial pos="0 0 0" mass="${mass}" diaginertia="${inertia}"/>

@@ -76,10 +76,14 @@ def test_curve_command(tmp_path):
 
 
 @pytest.mark.slow
-def test_verify_command():
+def test_verify_command(capsys):
     out = io.StringIO()
     assert main(["verify", "--case", "1"], out=out) == 0
-    assert "2 passed, 0 failed" in out.getvalue()
+    text = out.getvalue()
+    assert "2 passed, 0 failed" in text
+    header = text.splitlines()[0]
+    assert "unit" in header and "N/m" in text and "Hz" in text  # the table says its units
+    assert "mjgear verify: case 1 (1 of 1) ..." in capsys.readouterr().err  # what runs, while it runs
 
 
 @pytest.mark.slow

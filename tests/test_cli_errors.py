@@ -140,3 +140,17 @@ def test_toml_encodings(tmp_path, capsys):
 def test_debug_shows_the_traceback(tmp_path):
     with pytest.raises(IsADirectoryError):
         main(["--debug", "drop", "--design", str(tmp_path)], out=io.StringIO())
+
+
+def test_attitude_limits_are_said_in_the_options_degrees(capsys):
+    status, err = _run(["drop", "--pitch", "30"], capsys)
+    assert status == 2
+    _one_error_line(err, "--pitch must be in [-28.6, 28.6]°; got 30")
+    status, err = _run(["drop", "--roll", "-45"], capsys)
+    _one_error_line(err, "--roll must be in [-28.6, 28.6]°; got -45")
+
+
+def test_the_section_header_gives_the_bare_tube_then_the_sleeve(capsys):
+    out = io.StringIO()
+    assert main(["section", "--outer", "0.0762", "--wall", "0.004", "--sleeve", "0.002"], out=out) == 0
+    assert "tube 76.20 × 4.00 mm + sleeve 2.00 mm (outside 80.20 × 6.00 mm)" in out.getvalue()
