@@ -19,7 +19,8 @@ if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY") or _sys
 
 from mjgear import _jit
 
-_jit.refresh_cache()  # before anything is compiled
+with _jit.kernel_cache():  # the compiled kernels' cache, addressed by their sources' content
+    from mjgear import _kernels, _loop, _native, friction  # noqa: F401
 
 from mjgear.library import get_material
 from mjgear.materials import Material

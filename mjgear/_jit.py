@@ -1,28 +1,37 @@
-"""numba's disk cache of mjgear's compiled code, kept consistent across its modules.
+"""numba's disk cache of mjgear's compiled code, addressed by the kernels' content.
 
 numba keys a cached function on the timestamp of its own source file only. A compiled
 function that calls compiled functions of other files (the drop's step loop in
 :mod:`mjgear._loop` calls :mod:`mjgear._kernels`, :mod:`mjgear.friction` and
 :mod:`mjgear._native`) is linked with its callees' machine code, so after an edit of a
-callee's file it would go on running the old callee. :func:`refresh_cache` fingerprints
-KERNEL_SOURCES together and, when the fingerprint changes, removes their cache files
-from mjgear's ``__pycache__`` before anything is compiled. (Where numba keeps its cache
-elsewhere, ``NUMBA_CACHE_DIR`` or a read-only install, the sources do not change in
-place: a reinstall gives every file a new timestamp.)
+callee's file it would go on running the old callee (a hand-made mutant of the damper
+kernel survived the drop tests that way).
+
+:func:`kernel_cache` therefore points numba's cache, while mjgear's kernel modules are
+imported (numba picks a function's cache folder when it is decorated), at a folder named
+after the SHA-256 of all KERNEL_SOURCES together: ``mjgear/__pycache__/numba-<hash>``, or
+``$NUMBA_CACHE_DIR/mjgear-<hash>`` where the user has set one. Code compiled from other
+sources lives in another folder, so no process can load it, whenever it was compiled (a
+process that imported the old sources and compiles late writes into the old folder).
+Folders of other fingerprints are removed, best effort. The user's own numba functions
+keep numba's usual cache.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 KERNEL_SOURCES = ("_kernels.py", "_loop.py", "_native.py", "friction.py")
 """mjgear's modules with compiled (numba) code."""
-_FINGERPRINT = "mjgear-kernels.sha256"
+PACKAGE = Path(__file__).parent
 
 
-def kernel_fingerprint(package: Path) -> str:
+def kernel_fingerprint(package: Path = PACKAGE) -> str:
     """SHA-256 of KERNEL_SOURCES in ``package``."""
     digest = hashlib.sha256()
     for name in KERNEL_SOURCES:
@@ -30,28 +39,37 @@ def kernel_fingerprint(package: Path) -> str:
     return digest.hexdigest()
 
 
-def refresh_cache(package: Path = Path(__file__).parent) -> bool:
-    """Remove the cached compiled code of KERNEL_SOURCES if any of them changed since it
-    was compiled; True if it did."""
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return False
-    cache = package / "__pycache__"
-    fingerprint = kernel_fingerprint(package)
-    stamp = cache / _FINGERPRINT
+def cache_folder(package: Path = PACKAGE) -> Path:
+    """Where the kernels of ``package`` as they are now are cached."""
+    fingerprint = kernel_fingerprint(package)[:16]
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return Path(user) / f"mjgear-{fingerprint}"
+    return package / "__pycache__" / f"numba-{fingerprint}"
+
+
+def prune(folder: Path) -> None:
+    """Remove the cache folders of other fingerprints beside ``folder`` (best effort)."""
+    prefix = folder.name.rsplit("-", 1)[0] + "-"
     try:
-        if stamp.read_text() == fingerprint:
-            return False
+        for other in folder.parent.glob(f"{prefix}*"):
+            if other != folder and other.is_dir():
+                shutil.rmtree(other, ignore_errors=True)
     except OSError:
         pass
-    stems = {name.removesuffix(".py") for name in KERNEL_SOURCES}
+
+
+@contextmanager
+def kernel_cache(package: Path = PACKAGE) -> Iterator[Path]:
+    """numba's cache folder set to :func:`cache_folder` for the block (import the kernel
+    modules inside it), then put back."""
+    from numba.core import config
+
+    folder = cache_folder(package)
+    prune(folder)
+    previous = config.CACHE_DIR
+    config.CACHE_DIR = str(folder)
     try:
-        for cached in cache.glob("*.nb[ic]"):
-            if cached.name.split(".", 1)[0] in stems:
-                cached.unlink(missing_ok=True)
-        cache.mkdir(exist_ok=True)
-        partial = stamp.with_name(f"{stamp.name}.{os.getpid()}")
-        partial.write_text(fingerprint)
-        partial.replace(stamp)  # atomic
-    except OSError:
-        return False  # a read-only install: nothing to refresh
-    return True
+        yield folder
+    finally:
+        config.CACHE_DIR = previous

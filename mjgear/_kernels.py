@@ -184,7 +184,9 @@ def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, 
     if with_friction:
         normal[:] = 0.0
         for i in range(n_contacts):
-            normal[slots[i]] = efc_force[efc_address[i]]
+            a = efc_address[i]
+            if 0 <= a < efc_force.shape[0]:  # a contact without a constraint row carries no force
+                normal[slots[i]] = efc_force[a]
 
 
 @numba.njit(cache=True, nogil=True)

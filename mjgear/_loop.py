@@ -35,6 +35,10 @@ TIME_UP = 2
 """The simulated time reached the end asked for."""
 TOO_MANY_CONTACTS = 3
 """A step found more contacts than the buffers hold (no step was completed)."""
+DIVERGED = 4
+"""MuJoCo counted a non-finite position, velocity or acceleration in the step (which was
+not booked: the state is garbage; the drop model's auto-reset is off, so its contacts and
+constraint rows were not rebuilt under the loop mid-step)."""
 
 # the watch's state, a float array (NaN: not yet)
 WATCH_COMPRESSED, WATCH_REBOUNDING, WATCH_SETTLE_SINCE, WATCH_AIRBORNE_SINCE, WATCH_PEAK_FORCE, WATCH_PLASTIC_SUM, \
@@ -91,6 +95,12 @@ def impact_over(state, t, vz, ground_force, plastic_sum, weight, early, limits):
 
 
 @numba.njit(cache=True, nogil=True)
+def _divergence_count(data, layout):  # pragma: no cover - compiled
+    """MuJoCo's counts of non-finite positions, velocities and accelerations, summed."""
+    return read_int(data + layout[11]) + read_int(data + layout[12]) + read_int(data + layout[13])
+
+
+@numba.njit(cache=True, nogil=True)
 def gather_contacts(data, layout, contact_layout, pairs, positions, frames, dist, efc_address):  # pragma: no cover - compiled
     """Copy the current contacts' geoms, positions, frames, distances and constraint
     addresses into the buffers; the number of contacts, or −1 if they do not fit."""
@@ -122,8 +132,11 @@ def ground_forces(addresses, n, pairs, frames, dist, efc_address, efc_force, sid
     left = right = 0.0
     deepest = 0.0
     for i in range(n):
+        a = efc_address[i]
+        if a < 0 or a >= efc_force.shape[0]:
+            continue  # a contact without a constraint row carries no force
         if frictionless:
-            fz = abs(efc_force[efc_address[i]] * frames[i, 2])
+            fz = abs(efc_force[a] * frames[i, 2])
         else:
             call_contact_force(addresses[5], addresses[0], addresses[1], np.int64(i), force.ctypes.data)
             fz = abs(force[0] * frames[i, 2] + force[1] * frames[i, 5] + force[2] * frames[i, 8])
@@ -165,11 +178,14 @@ def drop_steps(max_steps, t_end, phase, addresses, layout, contact_layout, count
     for _ in range(max_steps):
         if read_double(data + layout[4]) >= t_end:
             return TIME_UP
+        warnings = _divergence_count(data, layout)
         recording = (counters[0] + 1) % record_every == 0
         qvel_before[:] = qvel
         if recording:
             qpos_before[:] = qpos
         call_model_data(addresses[2], model, data)  # mj_step1
+        if _divergence_count(data, layout) != warnings:
+            return DIVERGED
         n = gather_contacts(data, layout, contact_layout, pairs, positions, frames, dist, efc_address)
         if n < 0:
             return TOO_MANY_CONTACTS
@@ -182,6 +198,8 @@ def drop_steps(max_steps, t_end, phase, addresses, layout, contact_layout, count
                       friction[11], friction[12], friction[13], friction[14])
         call_model_data(addresses[3], model, data)  # mj_step2
         counters[0] += 1
+        if _divergence_count(data, layout) != warnings:
+            return DIVERGED
         nefc, n_jacobian = read_int(data + layout[2]), read_int(data + layout[3])
         efc_force = double_array(read_address(data + layout[6]), nefc)
         if not sparse:

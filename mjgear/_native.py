@@ -44,7 +44,10 @@ _C_VALUES = {
 }
 DATA_FIELDS = ("ncon", "ne", "nefc", "nJ", "time", "contact", "efc_force", "efc_J", "efc_J_rownnz", "efc_J_rowadr",
                "efc_J_colind")
-"""The ``mjData`` fields the step loop reads through their offsets (in this order)."""
+"""The ``mjData`` fields the step loop reads through their offsets (in this order); the
+layout then gives the ``number`` counters of the WARNINGS."""
+WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
+"""MuJoCo's warnings of a diverged state, whose counters the step loop watches."""
 CONTACT_FIELDS = ("dist", "pos", "frame", "geom", "efc_address")
 """The ``mjContact`` fields it reads (offsets within one contact, in this order)."""
 FUNCTIONS = ("mj_step1", "mj_step2", "mj_subtreeVel", "mj_contactForce")
@@ -103,8 +106,10 @@ def layout() -> tuple[np.ndarray, np.ndarray, int]:
     RuntimeError
         This MuJoCo's ``mjData`` or ``mjContact`` is not laid out as its declarations say.
     """
-    data_struct, contact_struct = _struct("mjData"), _struct("mjContact")
-    data_offsets = np.array([getattr(data_struct, f).offset for f in DATA_FIELDS], dtype=np.int64)
+    data_struct, contact_struct, warning_struct = _struct("mjData"), _struct("mjContact"), _struct("mjWarningStat")
+    warning_counters = [data_struct.warning.offset + int(w) * ctypes.sizeof(warning_struct) + warning_struct.number.offset
+                        for w in WARNINGS]
+    data_offsets = np.array([getattr(data_struct, f).offset for f in DATA_FIELDS] + warning_counters, dtype=np.int64)
     contact_offsets = np.array([getattr(contact_struct, f).offset for f in CONTACT_FIELDS], dtype=np.int64)
     contact_size = ctypes.sizeof(contact_struct)
     model = mujoco.MjModel.from_xml_string(_PROBE)
@@ -118,6 +123,12 @@ def layout() -> tuple[np.ndarray, np.ndarray, int]:
                 "efc_J_rownnz": address(data.efc_J_rownnz), "efc_J_rowadr": address(data.efc_J_rowadr),
                 "efc_J_colind": address(data.efc_J_colind), "contact": address(data.contact.dist)}
     wrong = [f for f, value in expected.items() if getattr(mirror, f) != value]
+    # the warning counters, each set to its own value through the bindings
+    for k, (warning, offset) in enumerate(zip(WARNINGS, warning_counters)):
+        data.warning[warning].number = 101 + k
+    for k, (warning, offset) in enumerate(zip(WARNINGS, warning_counters)):
+        if ctypes.c_int.from_address(data._address + offset).value != 101 + k:
+            wrong.append(f"mjData.warning[{warning.name}].number")
     contact = data.contact
     if data.ncon < 1 or data.ne < 1 or contact.geom.strides[0] != contact_size:
         wrong.append("mjContact size")

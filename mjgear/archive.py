@@ -117,21 +117,32 @@ def _check_readable(path: Path) -> None:
 class Archive:
     """The SQLite archive of a run directory (``DIR/archive.sqlite``)."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, *, read_only: bool = False) -> None:
+        """Open (or create) the archive at ``path``; ``read_only`` opens an existing one
+        without writing anything, not even SQLite's journal files (a finished run in a
+        read-only folder)."""
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.read_only = read_only
         existing = self.path.exists()
+        if read_only and not existing:
+            raise ArchiveError(f"{self.path}: no archive to read.")
+        if not read_only:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
         if existing:
             _check_readable(self.path)  # never start afresh over an archive that can't be read
-        self._connection = sqlite3.connect(self.path, timeout=60.0, isolation_level=None)
+        if read_only:  # immutable: SQLite creates no -wal/-shm files and takes no locks
+            self._connection = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro&immutable=1", uri=True)
+        else:
+            self._connection = sqlite3.connect(self.path, timeout=60.0, isolation_level=None)
         try:
             if existing:
                 check = self._connection.execute("PRAGMA quick_check").fetchone()[0]
                 if check != "ok":
                     raise sqlite3.DatabaseError(check)
-            self._connection.execute("PRAGMA journal_mode=WAL")
-            self._connection.execute("PRAGMA synchronous=FULL")
-            self._connection.execute(SCHEMA)
+            if not read_only:
+                self._connection.execute("PRAGMA journal_mode=WAL")
+                self._connection.execute("PRAGMA synchronous=FULL")
+                self._connection.execute(SCHEMA)
         except sqlite3.DatabaseError as error:
             self._connection.close()
             raise ArchiveError(_unreadable(self.path, str(error))) from error
@@ -158,6 +169,8 @@ class Archive:
     def put(self, *, key: str, model: str, design: dict, case: dict, settings: dict, status: str, message: str,
             metrics: dict | None, wall_time: float, version: str) -> Evaluation:
         """Store one evaluation (one transaction); an existing key is kept as it is."""
+        if self.read_only:
+            raise ArchiveError(f"{self.path}: opened read-only; it cannot take new evaluations.")
         with_sequence = len(self) + 1
         self._connection.execute("BEGIN IMMEDIATE")
         try:

@@ -344,7 +344,7 @@ def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
 
 def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear import plots
-    from mjgear.optimize import optimize, prepare_run_dir, save_result
+    from mjgear.optimize import optimize, prepare_run_dir, save_result, writable
 
     if args.resume is None and args.problem is None:
         raise ValueError("give a problem file, or --resume DIR.")
@@ -374,9 +374,12 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
     finally:
         if client is not None:
             client.close()
+    _optimization_summary(result, problem, out)
+    if not writable(run_dir):
+        out.write(f"\n{run_dir} is read-only: the run was re-read from its archive; nothing was written.\n")
+        return 0
     written = save_result(result, problem, run_dir)
     written += plots.plot_optimization(result, problem, run_dir)
-    _optimization_summary(result, problem, out)
     out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 0
 

@@ -555,17 +555,24 @@ def optimize(
     if run_dir is None:
         run_dir = tempfile.mkdtemp(prefix="mjgear-opt-")
     run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
+    read_only = run_dir.is_dir() and not writable(run_dir)
+    if read_only:
+        # a finished run in a read-only folder is re-read: every drop from the archive,
+        # none new (budget 0), nothing written
+        budget = 0
+    else:
+        run_dir.mkdir(parents=True, exist_ok=True)
     bar = progress if isinstance(progress, Progress) else (
         Progress(planned_evaluations(problem), problem.objective) if progress else None)
     own_pool = None
-    lock = RunLock(run_dir)  # one optimization per run directory at a time
+    lock = None if read_only else RunLock(run_dir)  # one optimization per run directory at a time
     try:
-        archive = Archive(run_dir / "archive.sqlite")
+        archive = Archive(run_dir / "archive.sqlite", read_only=read_only)
     except BaseException:
-        lock.release()
+        if lock is not None:
+            lock.release()
         raise
-    if executor is None:
+    if executor is None and not read_only:
         workers = default_workers() if workers is None else workers
         if workers > 1:
             own_pool = concurrent.futures.ProcessPoolExecutor(
@@ -588,11 +595,18 @@ def optimize(
         if bar is not None:
             bar.close()
         archive.close()
-        lock.release()
+        if lock is not None:
+            lock.release()
     best = evaluator.best
     initial = next((d for d in evaluator.history), None)
     if best is None or initial is None:
+        if read_only:
+            raise ValueError(f"{run_dir} is read-only and its archive does not hold the run's first drops: "
+                             "resume it where it can be written.")
         raise RuntimeError(f"no design could be evaluated ({message or 'every evaluation failed'}).")
+    if read_only and not finished:
+        message = (f"{message}; {run_dir} is read-only: the run is re-read from its archive up to where it "
+                   "stopped, and can go on only where it can be written")
     metrics = None
     if best.evaluations and best.evaluations[0].ok:
         data = {k: v for k, v in best.evaluations[0].metrics.items() if not k.startswith("trace_")}
@@ -660,6 +674,11 @@ def _pipeline(run: _Run) -> None:
 
 
 # --------------------------------------------------------------------------- run directories
+def writable(folder: Path) -> bool:
+    """Whether this process may create files in ``folder``."""
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
 class RunLock:
     """An exclusive lock on a run directory (``DIR/.lock``, holding the owner's pid), so
     that two optimizations on one ``-o`` do not both run every drop. The operating system

@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from mjgear import _loop, _native
 from mjgear.cases import DropCase
-from mjgear.controller import DropController, hinge_strain
+from mjgear.controller import DropController, control_callback, hinge_strain
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError
 from mjgear.friction import NO_FLOATS, NO_INDEX, contact_capacity
 from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window, unloading_window_mean
@@ -392,6 +392,9 @@ class DropRun:
         self.record_every = max(1, int(round(RECORD_INTERVAL / dt)))
         self.check_every = self.record_every * max(1, int(round(CHECK_INTERVAL / (self.record_every * dt))))
         self.counters = np.zeros(2, dtype=np.int64)  # steps, samples
+        # a diverged step stops the loop (DIVERGED) instead of MuJoCo resetting the state
+        # and rebuilding its contacts under the loop in the middle of a step
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         data_offsets, contact_offsets, contact_size = _native.layout()
         self._addresses = np.concatenate([[model._address, data._address], _native.function_addresses()]).astype(np.int64)
         self._layout, self._contact_layout = data_offsets, np.append(contact_offsets, contact_size)
@@ -415,28 +418,31 @@ class DropRun:
         c, recorder = self.controller, self.recorder
         recorder.reserve(steps // self.record_every + 1)
         self.counters[1] = recorder.n
-        status = _loop.drop_steps(
-            steps, t_end, float(phase), self._addresses, self._layout, self._contact_layout, self.counters,
-            self._views, self._contacts, c._hinge_arguments, c._damper_arguments, c.friction is not None,
-            c._friction_arguments, self._ledger, recorder.kernel_arguments(self.ledger, self.record_every),
-            watch is not None, watch.arguments if watch is not None else ImpactWatch.UNWATCHED,
-        )
+        with control_callback(None):  # mj_step1 would run any callback left installed
+            status = _loop.drop_steps(
+                steps, t_end, float(phase), self._addresses, self._layout, self._contact_layout, self.counters,
+                self._views, self._contacts, c._hinge_arguments, c._damper_arguments, c.friction is not None,
+                c._friction_arguments, self._ledger, recorder.kernel_arguments(self.ledger, self.record_every),
+                watch is not None, watch.arguments if watch is not None else ImpactWatch.UNWATCHED,
+            )
         recorder.n = int(self.counters[1])
         if status == _loop.TOO_MANY_CONTACTS:
             raise SimulationError(f"drop stopped at t = {self.data.time:.6g} s (step {self.step}): {self.data.ncon} "
                                   f"contacts, more than the {self._contacts[0].shape[0]} the step loop holds.")
+        if status == _loop.DIVERGED:
+            self.check()  # names what MuJoCo found non-finite
+            raise NumericalInstabilityError(f"drop diverged at step {self.step}: a non-finite state.")
         return status
 
     def check(self) -> None:
         """Raise SimulationError if the run has diverged (its last sample)."""
         data, recorder = self.data, self.recorder
+        for warning, what in UNSTABLE_WARNINGS:  # numerical: run again at a smaller step
+            if data.warning[warning].number:
+                raise NumericalInstabilityError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): MuJoCo "
+                                                f"reports non-finite {what}.")
         if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             raise SimulationError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): non-finite state.")
-        for warning, what in UNSTABLE_WARNINGS:
-            if data.warning[warning].number:
-                # MuJoCo has reset the state: the rest of the run would be a new drop
-                raise NumericalInstabilityError(f"drop diverged at step {self.step}: MuJoCo reports unstable {what} "
-                                                "and reset the state.")
         i = recorder.n - 1
         a = recorder.arrays
         elastic, plastic = recorder.hinge_energies(a["qpos"][i], a["plastic_rotation"][i], a["equivalent_rotation"][i])
@@ -540,7 +546,7 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
 
     A run that diverges numerically (NumericalInstabilityError: the loop-closing welds pump
     energy in, MuJoCo's soft welds between the lightest segments being unstable at a time
-    constant of two steps, or MuJoCo reports unstable accelerations) is run again at half
+    constant of two steps, or MuJoCo reports non-finite accelerations) is run again at half
     and then a quarter of the step (WELD_RETRY_FACTORS): the history says which step ran.
 
     Raises

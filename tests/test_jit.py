@@ -1,8 +1,9 @@
 """numba's disk cache of mjgear's compiled code follows every kernel source (mjgear._jit).
 
-numba checks only a function's own file: without the fingerprint, the drop's step loop
-(mjgear._loop) kept running a damper kernel of mjgear._kernels that had been edited (the
-hand-made mutant "damper pumps energy" survived the drop tests that way).
+numba checks only a function's own file: the drop's step loop (mjgear._loop) kept running
+a damper kernel of mjgear._kernels that had been edited (the hand-made mutant "damper
+pumps energy" survived the drop tests that way). The cache folder is now named after the
+content of all kernel sources.
 """
 
 from __future__ import annotations
@@ -17,41 +18,52 @@ from mjgear import _jit
 def _package(tmp_path: Path) -> Path:
     package = tmp_path / "mjgear"
     (package / "__pycache__").mkdir(parents=True)
-    source = Path(mjgear.__file__).parent
     for name in _jit.KERNEL_SOURCES:
-        shutil.copy(source / name, package / name)
+        shutil.copy(Path(mjgear.__file__).parent / name, package / name)
     return package
 
 
-def _cache_files(package: Path) -> list[str]:
-    return sorted(p.name for p in (package / "__pycache__").glob("*.nb[ic]"))
-
-
-def test_an_edit_of_any_kernel_source_drops_all_their_cached_code(tmp_path, monkeypatch):
+def test_an_edit_of_any_kernel_source_moves_the_cache_folder(tmp_path, monkeypatch):
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     package = _package(tmp_path)
-    cache = package / "__pycache__"
-    compiled = ["_loop.drop_steps-142.py311.nbi", "_loop.drop_steps-142.py311.0.nbc",
-                "_kernels.damper_step-94.py311.nbi", "friction.friction_kernel-170.py311.nbi"]
-    other = ["design.GearDesign-1.py311.nbi", "_loop.cpython-311.pyc"]  # not a kernel's, not numba's
-    for name in compiled + other:
-        (cache / name).write_bytes(b"x")
-    assert _jit.refresh_cache(package)  # no fingerprint yet: the cache is not trusted
-    assert _cache_files(package) == ["design.GearDesign-1.py311.nbi"]
-    for name in compiled:
-        (cache / name).write_bytes(b"x")
-    assert not _jit.refresh_cache(package)  # unchanged sources: the cache stays
-    assert len(_cache_files(package)) == len(compiled) + 1
-    kernels = package / "_kernels.py"
-    kernels.write_text(kernels.read_text().replace("f = -rate *", "f = rate *"))  # a callee edited
-    assert _jit.refresh_cache(package)
-    assert _cache_files(package) == ["design.GearDesign-1.py311.nbi"]
-    assert (cache / "_loop.cpython-311.pyc").exists()
+    before = _jit.cache_folder(package)
+    assert before.parent == package / "__pycache__" and before.name.startswith("numba-")
+    for name in _jit.KERNEL_SOURCES:  # each file counts, the callees' too
+        path = package / name
+        text = path.read_text()
+        path.write_text(text + "\n# edited\n")
+        assert _jit.cache_folder(package) != before, name
+        path.write_text(text)
+        assert _jit.cache_folder(package) == before, name  # a reverted edit finds its own code again
 
 
-def test_a_user_cache_directory_is_left_alone(tmp_path, monkeypatch):
+def test_the_folder_is_numbas_while_the_kernels_are_imported_and_old_folders_go(tmp_path, monkeypatch):
+    from numba.core import config
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     package = _package(tmp_path)
-    (package / "__pycache__" / "_loop.drop_steps-142.py311.nbi").write_bytes(b"x")
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "elsewhere"))
-    assert not _jit.refresh_cache(package)
-    assert _cache_files(package) == ["_loop.drop_steps-142.py311.nbi"]
+    stale = package / "__pycache__" / "numba-0123456789abcdef"
+    stale.mkdir()
+    keep = package / "__pycache__" / "_loop.cpython-311.pyc"
+    keep.write_bytes(b"x")
+    previous = config.CACHE_DIR
+    with _jit.kernel_cache(package) as folder:
+        assert config.CACHE_DIR == str(folder)
+    assert config.CACHE_DIR == previous  # the user's own numba functions keep numba's cache
+    assert not stale.exists() and keep.exists()
+
+
+def test_a_user_cache_folder_holds_mjgears_by_fingerprint(tmp_path, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "user"))
+    package = _package(tmp_path)
+    folder = _jit.cache_folder(package)
+    assert folder.parent == tmp_path / "user" and folder.name.startswith("mjgear-")
+    (package / "_kernels.py").write_text((package / "_kernels.py").read_text().replace("f = -rate *", "f = rate *"))
+    assert _jit.cache_folder(package) != folder
+
+
+def test_the_installed_kernels_are_cached_in_their_fingerprints_folder():
+    from mjgear import _loop
+
+    folder = _jit.cache_folder()
+    assert Path(_loop.drop_steps._cache._cache_path).is_relative_to(folder)

@@ -184,3 +184,51 @@ def test_the_impact_ends_early_once_the_plastic_state_is_frozen_and_the_gear_unl
     loaded = [(t, vz, 10_000.0, p) for t, vz, _, p in samples]
     assert _watch(loaded, early=True) == 10 + 43  # never unloading: only the settling ends it
 
+
+
+def test_a_diverging_step_stops_the_loop_at_once_and_reads_nothing_stale():
+    """A step far beyond the stability limit: MuJoCo finds non-finite accelerations. With
+    its auto-reset it rebuilt the contacts and constraint rows inside mj_step2, and the
+    loop went on reading the constraint forces at the addresses of the contacts it had
+    gathered before (past the end of the new rows: a ground force of 2e-314 was recorded).
+    Now the loop stops in that step, and the drop is run again at smaller steps."""
+    from mjgear.simulate import _compile
+
+    case = mjgear.DropCase(timestep=1e-3)
+    design = mjgear.GearDesign.reference()
+    generated = gear_model(design, friction=case.friction, symmetric=True)
+    model = _compile(generated, case)  # the model at that step, as run_drop compiles it
+    data = mujoco.MjData(model)
+    controller = start_drop(model, data, generated, design, case)
+    run = DropRun(model, data, generated, controller)
+    status = _loop.drop_steps(
+        200, math.inf, 0.0, run._addresses, run._layout, run._contact_layout, run.counters, run._views, run._contacts,
+        controller._hinge_arguments, controller._damper_arguments, controller.friction is not None,
+        controller._friction_arguments, run._ledger, run.recorder.kernel_arguments(run.ledger, run.record_every),
+        False, ImpactWatch.UNWATCHED)
+    assert status == _loop.DIVERGED and run.step < 200
+    run.recorder.n = int(run.counters[1])
+    forces = run.recorder.column("fz_left")
+    assert np.isfinite(forces).all() and (np.abs(forces[forces != 0.0]) > 1e-100).all()  # nothing read past the rows
+    assert model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    with pytest.raises(mjgear.errors.NumericalInstabilityError, match="non-finite"):
+        run.check()
+
+
+def test_a_callback_left_installed_is_not_run_by_the_loop():
+    """mj_step1 calls MuJoCo's control callback when one is installed: the loop clears it
+    for its steps, and puts it back."""
+    model, data, generated, controller = _touchdown(mjgear.DropCase())
+    calls = []
+
+    def foreign(m, d):
+        calls.append(d.time)
+        d.qfrc_applied[:] += 1e3
+
+    with control_callback(foreign):
+        DropRun(model, data, generated, controller).advance(0, 30)
+        assert mujoco.get_mjcb_control() is foreign
+    assert not calls
+    model_b, data_b, generated_b, controller_b = _touchdown(mjgear.DropCase())
+    DropRun(model_b, data_b, generated_b, controller_b).advance(0, 30)
+    np.testing.assert_array_equal(data.qpos, data_b.qpos)

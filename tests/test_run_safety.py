@@ -5,6 +5,7 @@ refused on resume; workers end when their parent is killed.
 
 from __future__ import annotations
 
+import io
 import multiprocessing
 import os
 import subprocess
@@ -121,3 +122,29 @@ def test_a_worker_ends_once_its_parent_is_gone():
         parent.kill()
         if worker.is_alive():
             worker.kill()
+
+
+def test_a_finished_run_in_a_read_only_folder_is_re_read_without_writing(tmp_path, monkeypatch, capsys):
+    """It could not even be re-read: opening the archive wrote SQLite's journal files.
+    (The tests may run as root, to whom every folder is writable: the folder is made
+    read-only for root too by telling mjgear so.)"""
+    import mjgear.optimize as optimize_module
+
+    problem = tmp_path / "p.toml"
+    problem.write_text(PROBLEM)
+    run = tmp_path / "run"
+    assert main(["optimize", str(problem), "-o", str(run), "--workers", "1"], out=io.StringIO()) == 0
+    first = io.StringIO()
+    assert main(["optimize", "--resume", str(run), "--workers", "1"], out=first) == 0
+    before = {p.name: (p.stat().st_mtime_ns, p.stat().st_size) for p in run.iterdir()}
+    monkeypatch.setattr(optimize_module, "writable", lambda folder: False)
+    capsys.readouterr()
+    again = io.StringIO()
+    assert main(["optimize", "--resume", str(run), "--workers", "1"], out=again) == 0
+    assert "is read-only: the run was re-read from its archive; nothing was written" in again.getvalue()
+    after = {p.name: (p.stat().st_mtime_ns, p.stat().st_size) for p in run.iterdir()}
+    assert after == before  # no file written, none added (no -wal, -shm, .lock)
+    # the same result as the writable re-read
+    summary = [line for line in again.getvalue().splitlines() if line.startswith(("tread", "height", "load_factor"))]
+    assert summary and summary == [line for line in first.getvalue().splitlines()
+                                   if line.startswith(("tread", "height", "load_factor"))]
