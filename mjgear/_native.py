@@ -19,6 +19,11 @@ Compiled code cannot see the bindings' ``MjData``, so it gets:
 
 Everything is passed to the compiled code as arguments (nothing baked in), so numba
 caches it on disk across processes and MuJoCo versions.
+
+Known limit: the bindings turn a MuJoCo error (``mju_error``: an arena overflow, say)
+into a Python exception around each of their calls; called directly, MuJoCo's default
+handler prints it and ends the process. The drop models have not reached one (their
+arena is 64 MB); a worker that did would end, and the pool would report it broken.
 """
 
 from __future__ import annotations

@@ -210,6 +210,11 @@ def test_a_diverging_step_stops_the_loop_at_once_and_reads_nothing_stale():
     run.recorder.n = int(run.counters[1])
     forces = run.recorder.column("fz_left")
     assert np.isfinite(forces).all() and (np.abs(forces[forces != 0.0]) > 1e-100).all()  # nothing read past the rows
+    assert np.isfinite(run.ledger.works).all()  # the diverged step itself was not booked
+    # it stopped in the step where the accelerations went bad, before another step found
+    # the velocities bad too
+    assert data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number == 1
+    assert data.warning[mujoco.mjtWarning.mjWARN_BADQVEL].number == 0
     assert model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
     with pytest.raises(mjgear.errors.NumericalInstabilityError, match="non-finite"):
         run.check()
