@@ -295,6 +295,12 @@ class Recorder:
                 a["equivalent_rotation"], s.side_of_geom, s.half, s.frictionless_contacts, s.roots, s.root_mass,
                 ledger.body_mass, STANDARD_GRAVITY, ledger.kinetic0, ledger.potential0, self._sites, s.mirror)
 
+    def attachments_above_skids(self) -> FloatArray:
+        """Attachment heights above their leg ends of every sample so far [m], shape (n, 3)
+        (see DropHistory.attachment_above_skid)."""
+        sites = self.arrays["sites"][: self.n]
+        return sites[:, 0:3] - 0.5 * (sites[:, 3:6] + sites[:, 6:9])
+
     def last(self, name: str) -> float:
         """The last sample of a scalar (``SCALARS``)."""
         return float(self.arrays["scalars"][self.n - 1, self._COLUMN[name]])
@@ -339,9 +345,9 @@ class Recorder:
         pitch = -np.arcsin(np.clip(2.0 * (w * y - x * z), -1.0, 1.0))
         roll = -np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x**2 + y**2))
         sites = a["sites"]
-        attach, end_a, end_b, belly = sites[:, 0:3], sites[:, 3:6], sites[:, 6:9], sites[:, 9:13]
+        attach, belly = sites[:, 0:3], sites[:, 9:13]
         arr = {"time": col["time"].copy(), "phase": col["phase"], "cg_z": col["cg_z"].copy(), "cg_vz": col["cg_vz"].copy(),
-               "pitch": pitch, "roll": roll, "attach": attach.copy(), "attach_skid": attach - 0.5 * (end_a + end_b),
+               "pitch": pitch, "roll": roll, "attach": attach.copy(), "attach_skid": self.attachments_above_skids(),
                "belly": belly.copy(), "lift": col["lift"], "penetration": col["penetration"].copy(),
                "momentum": col["momentum"]}
         members = generated.discretizations.items()
@@ -517,18 +523,13 @@ def _unload_dynamic(run: DropRun, lift_force: float, weight: float) -> FloatArra
         run.advance(1)
         if run.step % run.check_every == 0:
             run.check()
-            if data.time >= t0 + UNLOAD_RAMP + UNLOAD_HOLD and np.ptp(_attachments_above_skids(run)[
-                    unloading_window(run.recorder.column("time"), run.recorder.column("phase"))], axis=0).max() < SETTLED_SPREAD:
+            recorder = run.recorder
+            window = unloading_window(recorder.column("time"), recorder.column("phase"))
+            if data.time >= t0 + UNLOAD_RAMP + UNLOAD_HOLD and \
+                    np.ptp(recorder.attachments_above_skids()[window], axis=0).max() < SETTLED_SPREAD:
                 break
     recorder = run.recorder
-    return unloading_window_mean(recorder.column("time"), recorder.column("phase"), _attachments_above_skids(run))
-
-
-def _attachments_above_skids(run: DropRun) -> FloatArray:
-    """Attachment heights above the skids of every sample so far [m], shape (n, 3)."""
-    recorder = run.recorder
-    a = recorder.arrays["sites"][: recorder.n]
-    return a[:, 0:3] - 0.5 * (a[:, 3:6] + a[:, 6:9])
+    return unloading_window_mean(recorder.column("time"), recorder.column("phase"), recorder.attachments_above_skids())
 
 
 def _compile(generated: GeneratedModel, case: DropCase) -> mujoco.MjModel:
