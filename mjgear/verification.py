@@ -30,7 +30,7 @@ from mjgear.materials import Material
 from mjgear.mjcf import member_pushover_model
 from mjgear.section import TubeSection, bend_flexibility_factor, moment_curvature
 from mjgear.modes import hinge_frequencies
-from mjgear.static import initial_stiffness, pushover
+from mjgear.static import pushover
 
 FloatArray = npt.NDArray[np.float64]
 
