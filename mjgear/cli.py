@@ -303,8 +303,6 @@ def _cmd_animate(args: argparse.Namespace, out: TextIO) -> int:
 
 def has_display() -> bool:
     """Whether an interactive window can be opened (X11/Wayland, or macOS)."""
-    import os
-
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform == "darwin")
 
 
@@ -546,17 +544,19 @@ def _check_outputs(args: argparse.Namespace) -> None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise ValueError(f"-o {output}: cannot create the folder {folder}: {error.strerror or error}.") from error
-    if not os.access(folder, os.W_OK | os.X_OK):
+    from mjgear.io import writable
+
+    if not writable(folder):
         raise ValueError(f"-o {output}: the folder {folder} is not writable.")
 
 
-def _at_least(low: float, kind=int):
-    """An argparse type: a number ``kind`` ≥ ``low``, else an error naming the range."""
-    def parse(text: str):
+def _at_least(low: int):
+    """An argparse type: an integer ≥ ``low``, else an error naming the range."""
+    def parse(text: str) -> int:
         try:
-            value = kind(text)
+            value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}; got {text!r}.")
+            raise argparse.ArgumentTypeError(f"expected an integer; got {text!r}.")
         if not value >= low:
             raise argparse.ArgumentTypeError(f"must be ≥ {low:g}; got {text}.")
         return value

@@ -159,7 +159,11 @@ class GroundFriction:
         (the contacts found at the step's start, as :meth:`apply` saw them)."""
         self.normal[:] = 0.0
         if self._n:
-            self.normal[self._slots[: self._n]] = data.efc_force[data.contact.efc_address]
+            # as the drop's kernel: a contact without a constraint row (efc_address −1,
+            # which numpy would take as the last row) carries no force
+            address = data.contact.efc_address
+            rows = (address >= 0) & (address < data.nefc)
+            self.normal[self._slots[: self._n][rows]] = data.efc_force[address[rows]]
 
     def reset(self) -> None:
         self.anchor[:] = 0.0

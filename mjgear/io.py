@@ -63,6 +63,11 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise ValueError(f"{path}: invalid TOML: {error}") from error
 
 
+def writable(folder: str | os.PathLike[str]) -> bool:
+    """Whether this process may create files in ``folder``."""
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
 def _umask() -> int:
     """The process's umask (reading it means setting it: set back at once)."""
     mask = os.umask(0o022)

@@ -39,6 +39,7 @@ from scipy.stats import qmc
 from mjgear.archive import Archive
 from mjgear.design import GearDesign
 from mjgear.geometry import validate_design
+from mjgear.io import writable
 from mjgear.evaluation import BudgetExhausted, DesignEvaluation, Evaluator, Progress, default_workers
 from mjgear.metrics import DropMetrics
 from mjgear.problem import Problem
@@ -674,11 +675,6 @@ def _pipeline(run: _Run) -> None:
 
 
 # --------------------------------------------------------------------------- run directories
-def writable(folder: Path) -> bool:
-    """Whether this process may create files in ``folder``."""
-    return os.access(folder, os.W_OK | os.X_OK)
-
-
 class RunLock:
     """An exclusive lock on a run directory (``DIR/.lock``, holding the owner's pid), so
     that two optimizations on one ``-o`` do not both run every drop. The operating system
