@@ -10,8 +10,8 @@ load-factor trace with a moving time marker.
 from __future__ import annotations
 
 import dataclasses
-
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,8 +61,10 @@ def _geom_colours(result: DropResult, strain_rows: np.ndarray) -> np.ndarray:
     return colours
 
 
-def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto") -> tuple[list[dict], str]:
-    """The data of each frame and the renderer used ("mujoco" or "matplotlib")."""
+def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto",
+               progress: Callable[[int, int], None] | None = None) -> tuple[list[dict], str]:
+    """The data of each frame and the renderer used ("mujoco" or "matplotlib");
+    ``progress(done, total)`` after each frame MuJoCo renders."""
     if renderer not in RENDERERS:
         raise ValueError(f"renderer must be one of {', '.join(repr(r) for r in RENDERERS)}; got {renderer!r}.")
     h = result.history
@@ -75,7 +77,7 @@ def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto
     if renderer in ("auto", "mujoco"):
         try:
             colours = _geom_colours(result, h.strain[indices])
-            images = render_offscreen(result.xml, h.qpos[indices], colours)
+            images = render_offscreen(result.xml, h.qpos[indices], colours, progress=progress)
             used = "mujoco"
         except RuntimeError:
             if renderer == "mujoco":
@@ -102,14 +104,27 @@ def whole_gear(result: DropResult) -> DropResult:
 
 
 def animate(result: DropResult, path: str | Path, *, n_frames: int = 90, fps: float = 15.0,
-            renderer: str = "auto") -> AnimationInfo:
+            renderer: str = "auto", progress: Callable[[str, int, int], None] | None = None) -> AnimationInfo:
     """Write the animation of a drop to ``path`` (.gif, or .mp4 where ffmpeg exists); a
-    half-model drop is animated from its full-model run (:func:`whole_gear`)."""
+    half-model drop is animated from its full-model run (:func:`whole_gear`).
+
+    ``progress(stage, done, total)`` reports the work as it goes: stage "full model" (0 of
+    1, then 1 of 1) while a half-model drop is run again whole, "rendering" per frame MuJoCo
+    renders, "writing" per frame written.
+    """
+    def report(stage: str) -> Callable[[int, int], None] | None:
+        return None if progress is None else (lambda done, total: progress(stage, done, total))
+
     start = time.perf_counter()
+    if result.history.half_model and progress is not None:
+        progress("full model", 0, 1)
     result = whole_gear(result)
+    if progress is not None:
+        progress("full model", 1, 1)
     indices = _frame_indices(result, n_frames)
-    data, used = frame_data(result, indices, renderer=renderer)
-    written = plots.write_animation(data, path, fps=fps, max_strain=float(result.history.strain.max()))
+    data, used = frame_data(result, indices, renderer=renderer, progress=report("rendering"))
+    written = plots.write_animation(data, path, fps=fps, max_strain=float(result.history.strain.max()),
+                                    progress=report("writing"))
     return AnimationInfo(written, len(indices), used, time.perf_counter() - start)
 
 

@@ -292,8 +292,8 @@ def _cmd_animate(args: argparse.Namespace, out: TextIO) -> int:
     design = _design_with_mass(args)
     _stage("animate", "drop ...")
     result = drop(design, _drop_case(args))
-    _stage("animate", f"{args.frames} frames (the drop again on the full model, then rendering: up to a minute) ...")
-    info = animate(result, args.output, n_frames=args.frames, fps=args.fps, renderer=args.renderer)
+    info = animate(result, args.output, n_frames=args.frames, fps=args.fps, renderer=args.renderer,
+                   progress=_Progress("animate"))
     out.write(
         f"wrote {info.path}: {info.n_frames} frames, rendered by {info.renderer}; drop {result.history.wall_time:.1f} s, "
         f"animation {info.wall_time:.1f} s, total {time.perf_counter() - start:.1f} s\n"
@@ -526,6 +526,26 @@ def _stage(command: str, what: str) -> None:
     """A line on stderr saying what a command is doing (commands run for seconds)."""
     sys.stderr.write(f"mjgear {command}: {what}\n")
     sys.stderr.flush()
+
+
+class _Progress:
+    """``progress(stage, done, total)`` on stderr: one line rewritten in place on a
+    terminal; otherwise (a log) a line when a stage starts and at each quarter of it."""
+
+    def __init__(self, command: str) -> None:
+        self.command = command
+        self.in_place = sys.stderr.isatty()
+        self.last: tuple[str, int] = ("", -1)
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        quarter = 4 * done // max(total, 1)
+        if self.in_place:
+            end = "\n" if done == total else ""
+            sys.stderr.write(f"\rmjgear {self.command}: {stage} {done}/{total}{end}")
+        elif (stage, quarter) != self.last:
+            self.last = (stage, quarter)
+            sys.stderr.write(f"mjgear {self.command}: {stage} {done}/{total}\n")
+        sys.stderr.flush()
 
 
 def _check_outputs(args: argparse.Namespace) -> None:

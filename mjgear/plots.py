@@ -7,6 +7,7 @@ the axes, writes the figure atomically and returns the path.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -302,8 +303,10 @@ def draw_animation_frame(axes, frame_data: dict) -> None:
     trace.set_title(frame_data["title"], fontsize=9)
 
 
-def write_animation(frames: list[dict], path: str | os.PathLike[str], *, fps: float, max_strain: float) -> Path:
-    """Write frames (see :func:`draw_animation_frame`) as a GIF (Pillow) or an MP4 (ffmpeg)."""
+def write_animation(frames: list[dict], path: str | os.PathLike[str], *, fps: float, max_strain: float,
+                    progress: Callable[[int, int], None] | None = None) -> Path:
+    """Write frames (see :func:`draw_animation_frame`) as a GIF (Pillow) or an MP4 (ffmpeg);
+    ``progress(done, total)`` is called after each frame."""
     from matplotlib import animation
 
     path = Path(path)
@@ -321,9 +324,11 @@ def write_animation(frames: list[dict], path: str | os.PathLike[str], *, fps: fl
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f".{path.name}.tmp{path.suffix}")
     with writer.saving(figure, str(temporary), dpi=80):
-        for frame_data in frames:
+        for done, frame_data in enumerate(frames, start=1):
             draw_animation_frame((front, side, trace), frame_data)
             writer.grab_frame()
+            if progress is not None:
+                progress(done, len(frames))
     plt.close(figure)
     os.replace(temporary, path)
     return path

@@ -3,6 +3,7 @@ MuJoCo's off-screen renderer and its interactive viewer."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -83,6 +84,7 @@ def render_offscreen(
     *,
     width: int = 640,
     height: int = 400,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8]]]:
     """Front and side views rendered by MuJoCo's own off-screen renderer.
 
@@ -91,6 +93,8 @@ def render_offscreen(
     qpos : ndarray, shape (n_frames, nq)
     geom_rgba : ndarray, shape (n_frames, ngeom, 4)
         Colour of every geom in every frame (strain colours).
+    progress : callable, optional
+        ``progress(done, total)`` after each rendered frame.
 
     Raises
     ------
@@ -120,6 +124,8 @@ def render_offscreen(
                 renderer.update_scene(data, camera=camera)
                 views.append(renderer.render().copy())
             images.append((views[0], views[1]))
+            if progress is not None:
+                progress(len(images), len(qpos))
     finally:
         renderer.close()
     return images

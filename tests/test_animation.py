@@ -38,7 +38,11 @@ def test_frames_render_headless(reference_drop, tmp_path, renderer):
 
 @pytest.mark.slow
 def test_animation_gif_has_the_frames(reference_drop, tmp_path):
-    info = animate(reference_drop, tmp_path / "drop.gif", n_frames=6, renderer="matplotlib")
+    calls = []
+    info = animate(reference_drop, tmp_path / "drop.gif", n_frames=6, renderer="matplotlib",
+                   progress=lambda stage, done, total: calls.append((stage, done, total)))
+    # progress: the half-model drop run again whole, then each frame written, in order
+    assert calls == [("full model", 0, 1), ("full model", 1, 1)] + [("writing", k, 6) for k in range(1, 7)]
     gif = Image.open(info.path)
     assert gif.n_frames == 6
     assert gif.size == (960, 528)  # 12 × 6.6 in at 80 dpi
@@ -63,3 +67,16 @@ def test_view_without_display_says_so(monkeypatch, capsys):
     monkeypatch.setattr("sys.platform", "linux")
     assert main(["view"], out=io.StringIO()) == 1
     assert "no display" in capsys.readouterr().err
+
+
+def test_progress_lines_in_a_log(capsys):
+    """Not a terminal (a log, CI): a line as a stage starts and at each quarter, not per frame."""
+    from mjgear.cli import _Progress
+
+    progress = _Progress("animate")
+    progress.in_place = False
+    for done in range(1, 91):
+        progress("writing", done, 90)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == ["mjgear animate: writing 1/90", "mjgear animate: writing 23/90", "mjgear animate: writing 45/90",
+                     "mjgear animate: writing 68/90", "mjgear animate: writing 90/90"]

@@ -15,6 +15,8 @@ import pytest
 
 from mjgear.cli import main
 
+from unprivileged import can_drop_root, run_mjgear
+
 REPO = Path(__file__).resolve().parents[1]
 REFERENCE = REPO / "data" / "designs" / "prototype-2700kg.toml"
 SMOKE = REPO / "data" / "problems" / "smoke-2025kg-n_min.toml"
@@ -65,17 +67,19 @@ def test_outputs_that_cannot_be_written_are_refused_before_the_drop(tmp_path, ca
     _one_error_line(err, "-o", "cannot create the folder", "Not a directory")
 
 
-@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes anywhere")
-def test_a_read_only_output_folder_is_refused(tmp_path, capsys):
+@pytest.mark.skipif(not can_drop_root(), reason="needs POSIX permissions (and Linux capabilities under root)")
+def test_a_read_only_output_folder_is_refused(tmp_path):
+    """Run in a child that permissions bind even under root (see tests/unprivileged.py)."""
     folder = tmp_path / "locked"
     folder.mkdir()
     folder.chmod(0o500)
     try:
-        status, err = _run(["drop", "-o", folder], capsys)
+        done = run_mjgear(["drop", "-o", folder])
     finally:
         folder.chmod(0o700)
-    assert status == 2
-    _one_error_line(err, "not writable")
+    assert done.returncode == 2, done.stderr
+    _one_error_line(done.stderr, f"-o {folder}", "not writable")
+    assert list(folder.iterdir()) == []  # and no drop ran to be lost: nothing was written
 
 
 @pytest.mark.parametrize(("argv", "option", "rule"), [

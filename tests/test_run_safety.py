@@ -19,6 +19,8 @@ from mjgear.archive import Archive, ArchiveError
 from mjgear.cli import main
 from mjgear.optimize import RunLock, end_with_parent, prepare_run_dir
 
+from unprivileged import can_drop_root, run_mjgear
+
 PROBLEM = """name = "analytic"
 model = "analytic"
 formulation = "n_min"
@@ -124,12 +126,11 @@ def test_a_worker_ends_once_its_parent_is_gone():
             worker.kill()
 
 
-def test_a_finished_run_in_a_read_only_folder_is_re_read_without_writing(tmp_path, monkeypatch, capsys):
+@pytest.mark.skipif(not can_drop_root(), reason="needs POSIX permissions (and Linux capabilities under root)")
+def test_a_finished_run_in_a_read_only_folder_is_re_read_without_writing(tmp_path):
     """It could not even be re-read: opening the archive wrote SQLite's journal files.
-    (The tests may run as root, to whom every folder is writable: the folder is made
-    read-only for root too by telling mjgear so.)"""
-    import mjgear.optimize as optimize_module
-
+    The folder and its files are made read-only, and the re-read runs in a child that
+    permissions bind even under root (tests/unprivileged.py)."""
     problem = tmp_path / "p.toml"
     problem.write_text(PROBLEM)
     run = tmp_path / "run"
@@ -137,14 +138,18 @@ def test_a_finished_run_in_a_read_only_folder_is_re_read_without_writing(tmp_pat
     first = io.StringIO()
     assert main(["optimize", "--resume", str(run), "--workers", "1"], out=first) == 0
     before = {p.name: (p.stat().st_mtime_ns, p.stat().st_size) for p in run.iterdir()}
-    monkeypatch.setattr(optimize_module, "writable", lambda folder: False)
-    capsys.readouterr()
-    again = io.StringIO()
-    assert main(["optimize", "--resume", str(run), "--workers", "1"], out=again) == 0
-    assert "is read-only: the run was re-read from its archive; nothing was written" in again.getvalue()
+    for path in [*run.iterdir(), run]:
+        path.chmod(0o555 if path.is_dir() else 0o444)
+    try:
+        again = run_mjgear(["optimize", "--resume", run, "--workers", "1"])
+    finally:
+        for path in [run, *run.iterdir()]:
+            path.chmod(0o755 if path.is_dir() else 0o644)
+    assert again.returncode == 0, again.stderr
+    assert "is read-only: the run was re-read from its archive; nothing was written" in again.stdout
     after = {p.name: (p.stat().st_mtime_ns, p.stat().st_size) for p in run.iterdir()}
     assert after == before  # no file written, none added (no -wal, -shm, .lock)
     # the same result as the writable re-read
-    summary = [line for line in again.getvalue().splitlines() if line.startswith(("tread", "height", "load_factor"))]
+    summary = [line for line in again.stdout.splitlines() if line.startswith(("tread", "height", "load_factor"))]
     assert summary and summary == [line for line in first.getvalue().splitlines()
                                    if line.startswith(("tread", "height", "load_factor"))]
