@@ -126,6 +126,11 @@ class OptimizationResult:
         Measured numerical noise (standard deviation) of each output and the chosen
         finite-difference step (unit box).
     variables : tuple of str
+    wall_time : float
+        [s]
+    verification : mjgear.trust_region.Verification or None
+        The trust-region method's recommended design re-verified by real drops (x and fun
+        are then its rounded variables and the replicates' mean objective).
     """
 
     x: FloatArray
@@ -144,6 +149,7 @@ class OptimizationResult:
     noise: dict[str, float] = field(default_factory=dict)
     variables: tuple[str, ...] = ()
     wall_time: float = 0.0
+    verification: Any = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (SI) for result.json."""
@@ -190,10 +196,15 @@ class _Run:
         self.noise: dict[str, float] = {}
         self.stage = ""
         self.message = ""
+        self.recommended: Any = None  # (DesignEvaluation, Verification) of the trust-region method
 
     # ----------------------------------------------------------- evaluation
     def evaluate(self, units: list[FloatArray]) -> list[DesignEvaluation]:
-        points = [self.problem.from_unit(u) for u in units]
+        """Evaluate designs at unit-box points (real drops, or the archive's)."""
+        return self.evaluate_x([self.problem.from_unit(u) for u in units])
+
+    def evaluate_x(self, points: list[FloatArray]) -> list[DesignEvaluation]:
+        """Evaluate designs at variable values [SI]."""
         results = self.evaluator.evaluate(points)
         for r in results:
             self.records.append(StageRecord(self.stage, self.nit, r.x, r.objective, r.violation, r.feasible))
@@ -513,8 +524,11 @@ def planned_evaluations(problem: Problem) -> int:
     """Drops the pipeline plans (for the progress bar): DOE, infill, noise probe, SQP."""
     s = problem.optimizer
     d = problem.dimension
-    doe = (s.doe_size if s.doe_size is not None else 2 * d + 4) if s.surrogate else 0
-    infill = s.infill_rounds * s.infill_per_round if s.surrogate else 0
+    if s.method == "trust-region":
+        return s.max_drops
+    surrogate = s.method == "paper"
+    doe = (s.doe_size if s.doe_size is not None else 2 * d + 4) if surrogate else 0
+    infill = s.infill_rounds * s.infill_per_round if surrogate else 0
     per_case = 1 + doe + infill + len(NOISE_OFFSETS) + s.sqp_iterations * (d + 2)
     return per_case * len(problem.cases)
 
@@ -599,6 +613,9 @@ def optimize(
         if lock is not None:
             lock.release()
     best = evaluator.best
+    verification = None
+    if run.recommended is not None:  # the trust-region method's re-verified recommendation
+        best, verification = run.recommended
     initial = next((d for d in evaluator.history), None)
     if best is None or initial is None:
         if read_only:
@@ -612,19 +629,30 @@ def optimize(
     if best.evaluations and best.evaluations[0].ok:
         data = {k: v for k, v in best.evaluations[0].metrics.items() if not k.startswith("trace_")}
         metrics = DropMetrics.from_dict(data) if problem.model == "drop" else None
-    if not best.feasible:
-        message = (message + "; " if message else "") + "no feasible design found"
+    feasible = best.feasible if verification is None else verification.feasible
+    if not feasible:
+        message = (message + "; " if message else "") + (
+            "no feasible design found" if verification is None or not best.feasible
+            else "the recommended design's re-verification is not feasible")
+    x = best.x if verification is None else verification.x
     return OptimizationResult(
-        x=best.x, fun=best.objective, success=finished and best.feasible, message=message, nit=run.nit,
-        nfev=evaluator.new_evaluations, nfev_cached=evaluator.cached_evaluations, design=problem.design(best.x),
+        x=x, fun=best.objective if verification is None else verification.objective_mean,
+        success=finished and feasible, message=message, nit=run.nit,
+        nfev=evaluator.new_evaluations, nfev_cached=evaluator.cached_evaluations, design=problem.design(x),
         metrics=metrics, initial=initial, best=best, history=run.records, accuracy=dict(run.accuracy),
         noise=dict(run.noise), variables=problem.variables, wall_time=time.perf_counter() - start_time,
+        verification=verification,
     )
 
 
 def _pipeline(run: _Run) -> None:
     problem, settings = run.problem, run.settings
     run.message = ""
+    if settings.method == "trust-region":
+        from mjgear.trust_region import trust_region
+
+        trust_region(run)
+        return
     run.set_stage("start")
     u_start = problem.to_unit(problem.x0)
     run.evaluate([u_start])
@@ -632,12 +660,13 @@ def _pipeline(run: _Run) -> None:
 
     fitted = False
     models = None
-    if settings.surrogate:
+    surrogate = settings.method == "paper"
+    if surrogate:
         run.set_stage("doe")
         n_doe = settings.doe_size if settings.doe_size is not None else 2 * problem.dimension + 4
         run.evaluate(list(_design_of_experiments(problem, n_doe, settings.seed, u_start)))
         run.notify()
-    for round_index in range(settings.infill_rounds if settings.surrogate else 0):
+    for round_index in range(settings.infill_rounds if surrogate else 0):
         if len(run.training_data()[0]) < 3:
             break  # too few successful drops for a surrogate
         fitted = True

@@ -60,6 +60,8 @@ METRICS: tuple[str, ...] = DropMetrics.SCALARS
 MODELS: tuple[str, ...] = ("drop", "analytic")
 FORMULATIONS: tuple[str, ...] = ("n_min", "strain_uniformity")
 DEFAULT_N_MAX = 3.5
+METHODS: tuple[str, ...] = ("trust-region", "paper", "sqp")
+"""Optimization methods (``[optimizer] method``, ``mjgear optimize --method``)."""
 
 
 @dataclass(frozen=True)
@@ -113,10 +115,22 @@ PAPER_CONSTRAINTS: tuple[Constraint, ...] = (
 
 @dataclass(frozen=True)
 class OptimizerSettings:
-    """Sizes and knobs of the pipeline (mjgear.optimize).
+    """The method and its sizes and knobs (mjgear.optimize, mjgear.trust_region).
 
     Attributes
     ----------
+    method : str
+        "trust-region" (the default: model-managed trust region on GP surrogates of every
+        drop so far, mjgear.trust_region), "paper" (the paper's pipeline: design of
+        experiments → GP screening → finite-difference SQP) or "sqp" (finite-difference
+        SQP on the real simulation from the start design).
+    max_drops : int
+        Drops of a trust-region run, its re-verification included (``--budget`` may stop
+        it sooner).
+    initial_radius, min_radius : float
+        Trust-region half-widths (unit box): the first (also the stencil's step), and the
+        one at which the run ends (the noise scale: a 1e-3 step moves the drop's outputs
+        by ≈ 1e-3 of their range, far above its measured noise, σ ≈ 1e-5 relative).
     doe_size : int or None
         Latin-hypercube points (the start design is added); None: 2·d + 4.
     infill_rounds, infill_per_round : int
@@ -132,11 +146,12 @@ class OptimizerSettings:
     fd_step : float or None
         Finite-difference step in unit-box coordinates; None: from the measured noise.
     seed : int
-    surrogate : bool
-        False skips the design of experiments and the screening: plain SQP on the real
-        simulation from the start design (the ablation baseline).
     """
 
+    method: str = "trust-region"
+    max_drops: int = 160
+    initial_radius: float = 0.1
+    min_radius: float = 1e-3
     doe_size: int | None = None
     infill_rounds: int = 5
     infill_per_round: int = 2
@@ -146,10 +161,16 @@ class OptimizerSettings:
     sqp_tolerance: float = 1e-4
     fd_step: float | None = None
     seed: int = 1
-    surrogate: bool = True
 
     def __post_init__(self) -> None:
         from mjgear._validation import check_integer, check_range
+
+        if self.method not in METHODS:
+            raise ValueError(f"optimizer.method must be one of {', '.join(repr(m) for m in METHODS)}; "
+                             f"got {self.method!r}.")
+        check_integer(max_drops=self.max_drops, low=1, high=1_000_000)
+        check_range(initial_radius=self.initial_radius, low=1e-4, high=0.5)
+        check_range(min_radius=self.min_radius, low=1e-8, high=self.initial_radius)
 
         if self.doe_size is not None:
             check_integer(doe_size=self.doe_size, low=2, high=10000)

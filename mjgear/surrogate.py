@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.linalg import solve_triangular
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
-from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+from sklearn.gaussian_process.kernels import ConstantKernel, Kernel, Matern, WhiteKernel
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -48,16 +49,24 @@ class Surrogate:
     dimension : int
     seed : int
         Random state of the hyperparameter restarts (fits are reproducible).
+    restarts : int
+        Extra starts of the hyperparameter optimization.
+    kernel : sklearn kernel, optional
+        A fitted kernel (``gp.kernel_`` of an earlier fit) to hold: the GP is conditioned on
+        the new data with these hyperparameters, not re-optimized (milliseconds, not seconds).
     """
 
-    def __init__(self, dimension: int, *, seed: int = 0, restarts: int = 2) -> None:
-        kernel = (
-            ConstantKernel(1.0, (1e-3, 1e3))
-            * Matern(length_scale=np.full(dimension, 0.5), length_scale_bounds=(1e-2, 1e2), nu=2.5)
-            + WhiteKernel(1e-4, (1e-10, 1e-1))
-        )
-        self.gp = GaussianProcessRegressor(kernel=kernel, normalize_y=True, n_restarts_optimizer=restarts,
-                                           random_state=seed)
+    def __init__(self, dimension: int, *, seed: int = 0, restarts: int = 2, kernel: Kernel | None = None) -> None:
+        if kernel is None:
+            kernel = (
+                ConstantKernel(1.0, (1e-3, 1e3))
+                * Matern(length_scale=np.full(dimension, 0.5), length_scale_bounds=(1e-2, 1e2), nu=2.5)
+                + WhiteKernel(1e-4, (1e-10, 1e-1))
+            )
+            self.gp = GaussianProcessRegressor(kernel=kernel, normalize_y=True, n_restarts_optimizer=restarts,
+                                               random_state=seed)
+        else:
+            self.gp = GaussianProcessRegressor(kernel=kernel, normalize_y=True, optimizer=None)
         self.dimension = dimension
 
     def fit(self, u: FloatArray, y: FloatArray) -> Surrogate:
@@ -73,9 +82,20 @@ class Surrogate:
         return self
 
     def predict(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Mean and standard deviation at unit-box points ``u`` (n, d)."""
-        mean, std = self.gp.predict(np.atleast_2d(u), return_std=True)
-        return np.asarray(mean, float), np.asarray(std, float)
+        """Mean and standard deviation at unit-box points ``u`` (n, d).
+
+        The posterior of scikit-learn's ``GaussianProcessRegressor.predict`` from its own
+        fitted factors (``L_``, ``alpha_``, the output normalization), without its input
+        checks: an optimizer's subproblem calls this ten thousand times (tested equal to
+        ``predict`` to 1e-10)."""
+        gp = self.gp
+        u = np.atleast_2d(np.asarray(u, float))
+        k_trans = gp.kernel_(u, gp.X_train_)
+        mean = k_trans @ gp.alpha_
+        v = solve_triangular(gp.L_, k_trans.T, lower=True, check_finite=False)
+        variance = np.maximum(gp.kernel_.diag(u) - np.sum(v * v, axis=0), 0.0)
+        std_y = gp._y_train_std
+        return gp._y_train_mean + std_y * mean, np.sqrt(variance) * std_y
 
     def loo(self) -> Accuracy:
         """Exact leave-one-out residuals of the fitted GP (fixed hyperparameters)."""
