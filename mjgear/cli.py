@@ -20,6 +20,7 @@ from mjgear import __version__
 from mjgear.library import get_material, material_names
 from mjgear.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
 from mjgear.errors import SimulationError
+from mjgear.problem import METHODS
 from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
 # Outer-fibre strains at which `mjgear section` tabulates both methods [-].
@@ -347,7 +348,7 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
     if args.resume is None and args.problem is None:
         raise ValueError("give a problem file, or --resume DIR.")
     run_dir = Path(args.resume or args.output or Path("out") / "optimize" / Path(args.problem).stem)
-    problem = prepare_run_dir(args.problem, run_dir, resume=args.resume is not None)
+    problem = prepare_run_dir(args.problem, run_dir, resume=args.resume is not None, method=args.method)
     executor, client = None, None
     if args.scheduler:
         try:
@@ -358,7 +359,8 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
         executor = client.get_executor()
     out.write(
         f"mjgear {__version__} — optimize {problem.name}: minimize {problem.objective} over {problem.dimension} "
-        f"variables, {len(problem.cases)} drop case(s), constraints: {', '.join(c.label for c in problem.constraints)}\n"
+        f"variables, {len(problem.cases)} drop case(s), method {problem.optimizer.method}, constraints: "
+        f"{', '.join(_constraint_label(c) for c in problem.constraints)}\n"
         f"run directory {run_dir}" + (" (resumed)" if args.resume else "") + "\n"
     )
     out.flush()
@@ -398,9 +400,33 @@ def _display(name: str, value: float) -> tuple[str, str]:
     return f"{value:.4g}", unit
 
 
+def _constraint_label(constraint) -> str:
+    """``clearance ≥ 370 mm``: a constraint in the units of the CLI's tables."""
+    from mjgear.units import display_unit
+
+    bound = constraint.lower if math.isfinite(constraint.lower) else constraint.upper
+    sign = "≥" if math.isfinite(constraint.lower) else "≤"
+    if constraint.expression:
+        unit = " m²" if constraint.expression.replace(" ", "") == "tread*height" else ""
+        return f"{constraint.expression} {sign} {bound:g}{unit}"
+    factor, unit = display_unit(constraint.metric)
+    return f"{constraint.metric} {sign} {bound * factor:,.6g} {unit}".rstrip()
+
+
+LOW_R2 = 0.5
+"""A surrogate whose leave-one-out R² is below this is reported with a warning."""
+LOW_R2_MEANING = {
+    "trust-region": "its steps are only taken where real drops confirm the predicted decrease (the ratio test), "
+                    "and the trust region shrinks where they do not, so a poor surrogate costs drops, not the result",
+    "paper": "its screening candidates are then little better than random points; the SQP on real drops "
+             "that follows does not use the surrogate",
+    "sqp": "it is not used by the SQP",
+}
+
+
 def _optimization_summary(result, problem, out: TextIO) -> None:
     out.write(f"\n{result.message}; feasible: {result.best.feasible}; {result.nfev} drops run, "
-              f"{result.nfev_cached} from the archive; {result.nit} SQP iterations; {result.wall_time:.0f} s\n\n")
+              f"{result.nfev_cached} from the archive; {result.nit} iterations; {result.wall_time:.0f} s\n\n")
     rows = [("design variable", "initial", "best", "unit")]
     for name, a, b in zip(problem.variables, result.initial.x, result.x):
         (ta, unit), (tb, _) = _display(name, a), _display(name, b)
@@ -412,20 +438,40 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
         constraint = next((c.label for c in problem.metric_constraints if c.metric == name), "")
         a, b = result.initial.metric(name), result.best.metric(name)
         (ta, unit), (tb, _) = _display(name, a), _display(name, b)
-        rows.append((name, ta, tb, unit, constraint))
+        rows.append((name, ta, tb, unit, _constraint_label(next(
+            c for c in problem.metric_constraints if c.metric == name)) if constraint else ""))
     for c in problem.geometry_constraints:
         from mjgear.problem import evaluate_expression
 
         a = evaluate_expression(c.expression, problem.design(result.initial.x))
         b = evaluate_expression(c.expression, result.design)
-        rows.append((c.expression, f"{a:.4g}", f"{b:.4g}", "SI", c.label))
+        unit = "m²" if c.expression.replace(" ", "") == "tread*height" else "SI"
+        rows.append((c.expression, f"{a:.4g}", f"{b:.4g}", unit, _constraint_label(c)))
     out.write("\n")
     _table(rows, out)
+    v = result.verification
+    if v is not None:
+        factor, unit = _objective_display(problem.objective)
+        out.write(f"\nbest design as written to best_design.toml (lengths to 0.01 mm, angles to 0.001°), "
+                  f"re-verified by {v.replicates} drops (two jittered by 1e-9): {problem.objective} "
+                  f"{v.objective_mean * factor:.4f} {unit}, spread {v.objective_spread * factor:.2g} {unit}; "
+                  f"{'every constraint met' if v.feasible else 'NOT feasible'}\n")
     if result.accuracy:
         out.write("\nsurrogate leave-one-out accuracy: " + ", ".join(
             f"{k} R² {a.r2:.3f} RMSE {a.rmse:.3g}" for k, a in result.accuracy.items()) + "\n")
+        poor = [k for k, a in result.accuracy.items() if math.isfinite(a.r2) and a.r2 < LOW_R2]
+        if poor:
+            out.write(f"warning: the surrogate of {', '.join(poor)} has a leave-one-out R² below {LOW_R2}: it predicts "
+                      f"poorly; with method {problem.optimizer.method} "
+                      f"{LOW_R2_MEANING[problem.optimizer.method]}.\n")
     if result.noise:
         out.write("numerical noise (std): " + ", ".join(f"{k} {v:.3g}" for k, v in result.noise.items()) + "\n")
+
+
+def _objective_display(name: str) -> tuple[float, str]:
+    from mjgear.units import display_unit
+
+    return display_unit(name)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -478,7 +524,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_drop_options(view)
     view.set_defaults(handler=_cmd_view)
 
-    optimize = commands.add_parser("optimize", help="surrogate-screened SQP optimization of a design problem")
+    optimize = commands.add_parser("optimize", help="optimize a design problem on real drops (GP trust region by default)")
     optimize.add_argument("problem", nargs="?", default=None, help="problem TOML (see data/problems/)")
     optimize.add_argument("-o", "--output", default=None, help="run directory (default out/optimize/<problem>)")
     optimize.add_argument("--workers", type=_at_least(1), default=None,
@@ -486,7 +532,10 @@ def build_parser() -> argparse.ArgumentParser:
     optimize.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
     optimize.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
     optimize.add_argument("--budget", type=_at_least(1), default=None,
-                          help="most new drops (≥ 1); stop with the best so far")
+                          help="most new drops (≥ 1); the trust region plans them (its re-verification "
+                               "included), the other methods stop with the best so far")
+    optimize.add_argument("--method", choices=METHODS, default=None,
+                          help="the problem file's [optimizer] method for a new run (default trust-region)")
     optimize.set_defaults(handler=_cmd_optimize)
 
     verify = commands.add_parser("verify", help="run the verification suite")

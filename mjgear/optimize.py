@@ -151,8 +151,9 @@ class OptimizationResult:
     wall_time: float = 0.0
     verification: Any = None
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data (SI) for result.json."""
+    def to_dict(self, problem: Problem | None = None) -> dict[str, Any]:
+        """Plain data (SI) for result.json; with ``problem``, each constraint's margin by
+        name with its value, limit and unit (:func:`constraint_table`)."""
         def clean(v: float) -> float | None:
             return float(v) if math.isfinite(v) else None
 
@@ -169,7 +170,11 @@ class OptimizationResult:
                         "objective": clean(self.initial.objective), "feasible": self.initial.feasible,
                         "violation": clean(self.initial.violation)},
             "best": {"objective": clean(self.best.objective), "feasible": self.best.feasible,
-                     "margins": [clean(m) for m in self.best.margins]},
+                     "constraints": (constraint_table(problem, self.best) if problem is not None
+                                     else [clean(m) for m in self.best.margins])},
+            "verification": (None if self.verification is None else self.verification.to_dict(
+                self.variables, [c.label for c in problem.metric_constraints + problem.geometry_constraints]
+                if problem is not None else [])),
             "metrics": None if self.metrics is None else self.metrics.to_dict(),
             "accuracy": {k: dataclasses.asdict(a) for k, a in self.accuracy.items()},
             "noise": {k: clean(v) for k, v in self.noise.items()},
@@ -178,6 +183,33 @@ class OptimizationResult:
                  "violation": clean(r.violation), "feasible": r.feasible} for r in self.history
             ],
         }
+
+
+def constraint_table(problem: Problem, evaluation: DesignEvaluation) -> dict[str, dict[str, Any]]:
+    """Each constraint of ``problem`` at ``evaluation``, by its label: the value (worst over
+    the cases), the limit, their SI unit and the normalized margin (≥ 0: met)."""
+    from mjgear.design import PARAMETER_TABLE
+    from mjgear.problem import evaluate_expression
+
+    metric_units = {"load_factor": "g", "ground_load_factor": "g", "max_strain": "-", "strain_variation": "-",
+                    "strain_average": "-"}
+    table: dict[str, dict[str, Any]] = {}
+    design = problem.design(evaluation.x) if evaluation.ok or not evaluation.message.startswith("ValueError") else None
+    for c, margin in zip(problem.metric_constraints + problem.geometry_constraints, evaluation.margins):
+        if c.metric:
+            value = evaluation.metric(c.metric, "max" if math.isfinite(c.upper) else "min")
+            unit = metric_units.get(c.metric, "m")
+        else:
+            value = evaluate_expression(c.expression, design) if design is not None else math.nan
+            names = [n for n in PARAMETER_TABLE if n in c.expression]
+            unit = "·".join(PARAMETER_TABLE[n].unit for n in names) if "*" in c.expression else \
+                (PARAMETER_TABLE[names[0]].unit if names else "")
+            unit = unit.replace("m·m", "m²")
+        limit = c.lower if math.isfinite(c.lower) else c.upper
+        table[c.label] = {"value": float(value) if math.isfinite(value) else None, "limit": float(limit),
+                          "kind": "min" if math.isfinite(c.lower) else "max", "unit": unit,
+                          "margin": float(margin) if math.isfinite(margin) else None}
+    return table
 
 
 # --------------------------------------------------------------------------- the run
@@ -196,7 +228,8 @@ class _Run:
         self.noise: dict[str, float] = {}
         self.stage = ""
         self.message = ""
-        self.recommended: Any = None  # (DesignEvaluation, Verification) of the trust-region method
+        self.recommended: Any = None  # (DesignEvaluation, Verification): the re-verified recommendation
+        self.planned_budget = True  # the trust region plans --budget (False: only a hard stop)
 
     # ----------------------------------------------------------- evaluation
     def evaluate(self, units: list[FloatArray]) -> list[DesignEvaluation]:
@@ -596,6 +629,7 @@ def optimize(
             executor = own_pool
     evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar)
     run = _Run(problem, evaluator, callback)
+    run.planned_budget = not read_only  # a read-only re-read replays the run as it was planned
     message, finished = "", False
     try:
         _pipeline(run)
@@ -701,6 +735,14 @@ def _pipeline(run: _Run) -> None:
     result = _sqp(run, u_best, step, phase="objective")
     run.message = f"SQP: {result.message}"
     run.notify()
+    # the best design as best_design.toml writes it (rounded), re-verified by real drops
+    from mjgear.trust_region import round_design, verify
+
+    best = run.evaluator.best
+    if best is not None and best.ok:
+        run.set_stage("verify")
+        run.recommended = (best, verify(run, round_design(problem, best.x))[0])
+        run.notify()
 
 
 # --------------------------------------------------------------------------- run directories
@@ -760,12 +802,15 @@ def problem_fingerprint(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, resume: bool) -> Problem:
+def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, resume: bool,
+                    method: str | None = None) -> Problem:
     """Set up (or reopen, ``resume``) a run directory and return its problem.
 
     A new run copies the problem file to ``DIR/problem.toml`` and its resolved start design
     to ``DIR/start_design.toml``; a resumed run reads both back, so it does not depend on
-    the working directory or on another run having changed since.
+    the working directory or on another run having changed since. ``method`` (``--method``)
+    overrides the file's ``[optimizer] method`` for a new run and is kept in ``DIR/method``;
+    a resumed run keeps its method.
     """
     from mjgear.io import atomic_open
     from mjgear.problem import load_problem
@@ -784,7 +829,13 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
         if problem_path is not None and Path(problem_path).read_text(encoding="utf-8") != text:
             raise ValueError(f"--resume {run_dir}: {problem_path} is not the problem of that run ({stored_problem}); "
                              "give --resume alone, or the same problem file.")
-        return load_problem(stored_problem, start=GearDesign.from_toml(stored_start))
+        problem = load_problem(stored_problem, start=GearDesign.from_toml(stored_start))
+        stored_method = (run_dir / "method").read_text(encoding="utf-8").strip() if (run_dir / "method").is_file() \
+            else problem.optimizer.method
+        if method is not None and method != stored_method:
+            raise ValueError(f"--resume {run_dir}: the run uses --method {stored_method}; give --method {stored_method} "
+                             f"or none, or start a new run with {method} in another directory.")
+        return _with_method(problem, stored_method)
     if problem_path is None:
         raise ValueError("a problem file is needed (or --resume DIR).")
     problem = load_problem(problem_path)
@@ -797,7 +848,17 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
     with atomic_open(stored_hash, "w", encoding="utf-8") as handle:
         handle.write(problem_fingerprint(text) + "\n")
     problem.start.to_toml(stored_start, notes=f"start design of {problem.name} (resolved from {problem_path})")
+    problem = _with_method(problem, method or problem.optimizer.method)
+    with atomic_open(run_dir / "method", "w", encoding="utf-8") as handle:
+        handle.write(problem.optimizer.method + "\n")
     return problem
+
+
+def _with_method(problem: Problem, method: str) -> Problem:
+    """``problem`` solved by ``method``."""
+    if method == problem.optimizer.method:
+        return problem
+    return dataclasses.replace(problem, optimizer=dataclasses.replace(problem.optimizer, method=method))
 
 
 def save_result(result: OptimizationResult, problem: Problem, run_dir: str | Path) -> list[Path]:
@@ -809,5 +870,5 @@ def save_result(result: OptimizationResult, problem: Problem, run_dir: str | Pat
     best = run_dir / "best_design.toml"
     design.to_toml(best, notes=f"best design of {problem.name}: {problem.objective} = {result.fun:.6g}, "
                                f"feasible = {result.best.feasible}")
-    out = write_json(run_dir / "result.json", {"problem": problem.to_dict(), "result": result.to_dict()})
+    out = write_json(run_dir / "result.json", {"problem": problem.to_dict(), "result": result.to_dict(problem)})
     return [best, out]

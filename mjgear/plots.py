@@ -362,6 +362,11 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
     feasible = np.array([r.feasible for r in records])
     stages = [r.stage for r in records]
 
+    from mjgear.design import PARAMETER_TABLE
+    from mjgear.units import display_unit
+
+    factor, unit = display_unit(problem.objective)
+    objective = objective * factor
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     for stage in dict.fromkeys(stages):
         mask = np.array([s == stage for s in stages])
@@ -369,7 +374,7 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
         top.plot(index[mask & ~feasible], objective[mask & ~feasible], "x", ms=4, color="0.6")
     best_so_far = np.minimum.accumulate(np.where(feasible, objective, np.inf))
     top.step(index, np.where(np.isfinite(best_so_far), best_so_far, np.nan), "k", where="post", label="best feasible")
-    top.set_ylabel(f"{problem.objective}")
+    top.set_ylabel(f"{problem.objective.replace('_', ' ')} [{unit}]")
     top.set_title(f"{problem.name}: every drop evaluation (x: infeasible)")
     top.legend(fontsize=7, ncol=2)
     bottom.semilogy(index, np.where(violation > 0, violation, np.nan), ".", color="C3")
@@ -387,7 +392,7 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
             axis.plot(np.array(m["trace_time"]) * 1e3, m["trace_load_factor"],
                       label=f"{label}: n = {evaluation.evaluations[0].value('load_factor'):.2f}")
     axis.set_xlabel("time [ms]")
-    axis.set_ylabel("load factor (CFC 60) [-]")
+    axis.set_ylabel("load factor (CFC 60) [g]")
     axis.set_title(f"{problem.name}: first drop case")
     axis.grid(True, alpha=0.3)
     axis.legend()
@@ -400,6 +405,8 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
                 m = evaluation.evaluations[0].metrics
                 axis.plot(np.array(m[f"strain_{member}_arc_length"]) * MM_PER_M,
                           np.array(m[f"strain_{member}"]) * MICROSTRAIN_PER_STRAIN, "o-", ms=3, label=label)
+    for axis, title in zip(axes, ("forward cross member", "rear cross member")):
+        axis.set_title(f"{title}: peak strain over the drop")
     paths.append(_finish_strain_figure(figure, axes, ("forward", "rear"), "peak outer-fibre strain [µε]",
                                        directory / "strain.png"))
 
@@ -411,9 +418,12 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
         rows.append(problem.to_unit(best_x if best_x is not None else records[0].x))
     rows = np.array(rows)
     for j, name in enumerate(problem.variables):
-        axis.plot(index, rows[:, j], lw=1.2, label=name)
+        scale, unit = display_unit(name, PARAMETER_TABLE[name].unit)
+        low, high = problem.lower[j] * scale, problem.upper[j] * scale
+        axis.plot(index, rows[:, j], lw=1.2, label=f"{name}: {low:.4g}–{high:.4g} {unit}".rstrip())
     axis.set_xlabel("evaluation")
     axis.set_ylabel("best feasible design, (x − low)/(high − low) [-]")
+    axis.set_title(f"{problem.name}: design variables of the best design so far (legend: their bounds)")
     axis.set_ylim(-0.05, 1.05)
     axis.grid(True, alpha=0.3)
     axis.legend(fontsize=6, ncol=3, loc="upper left", bbox_to_anchor=(1.01, 1.0))

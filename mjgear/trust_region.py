@@ -42,11 +42,15 @@ import numpy.typing as npt
 from scipy.optimize import minimize
 
 from mjgear.evaluation import FEASIBILITY_TOLERANCE, DesignEvaluation
+from mjgear.geometry import validate_design
 from mjgear.surrogate import Surrogate
 
-if TYPE_CHECKING:  # the run object of mjgear.optimize (no import circle at run time)
-    from mjgear.optimize import _Run
+if TYPE_CHECKING:
     from mjgear.problem import Problem
+
+_Run = Any
+"""The state of one optimization, ``mjgear.optimize._Run`` (its evaluator, settings, stage
+and records); not imported, so that the two modules do not import each other."""
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -259,8 +263,6 @@ def model_merit(models: _Models, u: FloatArray, scale: float) -> float:
 def _stencil(run: _Run, centre: FloatArray, radius: float) -> list[FloatArray]:
     """Coordinate stencil around ``centre``: one point per variable, +radius (−radius at
     the upper bound, or where the + side cannot be built)."""
-    from mjgear.optimize import _valid
-
     points = []
     for i in range(centre.size):
         for sign in (1.0, -1.0):
@@ -272,6 +274,15 @@ def _stencil(run: _Run, centre: FloatArray, radius: float) -> list[FloatArray]:
     return points
 
 
+def _valid(problem: Problem, u: FloatArray) -> bool:
+    """Whether the design at unit point ``u`` can be built."""
+    try:
+        validate_design(problem.design(problem.from_unit(u)))
+    except ValueError:
+        return False
+    return True
+
+
 def drops_used(run: _Run) -> int:
     """Drops of the run so far (new and from the archive), each design in every case."""
     return sum(len(d.evaluations) for d in run.evaluator.history)
@@ -281,7 +292,7 @@ def drops_allowed(run: _Run) -> int:
     """The run's drops: ``max_drops``, or fewer when ``--budget`` leaves fewer new ones."""
     allowed = run.settings.max_drops
     evaluator = run.evaluator
-    if evaluator.budget is not None:
+    if evaluator.budget is not None and run.planned_budget:
         allowed = min(allowed, drops_used(run) + evaluator.budget - evaluator.new_evaluations)
     return allowed
 
@@ -300,7 +311,22 @@ def trust_region(run: _Run) -> None:
     run.set_stage("stencil")
     stencil = _stencil(run, centre, radius)
     room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
-    run.evaluate(stencil[:room])
+    results = run.evaluate(stencil[:room])
+    # a stencil drop that fails tells the models nothing about its variable: the other
+    # side, or half the step, instead (once)
+    retry = []
+    for p, r in zip(stencil, results):
+        if not r.ok:
+            i = int(np.argmax(np.abs(p - centre)))
+            for q in (2.0 * centre[i] - p[i], 0.5 * (centre[i] + p[i])):
+                other = centre.copy()
+                other[i] = q
+                if 0.0 <= q <= 1.0 and _valid(problem, other):
+                    retry.append(other)
+                    break
+    room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
+    if retry and room:
+        run.evaluate(retry[:room])
     run.notify()
     best = min((d for d in run.evaluator.history), key=lambda d: _real_merit(d, scale))
     centre, centre_merit = problem.to_unit(best.x), _real_merit(best, scale)
@@ -358,6 +384,9 @@ def trust_region(run: _Run) -> None:
             radius = min(2.0 * radius, MAX_RADIUS)
         elif ratio < POOR_RATIO:
             radius = 0.5 * radius
+    if models is not None:  # the accuracy of the last models, for the report
+        for name, model in zip(run.outputs(), models.outputs):
+            run.accuracy[name] = model.loo()
     run.set_stage("verify")
     run.recommended = recommend_and_verify(run)
     run.notify()
@@ -385,7 +414,7 @@ def round_design(problem: Problem, x: FloatArray) -> FloatArray:
     steps = np.array([_grid(PARAMETER_TABLE[n].unit, v) for n, v in zip(problem.variables, x)])
     nearest = np.clip(np.round(x / steps) * steps, problem.lower, problem.upper)
     if not problem.geometry_constraints:
-        return nearest
+        return _clean(nearest)
 
     def shortfall(candidate: FloatArray) -> float:
         """Total geometry violation."""
@@ -400,7 +429,12 @@ def round_design(problem: Problem, x: FloatArray) -> FloatArray:
                            problem.lower[i], problem.upper[i])
         if shortfall(other) < shortfall(rounded):
             rounded = other
-    return rounded
+    return _clean(rounded)
+
+
+def _clean(x: FloatArray) -> FloatArray:
+    """Grid values without the binary residue of the rounding (2.1825700000000003 → 2.18257)."""
+    return np.array([float(f"{v:.12g}") for v in x])
 
 
 def candidates_by_posterior_mean(problem: Problem, history: list[DesignEvaluation], seed: int) -> list[DesignEvaluation]:

@@ -73,3 +73,23 @@ def to_si(value: float, unit: str, si_unit: str) -> float:
     if unit not in factors:
         raise ValueError(f"unit {unit!r} is not a unit of {si_unit!r}; give one of {', '.join(factors)}.")
     return value * factors[unit]
+
+
+STRAIN_METRICS = ("max_strain", "strain_variation", "strain_average")
+LOAD_FACTOR_METRICS = ("load_factor", "ground_load_factor")
+
+
+def display_unit(name: str, si_unit: str = "") -> tuple[float, str]:
+    """The factor from SI and the unit a metric or parameter is shown in at the edge:
+    strains in µε, load factors in g, lengths in mm, angles in degrees, others in SI.
+    ``si_unit`` is the quantity's SI unit where the name does not tell it (a design
+    parameter's, from its table)."""
+    if name in STRAIN_METRICS:
+        return MICROSTRAIN_PER_STRAIN, "µε"
+    if name in LOAD_FACTOR_METRICS:
+        return 1.0, "g"
+    if si_unit == "m" or (not si_unit and ("deflection" in name or name == "clearance")):
+        return MM_PER_M, "mm"
+    if si_unit == "rad":
+        return 180.0 / 3.141592653589793, "°"
+    return 1.0, si_unit

@@ -110,7 +110,8 @@ def test_a_design_value_of_the_wrong_kind_is_refused(tmp_path, capsys, old, new,
 
 def test_problem_files_with_wrong_values_are_refused_naming_the_key(tmp_path, capsys):
     cases = [
-        (("doe_size = 4", "doe_size = 4.5"), ("doe_size must be an integer", "4.5")),
+        (("max_drops = 12", "max_drops = 4.5"), ("max_drops must be an integer", "4.5")),
+        (('method = "trust-region"', 'method = "newton"'), ("optimizer.method must be one of", "'newton'")),
         (("mass = 2025.0", 'mass = "heavy"'), ("mass must be a number", "'heavy'")),
         (('names = ["height", "fwd_diameter_2", "rear_diameter_2"]', "names = []"), ("variables.names",)),
     ]

@@ -17,6 +17,7 @@ import pytest
 
 from mjgear.archive import Archive
 from mjgear.cli import main
+from mjgear.trust_region import REPLICATES
 
 PROBLEM = """\
 name = "analytic-cli"
@@ -25,6 +26,7 @@ formulation = "n_min"
 [variables]
 names = ["tread", "height"]
 [optimizer]
+method = "paper"
 doe_size = 6
 sqp_iterations = 6
 sqp_tolerance = 1e-9
@@ -91,7 +93,7 @@ def test_a_kill_during_the_sqp_resumes_to_the_same_result(tmp_path, run_until_ki
     whole_dir, killed_dir = tmp_path / "whole", tmp_path / "killed"
     assert main(["optimize", str(problem), "-o", str(whole_dir), "--workers", "1"], out=io.StringIO()) == 0
     whole = _rows(whole_dir)
-    kill_at = len(whole) - 2
+    kill_at = len(whole) - 2 - REPLICATES  # the run ends with REPLICATES drops verifying its best design
     history = read_json(whole_dir / "result.json")["result"]["history"]
     assert [r["stage"] for r in history][kill_at - 1] == "sqp"  # the evaluation killed is an SQP one
     assert run_until_killed(_killed_at, (str(problem), str(killed_dir), kill_at)) == -signal.SIGKILL

@@ -36,8 +36,12 @@ EXACT_X = np.array([1.0 / 0.37, 0.37])
 EXACT_F = 3.0 + 4.0 * (1.0 / 0.37 - 2.9) ** 2 + 10.0 * 0.02**2
 
 
+METHODS = ("trust-region", "paper", "sqp")
+
+
 def analytic_problem(**optimizer):
-    settings = {"doe_size": 10, "sqp_iterations": 15, "sqp_tolerance": 1e-9}
+    """The analytic stand-in; the paper's pipeline unless ``method`` says otherwise."""
+    settings = {"method": "paper", "doe_size": 10, "sqp_iterations": 15, "sqp_tolerance": 1e-9}
     settings.update(optimizer)
     return problem_from_dict({
         "name": "analytic", "model": "analytic", "formulation": "n_min",
@@ -70,9 +74,9 @@ def test_pipeline_finds_the_known_constrained_optimum(tmp_path):
 
 
 def test_plain_sqp_without_surrogate_finds_it_too(tmp_path):
-    result = optimize(analytic_problem(surrogate=False, sqp_iterations=30), run_dir=tmp_path, workers=1)
+    result = optimize(analytic_problem(method="sqp", sqp_iterations=30), run_dir=tmp_path, workers=1)
     assert result.fun == pytest.approx(EXACT_F, abs=1e-4)
-    assert all(r.stage in ("start", "noise", "sqp") for r in result.history)
+    assert all(r.stage in ("start", "noise", "sqp", "verify") for r in result.history)
 
 
 def test_failing_evaluations_are_archived_and_skipped(tmp_path):
@@ -99,8 +103,9 @@ def test_invalid_geometry_is_a_failed_design_not_an_exception(tmp_path):
 
 
 # --------------------------------------------------------------------------- archive, cache, resume
-def test_identical_designs_are_never_simulated_twice(tmp_path):
-    problem = analytic_problem()
+@pytest.mark.parametrize("method", METHODS)
+def test_identical_designs_are_never_simulated_twice(tmp_path, method):
+    problem = analytic_problem(method=method)
     first = optimize(problem, run_dir=tmp_path, workers=1)
     second = optimize(problem, run_dir=tmp_path, workers=1)
     assert first.nfev > 0 and second.nfev == 0
@@ -109,8 +114,9 @@ def test_identical_designs_are_never_simulated_twice(tmp_path):
     np.testing.assert_array_equal(second.x, first.x)
 
 
-def test_resume_after_a_budget_stop_redoes_nothing(tmp_path):
-    problem = analytic_problem()
+@pytest.mark.parametrize("method", ["paper", "sqp"])  # the trust region plans its budget: test_trust_region.py
+def test_resume_after_a_budget_stop_redoes_nothing(tmp_path, method):
+    problem = analytic_problem(method=method)
     whole = optimize(problem, run_dir=tmp_path / "whole", workers=1)
     stopped = optimize(problem, run_dir=tmp_path / "parts", workers=1, budget=7)
     assert stopped.nfev == 7 and not stopped.success and "budget" in stopped.message
@@ -120,25 +126,33 @@ def test_resume_after_a_budget_stop_redoes_nothing(tmp_path):
     assert resumed.fun == whole.fun
 
 
-def _killed_run(run_dir: str) -> None:
-    """Child process: run the analytic problem and die by SIGKILL after the DOE (no cleanup)."""
-    def kill_after_doe(state):
-        if state.stage.startswith("screening"):
+KILL_STAGE = {"paper": "screening", "trust-region": "tr 3"}
+"""Where the killed run dies: after the paper pipeline's DOE, in the trust region's third iteration."""
+
+
+def _killed_run(run_dir: str, method: str) -> None:
+    """Child process: run the analytic problem and die by SIGKILL at KILL_STAGE (no cleanup)."""
+    def kill(state):
+        if state.stage.startswith(KILL_STAGE[method]):
             os.kill(os.getpid(), signal.SIGKILL)
 
-    optimize(analytic_problem(), run_dir=run_dir, workers=1, callback=kill_after_doe)
+    optimize(analytic_problem(method=method), run_dir=run_dir, workers=1, callback=kill)
 
 
-def test_resume_after_a_killed_process(tmp_path, run_until_killed):
-    assert run_until_killed(_killed_run, (str(tmp_path),)) == -signal.SIGKILL
+@pytest.mark.parametrize(("method", "least_done"), [("paper", 11), ("trust-region", 5)])
+def test_resume_after_a_killed_process(tmp_path, run_until_killed, method, least_done):
+    assert run_until_killed(_killed_run, (str(tmp_path), method)) == -signal.SIGKILL
     with sqlite3.connect(tmp_path / "archive.sqlite") as connection:  # not corrupted
         assert connection.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     done = len(archive_rows(tmp_path / "archive.sqlite"))
-    assert done >= 11  # the start design and the 10 DOE points were committed before the kill
-    whole = optimize(analytic_problem(), run_dir=tmp_path / "whole", workers=1)
-    resumed = optimize(analytic_problem(), run_dir=tmp_path, workers=1)
+    # committed before the kill: the start design and the 10 DOE points; or the start,
+    # the stencil (2) and the steps of two trust-region iterations
+    assert done >= least_done
+    whole = optimize(analytic_problem(method=method), run_dir=tmp_path / "whole", workers=1)
+    resumed = optimize(analytic_problem(method=method), run_dir=tmp_path, workers=1)
     assert resumed.nfev == whole.nfev - done
     assert resumed.fun == whole.fun
+    assert archive_rows(tmp_path / "archive.sqlite") == archive_rows(tmp_path / "whole" / "archive.sqlite")
 
 
 def test_callback_stops_the_run_with_the_best_so_far(tmp_path):
@@ -419,8 +433,9 @@ def test_archive_follows_the_submission_order_when_futures_complete_in_reverse(t
     assert [json.loads(r[2])["parameters"]["tread"]["value"] for r in rows] == treads
 
 
-def test_process_pool_writes_the_same_archive_as_in_process(tmp_path):
-    problem = analytic_problem(doe_size=6, sqp_iterations=4)
+@pytest.mark.parametrize("method", METHODS)
+def test_process_pool_writes_the_same_archive_as_in_process(tmp_path, method):
+    problem = analytic_problem(method=method, doe_size=6, sqp_iterations=4)
     local = optimize(problem, run_dir=tmp_path / "local", workers=1)
     pooled = optimize(problem, run_dir=tmp_path / "pool", workers=2)
     assert archive_rows(tmp_path / "local" / "archive.sqlite") == archive_rows(tmp_path / "pool" / "archive.sqlite")
@@ -428,9 +443,10 @@ def test_process_pool_writes_the_same_archive_as_in_process(tmp_path):
 
 
 @pytest.mark.slow
-def test_dask_cluster_writes_the_same_archive_as_the_local_path(tmp_path):
+@pytest.mark.parametrize("method", ["trust-region", "paper"])
+def test_dask_cluster_writes_the_same_archive_as_the_local_path(tmp_path, method):
     distributed = pytest.importorskip("distributed")
-    problem = analytic_problem(doe_size=6, sqp_iterations=4)
+    problem = analytic_problem(method=method, doe_size=6, sqp_iterations=4)
     local = optimize(problem, run_dir=tmp_path / "local", workers=1)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
@@ -572,8 +588,8 @@ def test_analytic_model_matches_its_docstring():
 # --------------------------------------------------------------------------- real drops, end to end
 @pytest.mark.slow  # real drops (the smoke problem) on two workers, a resume and a `drop`
 def test_optimize_cli_end_to_end_with_real_drops(tmp_path):
-    """The smoke problem (3 variables, 4 LHS points, 1 infill round, 1 SQP iteration) through
-    the CLI, with real drops on two workers, then resumed: nothing is re-run."""
+    """The smoke problem (3 variables, 12 drops of the trust region) through the CLI, with
+    real drops on two workers, then resumed: nothing is re-run."""
     from mjgear.cli import main
     from mjgear.design import GearDesign
     import io
@@ -594,7 +610,15 @@ def test_optimize_cli_end_to_end_with_real_drops(tmp_path):
     from mjgear.io import read_json
 
     result = read_json(tmp_path / "result.json")["result"]
-    assert result["best"]["feasible"]
+    assert result["best"]["feasible"] and len(rows := archive_rows(tmp_path / "archive.sqlite")) <= 12
+    # the design written is the design re-verified: lengths on the 0.01 mm grid, 3 drops,
+    # every constraint met on their mean; the margins carry their names, values and units
+    assert result["verification"]["feasible"] and result["verification"]["replicates"] == 3
+    for name, value in result["verification"]["x"].items():
+        assert getattr(best, name) == value and abs(value * 1e5 - round(value * 1e5)) < 1e-6, name
+    clearance = result["best"]["constraints"]["clearance ≥ 0.37"]
+    assert clearance["unit"] == "m" and clearance["limit"] == 0.37 and clearance["margin"] >= 0.0
+    assert "re-verified by 3 drops" in text and "clearance ≥ 370 mm" in text
     # the prototype at 2025 kg is too stiff (n ≈ 4.4): even this tiny run lowers n
     assert result["fun"] < result["initial"]["objective"]
     rows = archive_rows(tmp_path / "archive.sqlite")
