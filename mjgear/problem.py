@@ -150,7 +150,7 @@ class OptimizerSettings:
 
     method: str = "trust-region"
     max_drops: int = 160
-    initial_radius: float = 0.1
+    initial_radius: float = 0.2
     min_radius: float = 1e-3
     doe_size: int | None = None
     infill_rounds: int = 5

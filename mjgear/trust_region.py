@@ -62,6 +62,9 @@ GOOD_RATIO, POOR_RATIO = 0.75, 0.25
 """ρ above GOOD_RATIO with the step on the edge doubles the radius; below POOR_RATIO halves it."""
 MAX_RADIUS = 0.5
 """Largest trust-region half-width (unit box)."""
+UNSURE = 2.0
+"""The GP is unsure along a step when its σ of the objective at the step exceeds this
+share of the predicted decrease: the midpoint is verified too."""
 MAX_RESTARTS = 3
 """Restarts from the best design with the first radius after convergence, while drops are left."""
 REFIT_GROWTH = 1.25
@@ -260,17 +263,21 @@ def model_merit(models: _Models, u: FloatArray, scale: float) -> float:
 
 
 # --------------------------------------------------------------------------- the method
-def _stencil(run: _Run, centre: FloatArray, radius: float) -> list[FloatArray]:
+def _stencil(run: _Run, centre: FloatArray, radius: float, models: _Models | None = None) -> list[FloatArray]:
     """Coordinate stencil around ``centre``: one point per variable, +radius (−radius at
-    the upper bound, or where the + side cannot be built)."""
+    the upper bound, where the + side cannot be built, or where the viability model of
+    ``models`` says it would fail)."""
     points = []
     for i in range(centre.size):
         for sign in (1.0, -1.0):
             p = centre.copy()
             p[i] = centre[i] + sign * radius
-            if 0.0 <= p[i] <= 1.0 and _valid(run.problem, p):
-                points.append(p)
-                break
+            if not (0.0 <= p[i] <= 1.0 and _valid(run.problem, p)):
+                continue
+            if models is not None and models.viability is not None and models.viability.predict(p[None, :])[0][0] < 0:
+                continue
+            points.append(p)
+            break
     return points
 
 
@@ -297,6 +304,30 @@ def drops_allowed(run: _Run) -> int:
     return allowed
 
 
+def _run_stencil(run: _Run, centre: FloatArray, radius: float, reserve: int, models: _Models | None = None) -> None:
+    """The stencil's drops (as many as the budget leaves beyond ``reserve``). A stencil
+    drop that fails tells the models nothing about its variable: the other side, or half
+    the step, instead (once)."""
+    problem, cases = run.problem, len(run.problem.cases)
+    stencil = [on_grid(problem, p) for p in _stencil(run, centre, radius, models)]
+    room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
+    results = _evaluate_on_grid(run, stencil[:room])
+    retry = []
+    for p, r in zip(stencil, results):
+        if r.ok:
+            continue
+        i = int(np.argmax(np.abs(p - centre)))
+        for q in (2.0 * centre[i] - p[i], 0.5 * (centre[i] + p[i])):
+            other = centre.copy()
+            other[i] = q
+            if 0.0 <= q <= 1.0 and _valid(problem, other):
+                retry.append(on_grid(problem, other))
+                break
+    room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
+    if retry and room:
+        _evaluate_on_grid(run, retry[:room])
+
+
 def trust_region(run: _Run) -> None:
     """Run the method on ``run`` (mjgear.optimize's state); sets ``run.recommended``."""
     problem, settings = run.problem, run.settings
@@ -309,31 +340,14 @@ def trust_region(run: _Run) -> None:
     scale = abs(start.objective) if start.ok and start.objective != 0.0 else 1.0
     radius = settings.initial_radius
     run.set_stage("stencil")
-    stencil = _stencil(run, centre, radius)
-    room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
-    results = run.evaluate(stencil[:room])
-    # a stencil drop that fails tells the models nothing about its variable: the other
-    # side, or half the step, instead (once)
-    retry = []
-    for p, r in zip(stencil, results):
-        if not r.ok:
-            i = int(np.argmax(np.abs(p - centre)))
-            for q in (2.0 * centre[i] - p[i], 0.5 * (centre[i] + p[i])):
-                other = centre.copy()
-                other[i] = q
-                if 0.0 <= q <= 1.0 and _valid(problem, other):
-                    retry.append(other)
-                    break
-    room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
-    if retry and room:
-        run.evaluate(retry[:room])
+    _run_stencil(run, centre, radius, reserve)
     run.notify()
     best = min((d for d in run.evaluator.history), key=lambda d: _real_merit(d, scale))
     centre, centre_merit = problem.to_unit(best.x), _real_merit(best, scale)
     models: _Models | None = None
     iteration, last_step = 0, math.inf
     run.message = "drops spent"
-    restarts = 0
+    restarts, improved = 0, True
     while True:
         converged = ""
         if radius < settings.min_radius:
@@ -347,6 +361,18 @@ def trust_region(run: _Run) -> None:
                 run.message = f"converged: {converged}" + (f" ({restarts} restarts)" if restarts else "")
                 break
             restarts, radius, last_step = restarts + 1, settings.initial_radius, math.inf
+            run.set_stage(f"restart {restarts}")
+            if not improved:
+                # the last restart took no step: the models are wrong around the best
+                # design; make them right there first, with a stencil of the first radius
+                # halved at each restart (the criticality step of derivative-free trust
+                # regions, Conn, Scheinberg & Vicente 2009, §10.3)
+                _run_stencil(run, centre, settings.initial_radius * 0.5**restarts, reserve, _Models(run, models))
+                best = min(run.evaluator.history, key=lambda d: _real_merit(d, scale))
+                if _real_merit(best, scale) < centre_merit:
+                    centre, centre_merit = problem.to_unit(best.x), _real_merit(best, scale)
+                run.notify()
+            improved = False
         left = drops_allowed(run) - drops_used(run) - reserve
         if left < cases:
             break
@@ -359,15 +385,16 @@ def trust_region(run: _Run) -> None:
         if not math.isfinite(predicted) or predicted_decrease <= 1e-12 * max(1.0, abs(centre_model)):
             radius *= 0.5  # the models see no better point here: look closer
             continue
+        step = on_grid(problem, step)  # every design run is one best_design.toml can hold
         last_step = float(np.max(np.abs(step - centre)))
         if last_step < settings.min_radius:
             continue
         points = [step]
         f_std = float(models.predict(step[None, :])["f_std"][0]) / scale
-        midpoint = 0.5 * (centre + step)
-        if f_std > 0.5 * predicted_decrease and left >= 2 * cases and np.max(np.abs(step - centre)) > settings.min_radius:
+        midpoint = on_grid(problem, 0.5 * (centre + step))
+        if f_std > UNSURE * predicted_decrease and left >= 2 * cases:
             points.append(midpoint)
-        results = run.evaluate(points)
+        results = _evaluate_on_grid(run, points)
         run.notify()
         merits = [_real_merit(r, scale) for r in results]
         k = int(np.argmin(merits))
@@ -375,11 +402,8 @@ def trust_region(run: _Run) -> None:
         decrease = centre_model - predicted_at
         ratio = (centre_merit - merits[k]) / decrease if decrease > 0 else -math.inf
         on_edge = np.max(np.abs(points[k] - centre)) >= 0.99 * radius
-        if _DEBUG:
-            print(f"it {iteration} r {radius:.4g} step {np.max(np.abs(step - centre)):.4g} pred {decrease:.4g} "
-                  f"actual {centre_merit - merits[k]:.4g} ratio {ratio:.3g} n {len(points)} f_std {f_std:.3g}")
         if ratio >= ACCEPT_RATIO:
-            centre, centre_merit = points[k], merits[k]
+            centre, centre_merit, improved = points[k], merits[k], True
         if ratio >= GOOD_RATIO and on_edge:
             radius = min(2.0 * radius, MAX_RADIUS)
         elif ratio < POOR_RATIO:
@@ -432,6 +456,21 @@ def round_design(problem: Problem, x: FloatArray) -> FloatArray:
     return _clean(rounded)
 
 
+def on_grid(problem: Problem, u: FloatArray) -> FloatArray:
+    """Unit point ``u`` moved onto the rounding grid of :func:`round_design` (0.01 mm,
+    0.001°): the trust region runs only designs that ``best_design.toml`` holds exactly, so
+    that rounding cannot break a constraint afterwards (0.01 mm of a 0.6 mm sleeve moved
+    the max strain by 90 µε)."""
+    return problem.to_unit(round_design(problem, problem.from_unit(u)))
+
+
+def _evaluate_on_grid(run: _Run, units: list[FloatArray]) -> list[DesignEvaluation]:
+    """Evaluate grid points with their exact grid values [SI] (the unit box's round trip
+    would move them by an ulp, and the re-verification of the same design would then be a
+    new drop)."""
+    return run.evaluate_x([round_design(run.problem, run.problem.from_unit(u)) for u in units])
+
+
 def _clean(x: FloatArray) -> FloatArray:
     """Grid values without the binary residue of the rounding (2.1825700000000003 → 2.18257)."""
     return np.array([float(f"{v:.12g}") for v in x])
@@ -472,7 +511,6 @@ def verify(run: _Run, x: FloatArray) -> tuple[Verification, list[DesignEvaluatio
                         feasible, len(results)), results
 
 
-_DEBUG = False
 MAX_CANDIDATES = 3
 """Candidates tried, best posterior mean first, until one is re-verified feasible."""
 

@@ -82,7 +82,7 @@ def test_failed_drops_are_a_hidden_constraint(tmp_path, monkeypatch):
     monkeypatch.setitem(evaluation.MODEL_FUNCTIONS, "analytic", _diverging_near_the_optimum)
     problem = analytic_problem(method="trust-region", initial_radius=0.3)
     result = optimize(problem, run_dir=tmp_path, workers=1)
-    failed = [d for d in result.history if not math.isfinite(d.objective)]
+    failed = {tuple(d.x) for d in result.history if not math.isfinite(d.objective)}  # distinct designs
     assert result.success, result.message
     assert result.x[0] == pytest.approx(2.4, abs=0.01) and result.x[1] == pytest.approx(0.40, abs=0.01)
     assert 1 <= len(failed) <= 3, len(failed)  # it did meet the wall, and learnt from it
