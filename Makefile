@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench paper-tasks ablation lhs venv clean mutants hand-mutants
+.PHONY: run test bench paper-tasks bench-optimizers lhs venv clean mutants hand-mutants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -27,12 +27,13 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_model.py
 	$(BIN)/python benchmarks/bench_drop.py
 
-# the paper's four optimization tasks (≤ 15 min each on 2 cores) and the ablation
+# the paper's four optimization tasks (≤ 3 min each on 2 cores)
 paper-tasks: $(STAMP)
 	$(BIN)/python benchmarks/paper_tasks.py --fresh
 
-ablation: $(STAMP)
-	$(BIN)/python benchmarks/bench_ablation.py
+# the optimizers against each other: 2 tasks x 5 seeds x 4 arms x 160 drops (~45 min on 2 cores)
+bench-optimizers: $(STAMP)
+	$(BIN)/python benchmarks/bench_optimizers.py
 
 # every design of the paper tasks' boxes simulates: 4 x 100 drops (issue #12, ~4 min)
 lhs: $(STAMP)

@@ -55,6 +55,9 @@ OUT = Path("out/bench-optimizers")
 ARMS = ("sqp", "paper", "trust-region", "cobyqa")
 CHECKPOINTS = (20, 40, 60, 100, 160)
 TARGET_FACTOR = 1.01
+SAME_VALUE = 1e-3
+"""A raw drop "reaches" sqp's final value within this relative amount (the re-verified value
+is of the rounded design, which moves the load factor by ~1e-4)."""
 JITTER = 1e-9
 
 
@@ -260,7 +263,17 @@ def summarize(runs: list[dict], verified: list[dict], tasks: list[str], seeds: i
                 "drops": [r["sequence"][-1]["drops"] if r["sequence"] else 0 for r in arm_runs],
                 "wall_time_median": float(np.median([r["wall_time"] for r in arm_runs])),
             }
-        summary[task] = {"best_feasible": best, "target": target, "arms": arms}
+        # the same optimum in fewer drops: when does each arm's best drop so far reach the
+        # median value sqp's recommended design re-verifies at at the full budget?
+        sqp_final = arms.get("sqp", {}).get("checkpoints", {}).get(max(c for c in CHECKPOINTS if c <= budget), {})
+        level = sqp_final.get("median")
+        for arm, a in arms.items():
+            arm_runs = [r for r in runs if r["task"] == task and r["arm"] == arm]
+            reach = [drops_to(r["sequence"], level * (1 + SAME_VALUE)) for r in arm_runs] if level is not None else []
+            a["drops_to_sqp_final"] = reach
+            a["median_drops_to_sqp_final"] = (float(np.median([t if t is not None else math.inf for t in reach]))
+                                              if reach else None)
+        summary[task] = {"best_feasible": best, "target": target, "sqp_final": level, "arms": arms}
     return summary
 
 
@@ -274,9 +287,12 @@ def _q(values: np.ndarray, q: float) -> float | None:
 def table(summary: dict, budget: int) -> str:
     lines = []
     for task, s in summary.items():
-        lines.append(f"\n{task}: best feasible re-verified {s['best_feasible']:.4f}, target (+1 %) {s['target']:.4f}\n")
+        level = "—" if s.get("sqp_final") is None else f"{s['sqp_final']:.4f}"
+        lines.append(f"\n{task}: best feasible re-verified {s['best_feasible']:.4f}, target (+1 %) {s['target']:.4f}; "
+                     f"sqp's median at {budget} drops {level}\n")
         head = "| arm | " + " | ".join(f"{c} drops" for c in CHECKPOINTS if c <= budget) + \
-            " | drops to target (median; per seed) | failed drops / landings |"
+            " | drops to target (median; per seed) | drops to sqp's final value (median; per seed) | " \
+            "failed drops / landings |"
         lines += [head, "|" + " --- |" * (head.count("|") - 1)]
         for arm, a in s["arms"].items():
             cells = []
@@ -290,10 +306,12 @@ def table(summary: dict, budget: int) -> str:
                     low = "∞" if p["q25"] is None else f"{p['q25']:.3f}"
                     high = "∞" if p["q75"] is None else f"{p['q75']:.3f}"
                     cells.append(f"{p['median']:.3f} [{low}–{high}] ({p['feasible']}/{p['n']})")
-            per_seed = ", ".join("—" if t is None else str(t) for t in a["drops_to_target"])
-            median = a["median_drops_to_target"]
-            median_text = "—" if median is None or not math.isfinite(median) else f"{median:.0f}"
-            lines.append(f"| {arm} | " + " | ".join(cells) + f" | {median_text} ({per_seed}) | "
+            texts = []
+            for key in ("drops_to_target", "drops_to_sqp_final"):
+                per_seed = ", ".join("—" if t is None else str(t) for t in a[key])
+                median = a[f"median_{key}"]
+                texts.append(("—" if median is None or not math.isfinite(median) else f"{median:.0f}") + f" ({per_seed})")
+            lines.append(f"| {arm} | " + " | ".join(cells) + f" | {texts[0]} | {texts[1]} | "
                          f"{a['failed_runs']} / {a['failed_landings']} |")
     return "\n".join(lines)
 
@@ -329,11 +347,12 @@ def plot(summary: dict, runs: list[dict], budget: int, path: Path) -> None:
         ax.set_xlabel("real drops")
         ax.set_ylabel("load factor [g]")
         ax.set_xlim(0, budget)
-        finite = [v for v in (s["best_feasible"],) if math.isfinite(v)]
-        if finite:
-            ax.set_ylim(finite[0] * 0.98, finite[0] * 1.25)
+        starts = [r["sequence"][0]["objective"] for r in runs if r["task"] == task and r["sequence"]
+                  and r["sequence"][0]["objective"] is not None]
+        if math.isfinite(s["best_feasible"]) and starts:
+            ax.set_ylim(s["best_feasible"] * 0.97, max(starts) * 1.02)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper right")
+        ax.legend(fontsize=8, loc="lower left")
     figure.suptitle("Best feasible design against real drops (lines: each seed's best drop so far)")
     figure.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -353,8 +372,20 @@ def main() -> None:
     parser.add_argument("--arms", default=",".join(ARMS))
     parser.add_argument("--jobs", type=int, default=2, help="arm runs at once (each runs its drops in-process)")
     parser.add_argument("--out", type=Path, default=OUT, help="folder of the runs and results")
+    parser.add_argument("--from-results", action="store_true",
+                        help="only the summary, table and plot again, from OUT/results.json")
     args = parser.parse_args()
     out = args.out
+    if args.from_results:
+        from mjgear.io import read_json, write_json
+
+        data = read_json(out / "results.json")
+        tasks = list(dict.fromkeys(r["task"] for r in data["runs"]))
+        data["summary"] = summarize(data["runs"], data["verified"], tasks, data["seeds"], data["budget"])
+        write_json(out / "results.json", data)
+        plot(data["summary"], data["runs"], data["budget"], out / "convergence.png")
+        print(table(data["summary"], data["budget"]))
+        return
     tasks = args.tasks.split(",")
     arms = args.arms.split(",")
     jobs = [(task, seed, arm, args.budget, out) for task in tasks for seed in range(1, args.seeds + 1) for arm in arms]

@@ -155,6 +155,20 @@ MUTANTS = (
            "plastic = self.work_table[rows, j] + 0.5 * (alpha - alpha_j) * (m_j + m)",
            "plastic = self.work_table[rows, j] + (alpha - alpha_j) * m_j",
            ("tests/test_hinge.py",)),
+    Mutant("trust region: the viability model ignored", "mjgear/trust_region.py",
+           "        viability = (self.viability.predict(points)[0] if self.viability is not None else np.ones(len(points)))",
+           "        viability = np.ones(len(points))",
+           ("tests/test_trust_region.py::test_failed_drops_are_a_hidden_constraint",)),
+    Mutant("trust region: every step accepted (no ratio test)", "mjgear/trust_region.py",
+           "        if ratio >= ACCEPT_RATIO:", "        if True:",
+           ("tests/test_trust_region.py",)),
+    Mutant("recommendation: the luckiest drop, not the posterior mean", "mjgear/trust_region.py",
+           "    order = np.argsort(mean, kind=\"stable\")",
+           "    order = np.argsort([d.objective for d in feasible], kind=\"stable\")",
+           ("tests/test_trust_region.py::test_the_recommendation_is_by_posterior_mean_not_the_luckiest_drop",)),
+    Mutant("rounded design written unchecked (no repair of the geometry bound)", "mjgear/trust_region.py",
+           "        if shortfall(other) < shortfall(rounded):", "        if False:",
+           ("tests/test_trust_region.py::test_rounding_of_the_recommended_design",)),
 )
 
 

@@ -64,28 +64,29 @@ def test_max_drops_bounds_the_run(tmp_path):
     assert result.nfev <= 8 and result.verification is not None
 
 
-def _diverging_near_the_optimum(design, case, settings):
-    """n = 3 + 4 (tread − 2.4)² + 10 (height − 0.40)²; the simulation fails for tread >
-    2.45 m (a wall of failures 0.05 m past the optimum, as soft designs fail next to good
-    ones; the start is tread 2.2 m, height 0.45 m)."""
+def _diverging_before_the_optimum(design, case, settings):
+    """n = 3 + 4 (tread − 2.5)² + 10 (height − 0.40)²; the simulation fails for tread >
+    2.45 m, before the unconstrained optimum (as soft designs fail next to the best ones;
+    the start is tread 2.2 m, height 0.45 m): the best design that runs is on the wall."""
     if design.tread > 2.45:
         raise SimulationError(f"stand-in diverged (tread = {design.tread:.4g} m > 2.45 m).")
     metrics = evaluation.analytic_metrics(design, case, settings)
-    n = 3.0 + 4.0 * (design.tread - 2.4) ** 2 + 10.0 * (design.height - 0.40) ** 2
+    n = 3.0 + 4.0 * (design.tread - 2.5) ** 2 + 10.0 * (design.height - 0.40) ** 2
     metrics.update(load_factor=n, ground_load_factor=n - case.lift_ratio)
     return metrics
 
 
 def test_failed_drops_are_a_hidden_constraint(tmp_path, monkeypatch):
-    """The viability model keeps the steps on the side of the designs that ran: with the
-    optimum 0.05 m from a wall of failures, the run reaches it with few failed drops."""
-    monkeypatch.setitem(evaluation.MODEL_FUNCTIONS, "analytic", _diverging_near_the_optimum)
+    """The viability model keeps the steps on the side of the designs that ran: the run
+    ends on the wall of failures with 9 distinct failed designs (measured; 25 with the
+    viability model switched off, which the bound of 12 catches)."""
+    monkeypatch.setitem(evaluation.MODEL_FUNCTIONS, "analytic", _diverging_before_the_optimum)
     problem = analytic_problem(method="trust-region", initial_radius=0.3)
     result = optimize(problem, run_dir=tmp_path, workers=1)
     failed = {tuple(d.x) for d in result.history if not math.isfinite(d.objective)}  # distinct designs
     assert result.success, result.message
-    assert result.x[0] == pytest.approx(2.4, abs=0.01) and result.x[1] == pytest.approx(0.40, abs=0.01)
-    assert 1 <= len(failed) <= 3, len(failed)  # it did meet the wall, and learnt from it
+    assert 2.44 <= result.x[0] <= 2.45 and result.x[1] == pytest.approx(0.40, abs=0.01)
+    assert 1 <= len(failed) <= 12, len(failed)
 
 
 def test_the_recommendation_is_by_posterior_mean_not_the_luckiest_drop():
