@@ -2,7 +2,7 @@
 
 Design parameters → tube sections → moment–curvature curves (Cozzone and exact
 fibre integration) → elastic–plastic hinge laws → MuJoCo drops → metrics →
-surrogate-screened SQP optimization. SI units throughout.
+optimization on GP surrogates (trust region). SI units throughout.
 """
 
 from __future__ import annotations

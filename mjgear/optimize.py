@@ -1,6 +1,11 @@
-"""Surrogate-screened SQP optimization of gear designs (docs/design.md §7).
+"""Optimization of gear designs on real drops (docs/design.md §7, docs/optimization.md).
 
-The pipeline, on the unit box of the problem's design variables:
+:func:`optimize` runs a problem with the method its ``[optimizer] method`` names: the
+default trust region on GP surrogates (:mod:`mjgear.trust_region`), or, here, the paper's
+pipeline (``"paper"``) or plain finite-difference SQP (``"sqp"``, steps 4 alone). Every
+method ends by re-verifying its best design as ``best_design.toml`` writes it.
+
+The paper's pipeline, on the unit box of the problem's design variables:
 
 1. **Design of experiments**: the start design and a Latin hypercube
    (``scipy.stats.qmc``), simulated by real drops.
