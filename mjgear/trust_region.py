@@ -65,7 +65,7 @@ MAX_RADIUS = 0.5
 UNSURE = 2.0
 """The GP is unsure along a step when its σ of the objective at the step exceeds this
 share of the predicted decrease: the midpoint is verified too."""
-MAX_RESTARTS = 3
+MAX_RESTARTS = 10
 """Restarts from the best design with the first radius after convergence, while drops are left."""
 REFIT_GROWTH = 1.25
 """GP hyperparameters are re-optimized when the data have grown by this factor since the
