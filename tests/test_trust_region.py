@@ -92,6 +92,9 @@ def test_failed_drops_are_a_hidden_constraint(tmp_path, monkeypatch):
     failed = {tuple(d.x) for d in result.history if not math.isfinite(d.objective)}  # distinct designs
     assert result.success, result.message
     assert 2.44 <= result.x[0] <= 2.45 and result.x[1] == pytest.approx(0.40, abs=0.01)
+    # the best design that runs: n = 3 + 4 (2.45 − 2.5)² = 3.01 on the wall; within 2e-4
+    # (measured 3.01003; accepting every step, without the ratio test, ends at 3.01071)
+    assert result.fun <= 3.01 + 2e-4
     assert 1 <= len(failed) <= 14, len(failed)
 
 
