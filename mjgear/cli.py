@@ -451,7 +451,9 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
     _table(rows, out)
     v = result.verification
     if v is not None:
-        factor, unit = _objective_display(problem.objective)
+        from mjgear.units import display_unit
+
+        factor, unit = display_unit(problem.objective)
         out.write(f"\nbest design as written to best_design.toml (lengths to 0.01 mm, angles to 0.001°), "
                   f"re-verified by {v.replicates} drops (two jittered by 1e-9): {problem.objective} "
                   f"{v.objective_mean * factor:.4f} {unit}, spread {v.objective_spread * factor:.2g} {unit}; "
@@ -466,12 +468,6 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
                       f"{LOW_R2_MEANING[problem.optimizer.method]}.\n")
     if result.noise:
         out.write("numerical noise (std): " + ", ".join(f"{k} {v:.3g}" for k, v in result.noise.items()) + "\n")
-
-
-def _objective_display(name: str) -> tuple[float, str]:
-    from mjgear.units import display_unit
-
-    return display_unit(name)
 
 
 def build_parser() -> argparse.ArgumentParser:

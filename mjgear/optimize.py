@@ -43,7 +43,6 @@ from scipy.stats import qmc
 
 from mjgear.archive import Archive
 from mjgear.design import GearDesign
-from mjgear.geometry import validate_design
 from mjgear.io import writable
 from mjgear.evaluation import BudgetExhausted, DesignEvaluation, Evaluator, Progress, default_workers
 from mjgear.metrics import DropMetrics
@@ -295,15 +294,6 @@ DOE_OVERSAMPLING = 8
 """The design of experiments picks its points from a Latin hypercube this many times larger."""
 
 
-def _valid(problem: Problem, u: FloatArray) -> bool:
-    """Whether the design at unit point ``u`` can be built (sections, geometry closing)."""
-    try:
-        validate_design(problem.design(problem.from_unit(u)))
-    except ValueError:
-        return False
-    return True
-
-
 def _design_of_experiments(problem: Problem, n: int, seed: int, start: FloatArray) -> FloatArray:
     """``n`` space-filling points of the unit box whose designs can be built.
 
@@ -312,7 +302,7 @@ def _design_of_experiments(problem: Problem, n: int, seed: int, start: FloatArra
     and n of them chosen greedily by maximin distance (from the start design onward),
     among those that also meet the geometry constraints when there are enough of them."""
     candidates = qmc.LatinHypercube(d=problem.dimension, seed=seed).random(DOE_OVERSAMPLING * n)
-    valid = np.array([u for u in candidates if _valid(problem, u)])
+    valid = np.array([u for u in candidates if problem.buildable(u)])
     # the geometry constraints are known without a drop: sample inside them if there is room
     inside = np.array([bool(np.all(problem.geometry_margins(problem.from_unit(u)) >= 0.0)) for u in valid])
     if inside.sum() >= n:
@@ -374,7 +364,7 @@ def _screen(run: _Run, models: list[Surrogate], known: FloatArray) -> list[Float
         )
         u = np.clip(result.x, 0.0, 1.0)
         objective, margins = batch(u[None, :])
-        if np.all(margins[0] >= -1e-6) and _valid(problem, u):
+        if np.all(margins[0] >= -1e-6) and problem.buildable(u):
             solutions.append((float(objective[0]), u))
     solutions.sort(key=lambda s: s[0])
     chosen: list[FloatArray] = []

@@ -49,7 +49,7 @@ import numpy.typing as npt
 
 from mjgear._validation import check_range
 from mjgear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
-from mjgear.geometry import ModelSettings
+from mjgear.geometry import ModelSettings, validate_design
 from mjgear.metrics import DropMetrics
 from mjgear.cases import DropCase
 
@@ -259,6 +259,14 @@ class Problem:
     def design(self, x: npt.ArrayLike) -> GearDesign:
         """The design at variable values ``x`` [SI] (raises ValueError if it is invalid)."""
         return self.start.from_vector(list(self.variables), x)
+
+    def buildable(self, u: npt.ArrayLike) -> bool:
+        """Whether the design at unit point ``u`` can be built (sections, geometry closing)."""
+        try:
+            validate_design(self.design(self.from_unit(u)))
+        except ValueError:
+            return False
+        return True
 
     @property
     def x0(self) -> FloatArray:

@@ -42,7 +42,6 @@ import numpy.typing as npt
 from scipy.optimize import minimize
 
 from mjgear.evaluation import FEASIBILITY_TOLERANCE, DesignEvaluation
-from mjgear.geometry import validate_design
 from mjgear.surrogate import Surrogate
 
 if TYPE_CHECKING:
@@ -272,22 +271,13 @@ def _stencil(run: _Run, centre: FloatArray, radius: float, models: _Models | Non
         for sign in (1.0, -1.0):
             p = centre.copy()
             p[i] = centre[i] + sign * radius
-            if not (0.0 <= p[i] <= 1.0 and _valid(run.problem, p)):
+            if not (0.0 <= p[i] <= 1.0 and run.problem.buildable(p)):
                 continue
             if models is not None and models.viability is not None and models.viability.predict(p[None, :])[0][0] < 0:
                 continue
             points.append(p)
             break
     return points
-
-
-def _valid(problem: Problem, u: FloatArray) -> bool:
-    """Whether the design at unit point ``u`` can be built."""
-    try:
-        validate_design(problem.design(problem.from_unit(u)))
-    except ValueError:
-        return False
-    return True
 
 
 def drops_used(run: _Run) -> int:
@@ -320,7 +310,7 @@ def _run_stencil(run: _Run, centre: FloatArray, radius: float, reserve: int, mod
         for q in (2.0 * centre[i] - p[i], 0.5 * (centre[i] + p[i])):
             other = centre.copy()
             other[i] = q
-            if 0.0 <= q <= 1.0 and _valid(problem, other):
+            if 0.0 <= q <= 1.0 and problem.buildable(other):
                 retry.append(on_grid(problem, other))
                 break
     room = max(0, (drops_allowed(run) - drops_used(run) - reserve) // cases)
