@@ -121,9 +121,33 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _load_design(path: str | None):
+    """The reference design, a design file, or a gear deck (``kind = "gear-deck"``)."""
+    from mjgear.deck import load_gear
     from mjgear.design import GearDesign
 
-    return GearDesign.reference() if path is None else GearDesign.from_toml(path)
+    return GearDesign.reference() if path is None else load_gear(path)
+
+
+def _cmd_geometry(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear.drawing import plot_geometry
+
+    gear = _load_design(args.design)
+    out.write(f"wrote {plot_geometry(gear, args.output)}\n")
+    return 0
+
+
+def _cmd_deck(args: argparse.Namespace, out: TextIO) -> int:
+    from mjgear.deck import GearDeck
+    from mjgear.design import GearDesign
+
+    gear = _load_design(args.design)
+    deck = GearDeck.from_design(gear) if isinstance(gear, GearDesign) else gear
+    text = deck.to_toml(args.output, notes=f"gear deck of {gear.name} (mjgear {__version__}); SI: m, rad, Pa")
+    if args.output:
+        out.write(f"wrote {args.output}\n")
+    else:
+        out.write(text)
+    return 0
 
 
 def _cmd_template(args: argparse.Namespace, out: TextIO) -> int:
@@ -407,7 +431,7 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _add_drop_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--design", default=None, help="design TOML (default: the reference prototype)")
+    parser.add_argument("--design", default=None, help="design TOML or gear deck (default: the reference prototype)")
     parser.add_argument("--mass", type=float, default=None, help="drop mass [kg] (default: the design's)")
     parser.add_argument("--sink-speed", type=float, default=None, help="sink speed at contact [m/s] (default 2)")
     parser.add_argument("--drop-height", type=float, default=None,
@@ -623,15 +647,26 @@ def build_parser() -> argparse.ArgumentParser:
     section.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
     section.set_defaults(handler=_cmd_section)
 
+    geometry = commands.add_parser("geometry", help="dimensioned front and side drawing of a design or deck")
+    geometry.add_argument("design", nargs="?", default=None,
+                          help="design TOML or gear deck (default: the reference prototype)")
+    geometry.add_argument("-o", "--output", default="gear.png", help="image to write (default gear.png; .svg, .pdf work)")
+    geometry.set_defaults(handler=_cmd_geometry)
+
+    deck = commands.add_parser("deck", help="write a design as a gear deck (members, sections, attachments)")
+    deck.add_argument("design", nargs="?", default=None, help="design TOML (default: the reference prototype)")
+    deck.add_argument("-o", "--output", default=None, help="deck TOML to write (default: stdout)")
+    deck.set_defaults(handler=_cmd_deck)
+
     template = commands.add_parser("template", help="write the MJCF of a gear for a scene")
-    template.add_argument("--design", default=None, help="design TOML (default: the reference prototype)")
+    template.add_argument("--design", default=None, help="design TOML or gear deck (default: the reference prototype)")
     template.add_argument("--scene", default="drop", choices=("drop", "pushover"))
     template.add_argument("-o", "--output", default=None, help="MJCF file to write (default: stdout)")
     template.add_argument("--list", action="store_true", help="list the scenes")
     template.set_defaults(handler=_cmd_template)
 
     curve = commands.add_parser("curve", help="static pushover curve of a member or the gear (Fig. 8)")
-    curve.add_argument("--design", default=None, help="design TOML (default: the reference prototype)")
+    curve.add_argument("--design", default=None, help="design TOML or gear deck (default: the reference prototype)")
     curve.add_argument("--member", default="forward", choices=("forward", "rear", "gear"))
     curve.add_argument("--max-deflection", type=float, default=0.15, help="deflection at the end of loading [m]")
     curve.add_argument("--friction", type=float, default=0.35, help="ground friction coefficient (0: frictionless)")
@@ -649,7 +684,7 @@ def build_parser() -> argparse.ArgumentParser:
     certify_parser = commands.add_parser(
         "certify", help="every FAR 27 landing condition of a skid gear (27.725, 27.727, 27.501), one report")
     certify_parser.add_argument("design", nargs="?", default=None,
-                                help="design TOML (default: the reference prototype)")
+                                help="design TOML or gear deck (default: the reference prototype)")
     certify_parser.add_argument("-o", "--output", default=None,
                                 help="report folder (default out/certify/<design name>)")
     certify_parser.add_argument("--weights", default=None, metavar="MIN,MAX",
@@ -760,9 +795,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
     if output is None or args.command in ("optimize", "template"):
         return  # optimize prepares its run directory itself; template writes one file at the end
     path = Path(output)
-    folder = path.parent if args.command == "animate" else path
-    if args.command == "animate" and path.is_dir():
-        raise ValueError(f"-o {output}: is a folder; give the animation's file name (drop.gif or drop.mp4).")
+    single_file = args.command in ("animate", "geometry", "deck")
+    folder = path.parent if single_file else path
+    if single_file and path.is_dir():
+        raise ValueError(f"-o {output}: is a folder; give the file to write.")
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"-o {output}: {folder} is a file, not a folder.")
     try:

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from mjgear.archive import Archive, Evaluation, evaluation_key
+from mjgear.deck import gear_from_dict
 from mjgear.design import GearDesign
 from mjgear.geometry import ModelSettings, validate_design
 from mjgear.metrics import METRICS_VERSION
@@ -111,7 +112,7 @@ def run_evaluation(model: str, design: dict, case: dict, settings: dict) -> dict
     start = time.perf_counter()
     try:
         metrics = MODEL_FUNCTIONS[model](
-            GearDesign.from_dict(design), DropCase.from_dict(case), ModelSettings(**settings)
+            gear_from_dict(design), DropCase.from_dict(case), ModelSettings(**settings)
         )
         status, message = "ok", ""
     except (SimulationError, ValueError) as error:

@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import brentq
 
 from mjgear._validation import check_array, check_choice, check_range
+from mjgear.axis import PlanarPath, cross_member_axis, planar_path  # noqa: F401  (re-exported)
+from mjgear.deck import GearDeck
 from mjgear.design import GearDesign
-from mjgear.library import get_material
 from mjgear.materials import Material
 from mjgear.section import TubeSection, bend_flexibility_factor, gauss_legendre
 
@@ -46,7 +46,6 @@ max strain −0.8 % (the max strain is in the cross members), 37 % less time."""
 MIN_EDGE_GAP = 1.0e-3
 """Sleeve ends and features closer than this to a member end are not element edges [m]
 (a vanishing sleeve must not leave a sliver element)."""
-_ARC_SAMPLE_ANGLE = math.radians(2.0)  # polyline resolution of arcs
 _BODY_QUADRATURE = 24  # samples per body for mass and inertia
 
 
@@ -103,145 +102,6 @@ class ModelSettings:
             raise ValueError(
                 f"moment_curvature_method must be one of 'fiber', 'cozzone'; got {self.moment_curvature_method!r}."
             )
-
-
-# --------------------------------------------------------------------------- axes
-@dataclass(frozen=True)
-class PlanarPath:
-    """A planar curve of straights and arcs, sampled as a polyline.
-
-    Attributes
-    ----------
-    points : ndarray, shape (n, 2)
-        (u, v) coordinates in the member plane [m].
-    arc_length : ndarray, shape (n,)
-        Arc length at each point [m].
-    bends : tuple of (s_start, s_end, radius)
-        Arcs [m].
-    corners : tuple of float
-        Arc lengths where straights and arcs meet [m].
-    """
-
-    points: FloatArray = field(repr=False)
-    arc_length: FloatArray = field(repr=False)
-    bends: tuple[tuple[float, float, float], ...] = ()
-    corners: tuple[float, ...] = ()
-
-
-def planar_path(start: Sequence[float], heading: float, pieces: Sequence[tuple[str, float, float]]) -> PlanarPath:
-    """Build a path from ``("straight", length, 0)`` and ``("arc", radius, turn)`` pieces.
-
-    Parameters
-    ----------
-    start : (u, v)
-        Start point [m].
-    heading : float
-        Start direction, angle from +u [rad].
-    pieces : sequence
-        ``("straight", length [m], 0)`` or ``("arc", radius [m], turn [rad])``; a
-        positive turn is counter-clockwise.
-    """
-    u, v = float(start[0]), float(start[1])
-    psi = float(heading)
-    points = [(u, v)]
-    lengths = [0.0]
-    bends = []
-    corners = []
-    s = 0.0
-    for kind, a, b in pieces:
-        if kind == "straight":
-            if a <= 0.0:
-                continue
-            u, v = u + a * math.cos(psi), v + a * math.sin(psi)
-            s += a
-            points.append((u, v))
-            lengths.append(s)
-        elif kind == "arc":
-            radius, turn = a, b
-            if radius <= 0.0 or turn == 0.0:
-                continue
-            n = max(2, int(math.ceil(abs(turn) / _ARC_SAMPLE_ANGLE)))
-            sign = math.copysign(1.0, turn)
-            # centre of curvature, left of the heading for a counter-clockwise turn
-            cu = u - sign * radius * math.sin(psi)
-            cv = v + sign * radius * math.cos(psi)
-            s0 = s
-            for k in range(1, n + 1):
-                angle = psi + turn * k / n
-                points.append((cu + sign * radius * math.sin(angle), cv - sign * radius * math.cos(angle)))
-                lengths.append(s0 + radius * abs(turn) * k / n)
-            psi += turn
-            s = s0 + radius * abs(turn)
-            u, v = points[-1]
-            bends.append((s0, s, radius))
-        else:
-            raise ValueError(f"path piece kind must be 'straight' or 'arc'; got {kind!r}.")
-        corners.append(s)
-    return PlanarPath(np.array(points), np.array(lengths), tuple(bends), tuple(corners[:-1]))
-
-
-def cross_member_axis(
-    *,
-    prefix: str,
-    center_half_length: float,
-    bend_radius: float,
-    lower_bend_radius: float,
-    tread: float,
-    height: float,
-) -> tuple[PlanarPath, float]:
-    """Half axis of a cross member in its plane, centre (0, height) to skid (tread/2, 0).
-
-    Central straight, upper bend, straight leg splayed by φ from vertical, lower
-    bend ending vertical on the skid axis. φ closes the geometry: it is solved
-    here, and combinations that cannot close raise ValueError naming the
-    parameters (``prefix`` is "fwd" or "rear").
-
-    Returns
-    -------
-    path : PlanarPath
-        (u, v) = (outboard distance from the centre plane, height above the skid axis).
-    leg_angle : float
-        φ [rad].
-    """
-    a, r1, r2 = center_half_length, bend_radius, lower_bend_radius
-    half_tread = 0.5 * tread
-    names = f"{prefix}_center_half_length, {prefix}_bend_radius, {prefix}_lower_bend_radius, tread, height"
-
-    def leg_length(phi: float) -> float:
-        return (height - r1 * (1.0 - math.sin(phi)) - r2 * math.sin(phi)) / math.cos(phi)
-
-    def reach(phi: float) -> float:
-        return a + r1 * math.cos(phi) + leg_length(phi) * math.sin(phi) + r2 * (1.0 - math.cos(phi)) - half_tread
-
-    if a + r1 >= half_tread:
-        raise ValueError(
-            f"{prefix}_center_half_length + {prefix}_bend_radius = {a + r1:.4g} m reach beyond tread/2 = "
-            f"{half_tread:.4g} m: the leg cannot come back to the skid ({names})."
-        )
-    if height <= r1:
-        raise ValueError(
-            f"height = {height:.4g} m must exceed {prefix}_bend_radius = {r1:.4g} m for the upper bend to fit ({names})."
-        )
-    max_leg_angle = math.radians(80.0)
-    # the leg must keep a non-negative length: find where it vanishes, if before 80°
-    phi_high = max_leg_angle
-    if leg_length(phi_high) < 0.0:
-        phi_high = brentq(leg_length, 0.0, phi_high, xtol=1e-12)
-    if reach(phi_high) < 0.0:
-        raise ValueError(
-            f"the bends are too large for tread and height: with {prefix}_bend_radius = {r1:.4g} m and "
-            f"{prefix}_lower_bend_radius = {r2:.4g} m the leg cannot splay enough to reach tread/2 = "
-            f"{half_tread:.4g} m within height = {height:.4g} m ({names})."
-        )
-    phi = brentq(reach, 0.0, phi_high, xtol=1e-13)
-    pieces = [
-        ("straight", a, 0.0),
-        ("arc", r1, -(0.5 * math.pi - phi)),
-        ("straight", leg_length(phi), 0.0),
-        ("arc", r2, -phi),
-    ]
-    path = planar_path((0.0, height), 0.0, pieces)
-    return path, phi
 
 
 # --------------------------------------------------------------------------- members
@@ -680,7 +540,8 @@ class GearGeometry:
 
     Attributes
     ----------
-    design : GearDesign
+    design : GearDesign or GearDeck
+        What the geometry was built from (its fuselage, damper and damping values).
     members : dict of str -> TubeMember
         ``fwd_L``, ``fwd_R``, ``rear_L``, ``rear_R`` (half members, s = 0 at the
         centre plane y = 0, s = L at the skid) and ``skid_L``, ``skid_R``
@@ -698,9 +559,12 @@ class GearGeometry:
         Fuselage end of each damper [m] (``L``, ``R``).
     belly_points : ndarray, shape (4, 3)
         Fuselage reference points for the clearance [m].
+    attachments : dict of str -> str
+        How the fuselage holds each cross member (``fwd``, ``rear``):
+        :data:`mjgear.deck.ATTACHMENT_KINDS`.
     """
 
-    design: GearDesign = field(repr=False)
+    design: GearDesign | GearDeck = field(repr=False)
     members: dict[str, TubeMember] = field(repr=False)
     leg_angle: dict[str, float]
     attachment_height: float
@@ -709,6 +573,7 @@ class GearGeometry:
     cg: FloatArray = field(repr=False)
     damper_top: dict[str, FloatArray] = field(repr=False)
     belly_points: FloatArray = field(repr=False)
+    attachments: dict[str, str]
 
     def member_mass(self) -> float:
         """Mass of all tubes [kg] (the gear's structural mass)."""
@@ -721,8 +586,21 @@ class GearGeometry:
         return total
 
 
-def gear_geometry(design: GearDesign) -> GearGeometry:
-    """Members and reference points of a :class:`~mjgear.design.GearDesign`.
+def leg_angle_of(pieces: Sequence[tuple[str, float, float]]) -> float:
+    """Splay from vertical of the longest straight after the central one (the leg) [rad];
+    0 for a member without one."""
+    heading, best, angle = 0.0, 0.0, 0.0
+    for k, (kind, a, b) in enumerate(pieces):
+        if kind == "arc":
+            heading += b
+        elif k > 0 and a > best:
+            best, angle = a, 0.5 * math.pi - abs(heading)
+    return angle
+
+
+def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
+    """Members and reference points of a :class:`~mjgear.design.GearDesign` or a
+    :class:`~mjgear.deck.GearDeck` (a design is built through its deck).
 
     Raises
     ------
@@ -730,41 +608,30 @@ def gear_geometry(design: GearDesign) -> GearGeometry:
         Geometry that cannot close (bends too large for tread and height), naming
         the parameters involved.
     """
-    material = get_material(design.material)
-    skid_material = get_material(design.skid_material)
-    skid_radius = 0.5 * design.skid_outer_diameter
-    z_att = skid_radius + design.height
+    deck = design if isinstance(design, GearDeck) else GearDeck.from_design(design)
+    skid_radius = 0.5 * deck.skid_outer_diameter
+    z_att = skid_radius + deck.fwd.centre_height
     members: dict[str, TubeMember] = {}
     leg_angle: dict[str, float] = {}
-    for prefix, x_plane, inclination in (
-        ("fwd", design.fwd_x, design.fwd_inclination),
-        ("rear", design.rear_x, design.rear_inclination),
-    ):
-        path, phi = cross_member_axis(
-            prefix=prefix,
-            center_half_length=getattr(design, f"{prefix}_center_half_length"),
-            bend_radius=getattr(design, f"{prefix}_bend_radius"),
-            lower_bend_radius=getattr(design, f"{prefix}_lower_bend_radius"),
-            tread=design.tread,
-            height=design.height,
-        )
-        leg_angle[prefix] = phi
-        half = path.arc_length[-1]
-        knots_s = half * np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
-        knots_d = np.array([getattr(design, f"{prefix}_diameter_{k}") for k in range(1, 5)])
-        sleeves: tuple[tuple[float, float, float], ...] = ()
-        if prefix == "rear" and design.rear_sleeve_length > 0.0 and design.rear_sleeve_thickness > 0.0:
-            end = min(0.5 * design.rear_sleeve_length, half)
-            sleeves = ((0.0, end, design.rear_sleeve_thickness),)
-        special = design.fwd_attachment_half_span if prefix == "fwd" else design.damper_half_span
-        features = tuple(path.corners) + (special,)
+    for spec in (deck.fwd, deck.rear):
+        prefix, inclination = spec.role, spec.inclination
+        path = spec.path()
+        leg_angle[prefix] = leg_angle_of(spec.pieces)
+        knots_s = np.array(spec.diameter_arc_length)
+        knots_d = np.array(spec.diameter_values)
+        features = tuple(path.corners)
+        if prefix == "fwd":
+            features += (spec.attachment_arc_length,)
+        elif deck.has_dampers:
+            features += (deck.damper_half_span,)
+        z_centre = skid_radius + spec.centre_height
         for side, sign in (("L", 1.0), ("R", -1.0)):
             u, v = path.points[:, 0], path.points[:, 1]  # outboard, height above the skid axis
-            below = design.height - v  # depth below the attachment axis
+            below = spec.centre_height - v  # depth below the attachment axis
             points = np.column_stack([
-                x_plane + below * math.sin(inclination),
+                spec.x + below * math.sin(inclination),
                 sign * u,
-                z_att - below * math.cos(inclination),
+                z_centre - below * math.cos(inclination),
             ])
             normal = np.array([math.cos(inclination), 0.0, math.sin(inclination)])
             members[f"{prefix}_{side}"] = TubeMember(
@@ -774,59 +641,62 @@ def gear_geometry(design: GearDesign) -> GearGeometry:
                 plane_normal=normal,
                 diameter_arc_length=knots_s,
                 diameter_values=knots_d,
-                inner_diameter=design.inner_diameter,
-                material=material,
-                sleeves=sleeves,
+                inner_diameter=spec.inner_diameter,
+                material=spec.material,
+                sleeves=spec.sleeves,
                 bends=path.bends,
                 features=features,
             )
     # skids: along +x at y = ±tread/2, from the tail; element edges at the saddles
-    tail = design.skid_x - 0.5 * design.skid_length
+    tail = deck.skid_x - 0.5 * deck.skid_length
     saddles = []
     for prefix in ("fwd", "rear"):
         end = members[f"{prefix}_L"].points[-1]
         saddles.append(float(end[0]) - tail)
     for name, value in zip(("fwd_x", "rear_x"), saddles):
-        if not 0.0 < value < design.skid_length:
+        if not 0.0 < value < deck.skid_length:
             raise ValueError(
                 f"the {name.split('_')[0]} member meets the skid plane at x = {value + tail:.4g} m, off the skid "
-                f"(skid_x ± skid_length/2 = [{tail:.4g}, {tail + design.skid_length:.4g}] m): check {name}, "
+                f"(skid_x ± skid_length/2 = [{tail:.4g}, {tail + deck.skid_length:.4g}] m): check {name}, "
                 f"{name.split('_')[0]}_inclination, skid_x and skid_length."
             )
+    tread = 2.0 * float(members["fwd_L"].points[-1, 1])
     for side, sign in (("L", 1.0), ("R", -1.0)):
-        start = np.array([tail, sign * 0.5 * design.tread, skid_radius])
+        start = np.array([tail, sign * 0.5 * tread, skid_radius])
         skid = TubeMember.straight(
-            design.skid_length,
-            design.skid_outer_diameter,
-            design.skid_inner_diameter,
-            skid_material,
+            deck.skid_length,
+            deck.skid_outer_diameter,
+            deck.skid_inner_diameter,
+            deck.skid_material_properties,
             name=f"skid_{side}",
             start=start,
             direction=(1.0, 0.0, 0.0),
             plane_normal=(0.0, 1.0, 0.0),
         )
         members[f"skid_{side}"] = dataclasses.replace(skid, features=tuple(saddles))
-    cg = np.array([design.cg_x, 0.0, z_att + design.cg_height])
+    cg = np.array([deck.cg_x, 0.0, z_att + deck.cg_height])
     damper_top = {}
-    for side, sign in (("L", 1.0), ("R", -1.0)):
-        base = members[f"rear_{side}"].point_at(design.damper_half_span)
-        damper_top[side] = base + np.array([0.0, 0.0, design.damper_length])
-    z_belly = z_att - design.belly_offset
+    if deck.has_dampers:
+        for side in ("L", "R"):
+            base = members[f"rear_{side}"].point_at(deck.damper_half_span)
+            damper_top[side] = base + np.array([0.0, 0.0, deck.damper_length])
+    z_belly = z_att - deck.belly_offset
     belly = np.array([
-        [design.cg_x + dx, dy, z_belly]
-        for dx in (design.belly_half_length, -design.belly_half_length)
-        for dy in (design.belly_half_width, -design.belly_half_width)
+        [deck.cg_x + dx, dy, z_belly]
+        for dx in (deck.belly_half_length, -deck.belly_half_length)
+        for dy in (deck.belly_half_width, -deck.belly_half_width)
     ])
     return GearGeometry(
         design=design,
         members=members,
         leg_angle=leg_angle,
         attachment_height=z_att,
-        fwd_attachment_arc_length=design.fwd_attachment_half_span,
-        damper_arc_length=design.damper_half_span,
+        fwd_attachment_arc_length=deck.fwd.attachment_arc_length,
+        damper_arc_length=deck.damper_half_span,
         cg=cg,
         damper_top=damper_top,
         belly_points=belly,
+        attachments={"fwd": deck.fwd.attachment, "rear": deck.rear.attachment},
     )
 
 

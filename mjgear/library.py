@@ -25,6 +25,7 @@ def _material_library(path: str) -> dict[str, Material]:
             "ultimate_stress",
             "ramberg_osgood_n",
             "failure_strain",
+            "stress_beyond_ultimate",
             "basis",
             "source",
         }

@@ -5,9 +5,12 @@ The law (MIL-HDBK-5H eq. 9.3.2.4(b), docs/design.md §3)::
     ε = σ/E + 0.002 (σ/Fty)^n
 
 is odd in σ (tension and compression alike) and is capped at the ultimate
-stress Ftu: σ(ε) = min(σ_RO(ε), Ftu). The failure strain ε_f ends every
-moment–curvature curve (outer fibre at ε_f); by default it is the strain at
-which the law reaches Ftu, so that the cap and the failure point coincide.
+stress Ftu: σ(ε) = min(σ_RO(ε), Ftu), or continued past it when asked
+(``stress_beyond_ultimate = "continue"``). The failure strain ε_f ends every
+moment–curvature curve (outer fibre at ε_f; the moment is held beyond it). Given
+with Ftu alone it fixes n (the law reaches Ftu at ε_f); given with n it may lie
+past the strain at Ftu, where the capped law is flat; n alone puts it at that
+strain, and a MaterialCurveWarning says that the curve ends there.
 
 This module is pure physics: no file I/O. :func:`mjgear.library.get_material` reads
 the library in ``data/materials.toml``.
@@ -16,6 +19,7 @@ the library in ``data/materials.toml``.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +29,15 @@ import numpy.typing as npt
 from mjgear._validation import check_array, check_range
 
 FloatArray = npt.NDArray[np.float64]
+
+BEYOND_ULTIMATE = ("cap", "continue")
+"""What a Ramberg–Osgood law does past Ftu, up to the failure strain: held at Ftu ("cap",
+the default) or continued along the law ("continue")."""
+
+
+class MaterialCurveWarning(UserWarning):
+    """A material whose moment–curvature curve ends where the user may not expect."""
+
 
 OFFSET_STRAIN = 0.002
 """Plastic strain that defines the yield stress Fty (0.2 % offset) [-]."""
@@ -81,6 +94,10 @@ class Material:
         A tabulated σ–ε curve (test data) starting at (0, 0), strictly
         increasing strain [-] and non-decreasing stress [Pa]. When given it
         replaces the Ramberg–Osgood law; build it with :meth:`from_table`.
+    stress_beyond_ultimate : {"cap", "continue"}
+        A Ramberg–Osgood law past Ftu: held at Ftu (default) or continued along the law.
+        Either way the moment–curvature curve runs to the failure strain and is flat
+        beyond it.
     """
 
     name: str
@@ -95,8 +112,12 @@ class Material:
     source: str = ""
     table_strain: tuple[float, ...] | None = field(default=None, repr=False)
     table_stress: tuple[float, ...] | None = field(default=None, repr=False)
+    stress_beyond_ultimate: str = "cap"
 
     def __post_init__(self) -> None:
+        if self.stress_beyond_ultimate not in BEYOND_ULTIMATE:
+            raise ValueError(f"stress_beyond_ultimate must be one of {', '.join(repr(b) for b in BEYOND_ULTIMATE)}; "
+                             f"got {self.stress_beyond_ultimate!r}.")
         check_range(youngs_modulus=self.youngs_modulus, low=0.0, low_inclusive=False, high=1e13, unit="Pa")
         check_range(poisson_ratio=self.poisson_ratio, low=0.0, high=0.5, high_inclusive=False)
         check_range(density=self.density, low=0.0, low_inclusive=False, high=1e5, unit="kg/m³")
@@ -149,12 +170,17 @@ class Material:
         failure_strain: float | None = None,
         basis: str = "",
         source: str = "",
+        stress_beyond_ultimate: str = "cap",
     ) -> Material:
         """A Ramberg–Osgood material; give n, the failure strain, or both.
 
         With only the failure strain, n passes the law through (ε_f, Ftu)
-        (:func:`ramberg_osgood_exponent`); with only n, the failure strain is
-        where the law reaches Ftu.
+        (:func:`ramberg_osgood_exponent`). With only n, the failure strain is
+        where the law reaches Ftu, ε_u: the moment–curvature curve ends there and
+        the hinge moment is held beyond it (about 2.5 % below the moment of a curve
+        continued to 3 % strain for 7075-T6), which a :class:`MaterialCurveWarning`
+        says. Give the failure strain (the elongation) as well to continue the curve
+        past ε_u, held at Ftu or along the law (``stress_beyond_ultimate``).
         """
         if ramberg_osgood_n is None and failure_strain is None:
             raise ValueError(f"material {name!r}: give ramberg_osgood_n, failure_strain or both.")
@@ -174,6 +200,14 @@ class Material:
             failure_strain = ultimate_stress / youngs_modulus + OFFSET_STRAIN * (
                 ultimate_stress / yield_stress
             ) ** ramberg_osgood_n
+            warnings.warn(
+                f"material {name!r} is given by ramberg_osgood_n alone: its moment–curvature curve ends at "
+                f"ε_u = {failure_strain:.4g}, where the law reaches Ftu, and the hinge moment is held beyond it. "
+                "Give failure_strain (the elongation) to continue the curve, held at Ftu (stress_beyond_ultimate = "
+                "'cap') or along the law ('continue').",
+                MaterialCurveWarning,
+                stacklevel=2,
+            )
         return cls(
             name=name,
             youngs_modulus=youngs_modulus,
@@ -185,6 +219,7 @@ class Material:
             failure_strain=failure_strain,
             basis=basis,
             source=source,
+            stress_beyond_ultimate=stress_beyond_ultimate,
         )
 
     @classmethod
@@ -287,7 +322,8 @@ class Material:
             sigma = np.interp(magnitude, self.table_strain, self.table_stress)
             return np.copysign(sigma, eps)
         sigma = self._ramberg_osgood_inverse(magnitude)
-        np.minimum(sigma, self.ultimate_stress, out=sigma)
+        if self.stress_beyond_ultimate == "cap":
+            np.minimum(sigma, self.ultimate_stress, out=sigma)
         return np.copysign(sigma, eps)
 
     def _ramberg_osgood_inverse(self, strain_magnitude: FloatArray) -> FloatArray:
@@ -328,6 +364,8 @@ class Material:
             "basis": self.basis,
             "source": self.source,
         }
+        if self.stress_beyond_ultimate != "cap":
+            data["stress_beyond_ultimate"] = self.stress_beyond_ultimate
         if self.is_tabulated:
             data["table_strain"] = list(self.table_strain or ())
             data["table_stress"] = list(self.table_stress or ())

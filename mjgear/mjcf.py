@@ -614,7 +614,7 @@ def gear_model(
                     f'size="{shoe_half:.6g}" mass="0" friction="{friction} 0.005 0.0001" rgba="0.2 0.2 0.2 1"{shoe_contact}/>'
                 )
             extra[last] = extra_end
-            if prefix == "rear":
+            if prefix == "rear" and geometry.damper_top:
                 damper_point = disc.member.point_at(geometry.damper_arc_length)
                 j_damp = disc.body_index_at(geometry.damper_arc_length)
                 damp_origin = disc.hinge_points[j_damp - 1] if j_damp > 0 else disc.member.points[0]
@@ -626,14 +626,18 @@ def gear_model(
                 s_root = geometry.fwd_attachment_arc_length
                 root = disc.body_index_at(s_root)
                 root_origin = disc.member.point_at(s_root)
-                pin = _pinned_joint(f"fwd_{side}_attach", disc.member.plane_normal) if design.attachment == "pinned" else ""
+                fwd_attachment = geometry.attachments["fwd"]
+                pinned = fwd_attachment in ("pinned", "pinned_axially_free")
+                pin = _pinned_joint(f"fwd_{side}_attach", disc.member.plane_normal) if pinned else ""
                 # The central span between the two attachments is a chain of rigid segments:
                 # alone it could not bend without stretching (its chord shortens), so the
                 # welded span would lock and carry spurious axial forces. The tube's axial
                 # compliance over the half span b is lumped here: a slide along the span
                 # with stiffness E A / b (the two halves in series give E A / 2b).
+                # An axially free attachment lets the span slide: no axial stiffness.
                 section = disc.member.section_at(s_root)
-                k_axial = disc.member.material.youngs_modulus * section.area / s_root
+                k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else \
+                    disc.member.material.youngs_modulus * section.area / s_root
                 mass_half_span = disc.member.material.density * section.area * s_root
                 axial = '{indent}' + (
                     f'<joint name="fwd_{side}_axial" type="slide" axis="{_v(disc.member.tangent_at(s_root)[0])}" '
@@ -653,7 +657,7 @@ def gear_model(
                     mirror = None if symmetric else discs["rear_R"]
                     centre = disc.member.points[0]
                     # the pin's rotation (about the member-plane normal, x) is antisymmetric
-                    pinned = design.attachment == "pinned" and not symmetric
+                    pinned = geometry.attachments["rear"] == "pinned" and not symmetric
                     pin = _pinned_joint("rear_attach", disc.member.plane_normal) if pinned else ""
                     site = '{indent}<site name="rear_attach" pos="0 0 0" size="0.012"/>'
                     left = _chain_xml(emitter, disc, "rear_L", list(range(1, disc.n_bodies)), centre, indent + "    ",
@@ -726,7 +730,7 @@ def gear_model(
     if scene == "drop":
         fuselage_sites = [f'      <site name="belly_{i}" pos="{_v(p - geometry.cg)}" size="0.02"/>' for i, p in enumerate(geometry.belly_points)]
         tendon, actuator = [], []
-        if dampers and "rear" in members:
+        if dampers and "rear" in members and geometry.damper_top:
             for side in sides:
                 top = geometry.damper_top[side]
                 fuselage_sites.append(f'      <site name="damper_top_{side}" pos="{_v(top - geometry.cg)}" size="0.012"/>')
@@ -1003,6 +1007,12 @@ least MuJoCo keeps stable) it sinks 10⁴ times less, and the ground is a rigid 
 SUPPORT_MASS = 0.2
 """Mass of a support's body [kg]: the joints of its free or elastic dofs need one (the
 pushover is quasi-static; it adds to the member point's inertia only)."""
+SUPPORT_STEP_ELEMENT_LENGTH = 0.08
+"""A support body with joints (free or elastic dofs) welded to the member: at elements
+shorter than this [m] the step is cut by (element_length / this)². Measured on the reference
+forward half member on a symmetry-plane support, driven at its attachment: at 1e-4 s it
+diverges at 6 cm elements and finer; it runs at 7e-5 s (6 cm), 5e-5 s (5 cm) and 2e-5 s
+(3 cm), each above the step this rule gives (5.6e-5, 3.9e-5, 1.4e-5 s)."""
 
 
 def member_support_model(
@@ -1015,9 +1025,14 @@ def member_support_model(
     damping_ratio: float = 0.01,
     timestep: float | None = None,
     max_timestep: float = MAX_TIMESTEP,
+    driver_mass: float = DRIVER_MASS,
+    servo: bool = True,
 ) -> GeneratedModel:
     """MJCF of one standalone member on supports of its own, driven down at one point, its far
     end on the ground (:func:`mjgear.static.pushover` with ``supports``).
+
+    ``driver_mass`` [kg] and ``servo`` = False make the driver a free-falling lumped mass
+    on its vertical slide (:func:`mjgear.static.member_drop`).
 
     The member's root body is free; each :class:`mjgear.supports.Support` is a body at its
     point, welded to the member there, with a slide or hinge joint for each in-plane dof it
@@ -1055,6 +1070,9 @@ def member_support_model(
     member = dataclasses.replace(member, features=features)
     disc = discretize(member, settings)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
+    jointed = [s for s in supports if s not in at_drive and (set(("x", "z")) - set(s.dofs) or s.stiffness)]
+    if jointed and settings.element_length < SUPPORT_STEP_ELEMENT_LENGTH:
+        max_timestep *= (settings.element_length / SUPPORT_STEP_ELEMENT_LENGTH) ** 2
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
     normal = member.plane_normal / np.linalg.norm(member.plane_normal)
@@ -1107,7 +1125,7 @@ def member_support_model(
     world = ["\n".join([
         f'    <body name="driver" pos="{_v(drive_point)}">',
         '      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>',
-        f'      <inertial pos="0 0 0" mass="{DRIVER_MASS}" diaginertia="1 1 1"/>',
+        f'      <inertial pos="0 0 0" mass="{driver_mass:.9g}" diaginertia="1 1 1"/>',
         '      <site name="driver" pos="0 0 0" size="0.015"/>', chain, "    </body>"])]
     welds = []
     for i, support in enumerate(s for s in supports if s not in at_drive):
@@ -1145,7 +1163,7 @@ def member_support_model(
         "impratio": f"{IMPRATIO:g}",
         "cone": "elliptic",
         "tendon": "",
-        "actuator": f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>',
+        "actuator": f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>' if servo else "",
     }
     return GeneratedModel(
         xml=_fill("pushover", fields),

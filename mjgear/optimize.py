@@ -42,6 +42,7 @@ from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from mjgear.archive import Archive
+from mjgear.deck import load_gear
 from mjgear.design import GearDesign
 from mjgear.io import writable
 from mjgear.evaluation import BudgetExhausted, DesignEvaluation, Evaluator, Progress, default_workers
@@ -205,7 +206,7 @@ def constraint_table(problem: Problem, evaluation: DesignEvaluation) -> dict[str
             unit = metric_units.get(c.metric, "m")
         else:
             value = evaluate_expression(c.expression, design) if design is not None else math.nan
-            names = [n for n in PARAMETER_TABLE if n in c.expression]
+            names = [] if problem.on_deck else [n for n in PARAMETER_TABLE if n in c.expression]
             unit = "·".join(PARAMETER_TABLE[n].unit for n in names) if "*" in c.expression else \
                 (PARAMETER_TABLE[names[0]].unit if names else "")
             unit = unit.replace("m·m", "m²")
@@ -824,7 +825,7 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
         if problem_path is not None and Path(problem_path).read_text(encoding="utf-8") != text:
             raise ValueError(f"--resume {run_dir}: {problem_path} is not the problem of that run ({stored_problem}); "
                              "give --resume alone, or the same problem file.")
-        problem = load_problem(stored_problem, start=GearDesign.from_toml(stored_start))
+        problem = load_problem(stored_problem, start=load_gear(stored_start))
         stored_method = (run_dir / "method").read_text(encoding="utf-8").strip() if (run_dir / "method").is_file() \
             else problem.optimizer.method
         if method is not None and method != stored_method:

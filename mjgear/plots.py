@@ -390,7 +390,6 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
     feasible = np.array([r.feasible for r in records])
     stages = [r.stage for r in records]
 
-    from mjgear.design import PARAMETER_TABLE
     from mjgear.units import display_unit
 
     factor, unit = display_unit(problem.objective)
@@ -446,7 +445,7 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
         rows.append(problem.to_unit(best_x if best_x is not None else records[0].x))
     rows = np.array(rows)
     for j, name in enumerate(problem.variables):
-        scale, unit = display_unit(name, PARAMETER_TABLE[name].unit)
+        scale, unit = display_unit(name, problem.variable_unit(name))
         low, high = problem.lower[j] * scale, problem.upper[j] * scale
         axis.plot(index, rows[:, j], lw=1.2, label=f"{name}: {low:.4g}–{high:.4g} {unit}".rstrip())
     axis.set_xlabel("evaluation")
@@ -546,7 +545,7 @@ def member_label(member: str) -> str:
 
 
 def _failure_strain(certification) -> float:
-    """The cross tubes' material failure strain [-] (the strain plots' line)."""
-    from mjgear.library import get_material
+    """The forward cross tube's material failure strain [-] (the strain plots' line)."""
+    from mjgear.geometry import gear_geometry
 
-    return float(get_material(certification.design.material).failure_strain)
+    return float(gear_geometry(certification.design).members["fwd_L"].material.failure_strain)

@@ -36,10 +36,8 @@ the valid ones.
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import math
-import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -47,7 +45,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from mjgear._expressions import evaluate
 from mjgear._validation import check_range
+from mjgear.deck import GearDeck, load_gear
 from mjgear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
 from mjgear.geometry import ModelSettings, validate_design
 from mjgear.metrics import DropMetrics
@@ -240,6 +240,16 @@ class Problem:
         return len(self.variables)
 
     @property
+    def on_deck(self) -> bool:
+        """Whether the variables are a gear deck's named parameters (in the deck's units)."""
+        return isinstance(self.start, GearDeck)
+
+    def variable_unit(self, name: str) -> str:
+        """The unit a variable's values are in: its SI unit for a design parameter, "" for a
+        deck's named parameter (in the deck's own units)."""
+        return "" if self.on_deck else PARAMETER_TABLE[name].unit
+
+    @property
     def metric_constraints(self) -> tuple[Constraint, ...]:
         return tuple(c for c in self.constraints if c.metric)
 
@@ -276,7 +286,7 @@ class Problem:
     def geometry_margins(self, x: npt.ArrayLike) -> FloatArray:
         """Normalized margins of the geometry constraints at ``x`` (no simulation)."""
         values = dict(zip(self.variables, np.asarray(x, dtype=float)))
-        base = {n: getattr(self.start, n) for n in PARAMETER_TABLE}
+        base = _named_values(self.start)
         base.update(values)
         return np.array([c.margin(_evaluate(c.expression, base)) for c in self.geometry_constraints])
 
@@ -296,45 +306,25 @@ class Problem:
 
 
 # --------------------------------------------------------------------------- expressions
-_OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-              ast.Pow: operator.pow}
-
-
 def _evaluate(expression: str, values: dict[str, float]) -> float:
-    try:
-        tree = ast.parse(expression, mode="eval")
-    except SyntaxError as error:
-        raise ValueError(f"constraints.expression {expression!r} is not an arithmetic expression: {error.msg}.") from error
-
-    def walk(node: ast.AST) -> float:
-        if isinstance(node, ast.Expression):
-            return walk(node.body)
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
-            return float(node.value)
-        if isinstance(node, ast.Name):
-            if node.id not in values:
-                raise ValueError(
-                    f"constraints.expression {expression!r}: unknown parameter {node.id!r}; valid parameters are "
-                    f"{', '.join(PARAMETER_TABLE)}."
-                )
-            return float(values[node.id])
-        if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
-            left, right = walk(node.left), walk(node.right)
-            try:
-                return _OPERATORS[type(node.op)](left, right)
-            except ArithmeticError as error:  # a division by zero, an overflow
-                raise ValueError(f"constraints.expression {expression!r}: {error} (with {left:.6g} and "
-                                 f"{right:.6g}).") from error
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
-            return -walk(node.operand)
-        raise ValueError(f"constraints.expression {expression!r}: only numbers, parameter names and + - * / ** are allowed.")
-
-    return walk(tree)
+    return evaluate(expression, values, where="constraints.expression", known=", ".join(PARAMETER_TABLE))
 
 
-def evaluate_expression(expression: str, design: GearDesign) -> float:
-    """Value of a geometry expression (design parameters, + − × ÷ and powers) for ``design`` [SI]."""
-    return _evaluate(expression, {n: getattr(design, n) for n in PARAMETER_TABLE})
+def _named_values(design: GearDesign | GearDeck) -> dict[str, float]:
+    """The values a geometry expression may name: a design's parameters [SI], or a deck's
+    named parameters [deck units]."""
+    if isinstance(design, GearDeck):
+        return dict(design.parameters)
+    return {n: getattr(design, n) for n in PARAMETER_TABLE}
+
+
+def evaluate_expression(expression: str, design: GearDesign | GearDeck) -> float:
+    """Value of a geometry expression (design parameters, + − × ÷ and powers) for ``design``
+    [SI; a deck's named parameters in its units]."""
+    if isinstance(design, GearDeck):
+        return evaluate(expression, design.parameters, where="constraints.expression",
+                        known=", ".join(design.parameters) or "(none: the deck has no [parameters])")
+    return _evaluate(expression, _named_values(design))
 
 
 def _check_metric(key: str, name: str) -> None:
@@ -397,7 +387,7 @@ def resolve_start(spec: Any, base_dir: Path) -> GearDesign:
             path = run_dir / "best_design.toml"
             if not path.is_file():
                 raise ValueError(f"start.run = {spec['run']!r}: {path} does not exist; run that problem first.")
-            return GearDesign.from_toml(path)
+            return load_gear(path)
         spec = spec.get("design", "reference")
         return resolve_start(spec, base_dir)
     if isinstance(spec, str):
@@ -405,7 +395,7 @@ def resolve_start(spec: Any, base_dir: Path) -> GearDesign:
         if not path.is_file():
             raise ValueError(f"start = {spec!r}: no design file {path} (a path is tried against the working "
                              "directory, then the problem file's folder).")
-        return GearDesign.from_toml(path)
+        return load_gear(path)
     raise ValueError(f"start must be 'reference', a design file or {{ run = DIR }}; got {spec!r}.")
 
 
@@ -421,6 +411,8 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
     base_dir = base_dir or Path.cwd()
     _check_keys(source, data, _TOP_KEYS)
     design = start if start is not None else resolve_start(data.get("start", "reference"), base_dir)
+    if isinstance(design, GearDeck):
+        return _deck_problem(data, design, source)
     fixed = data.get("fixed", {})
     if not isinstance(fixed, dict):
         raise ValueError(f"{source}: [fixed] must be a table of parameter = value.")
@@ -462,6 +454,61 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
             )
         bounds[name] = (low, high)
 
+    return _finish_problem(data, source, design, names, bounds)
+
+
+def _deck_problem(data: dict[str, Any], deck: GearDeck, source: str) -> Problem:
+    """A problem whose start is a gear deck: its variables are the deck's named parameters
+    (in the deck's units), bounded by the problem's [variables] bounds or the deck's own."""
+    fixed = data.get("fixed", {})
+    if not isinstance(fixed, dict):
+        raise ValueError(f"{source}: [fixed] must be a table of parameter = value.")
+    known = ", ".join(deck.parameters) or "(none: add a [parameters] table to the deck)"
+    for name in fixed:
+        if name not in deck.parameters:
+            raise ValueError(f"fixed: {name!r} is not a named parameter of deck {deck.name!r}; its parameters are {known}.")
+    if fixed:
+        deck = deck.replace_parameters(**{k: float(v) for k, v in fixed.items()})
+    if "variables" not in data or "names" not in data["variables"]:
+        raise ValueError(f'{source}: no [variables] names: give the deck parameters to vary, e.g. names = ["height"] '
+                         f"(deck {deck.name!r} has {known}).")
+    variables_spec = data["variables"]
+    _check_keys("variables", variables_spec, ("names", "bounds"))
+    names = variables_spec["names"]
+    if names == "paper" or isinstance(names, str):
+        raise ValueError(f"variables.names: the paper's variables are GearDesign parameters; a deck's variables are its "
+                         f"named parameters: {known}.")
+    names = list(names)
+    if not names or len(set(names)) != len(names):
+        raise ValueError(f"variables.names: give distinct deck parameters; got {names}.")
+    for name in names:
+        if name not in deck.parameters:
+            raise ValueError(f"variables.names: {name!r} is not a named parameter of deck {deck.name!r}; its parameters "
+                             f"are {known}.")
+        if name in fixed:
+            raise ValueError(f"{name}: both fixed (in [fixed]) and a variable (in variables.names); choose one.")
+    given = variables_spec.get("bounds", {})
+    bounds = {}
+    for name in names:
+        if name in given:
+            low, high = (float(v) for v in given[name])
+        elif name in deck.parameter_bounds:
+            low, high = deck.parameter_bounds[name]
+        else:
+            raise ValueError(f"variables.bounds.{name}: a deck parameter has no range of its own; give it in the problem "
+                             f"(bounds = {{ {name} = [low, high] }}, deck units) or in the deck "
+                             f"({name} = {{ value = ..., low = ..., high = ... }}).")
+        if not low < high:
+            raise ValueError(f"variables.bounds.{name} must satisfy low < high; got [{low:g}, {high:g}].")
+        bounds[name] = (low, high)
+    for name in given:
+        if name not in names:
+            raise ValueError(f"variables.bounds: {name!r} is not a variable; variables are {', '.join(names)}.")
+    return _finish_problem(data, source, deck, names, bounds)
+
+
+def _finish_problem(data: dict[str, Any], source: str, design: GearDesign | GearDeck, names: list[str],
+                    bounds: dict[str, tuple[float, float]]) -> Problem:
     kind = data.get("formulation")
     if kind is not None:
         if kind not in FORMULATIONS:
@@ -479,6 +526,10 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
         entry = {"metric": entry} if isinstance(entry, str) else entry
         _check_keys("objective", entry, ("metric",))
         objective = str(entry["metric"])
+    if isinstance(design, GearDeck):
+        # the formulations' geometry limits (tread × height) name GearDesign parameters [SI]; a
+        # deck's own limits are the problem's [[constraints]] expressions over its parameters
+        constraints = tuple(c for c in constraints if c.metric)
     if "constraints" in data:
         extra = [_constraint_from(f"constraints[{i}]", e) for i, e in enumerate(data["constraints"])]
         keys = {(c.metric, c.expression) for c in extra}

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear._validation import check_range
+from mjgear.deck import GearDeck
 from mjgear.design import GearDesign
 from mjgear.geometry import ModelSettings, TubeMember
 from mjgear.mjcf import GeneratedModel, first_mode_frequency, gear_model, member_pushover_model, member_support_model
@@ -278,7 +279,7 @@ def pushover(
             damping_ratio=PUSHOVER_DAMPING_RATIO, max_timestep=PUSHOVER_MAX_TIMESTEP, load_arc_length=load_arc_length,
         )
         first_mode = first_mode_frequency(next(iter(generated.discretizations.values())))
-    elif isinstance(target, GearDesign):
+    elif isinstance(target, (GearDesign, GearDeck)):
         if member not in MEMBERS:
             raise ValueError(f"member must be one of {', '.join(repr(m) for m in MEMBERS)}; got {member!r}.")
         prefixes = _MEMBER_PREFIX[member]
@@ -289,7 +290,7 @@ def pushover(
         )
         first_mode = first_mode_frequency(generated.discretizations[f"{prefixes[0]}_L"])
     else:
-        raise TypeError(f"target must be a TubeMember or a GearDesign; got {type(target).__name__}.")
+        raise TypeError(f"target must be a TubeMember, a GearDesign or a GearDeck; got {type(target).__name__}.")
     if friction is not None:
         check_range(friction=friction, low=0.0, high=2.0)
     period = 2.0 * math.pi / first_mode
@@ -419,6 +420,12 @@ def _run_pushover(
             raise SimulationError(
                 f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): non-finite accelerations."
             )
+        for warning in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC):
+            if data.warning[warning].number:  # MuJoCo has reset the state: what follows would be garbage
+                raise SimulationError(
+                    f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): MuJoCo reports "
+                    "non-finite or huge values and reset the state; run it at a smaller time step."
+                )
 
     with control_callback(controller):
         record(True)
@@ -499,3 +506,7 @@ def gear_failure_deflection(design: GearDesign, *, friction: float = 0.35,
     curve = pushover(design, design.height, member="gear", friction=friction, unload=False,
                      stop_at_failure=True, settings=settings)
     return curve.failure_deflection
+
+
+# the single-member drop lives in its own module; it is a member analysis, called from here
+from mjgear.member_drop import MemberDropResult, member_drop  # noqa: E402,F401

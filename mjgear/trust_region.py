@@ -422,10 +422,9 @@ def round_design(problem: Problem, x: FloatArray) -> FloatArray:
     grid values break a geometry constraint the design met (tread × height = 1 m² rounds
     up to 1.00001), variables are rounded the other way, one at a time, while that
     restores it."""
-    from mjgear.design import PARAMETER_TABLE
 
     x = np.asarray(x, float)
-    steps = np.array([_grid(PARAMETER_TABLE[n].unit, v) for n, v in zip(problem.variables, x)])
+    steps = np.array([_grid(problem.variable_unit(n), v) for n, v in zip(problem.variables, x)])
     nearest = np.clip(np.round(x / steps) * steps, problem.lower, problem.upper)
     if not problem.geometry_constraints:
         return _clean(nearest)

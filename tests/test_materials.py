@@ -71,6 +71,7 @@ def test_stress_is_capped_at_ultimate_beyond_failure(al7075):
     np.testing.assert_allclose(al7075.stress(strain), [572e6, 572e6, 572e6, -572e6], rtol=1e-12)
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.materials.MaterialCurveWarning")  # n alone, on purpose
 def test_given_exponent_sets_the_failure_strain():
     m = Material.ramberg_osgood(
         "x", youngs_modulus=70e9, poisson_ratio=0.3, density=2800, yield_stress=400e6, ultimate_stress=480e6, ramberg_osgood_n=15.0
@@ -153,6 +154,7 @@ def test_inverse_property_any_ramberg_osgood_material(failure_strain, ratio, str
 RO = dict(youngs_modulus=70e9, poisson_ratio=0.3, density=2800.0, yield_stress=400e6, ultimate_stress=480e6)
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.materials.MaterialCurveWarning")  # n alone, on purpose
 def test_exponent_through_the_failure_point():
     # n = ln(ε_pu/0.002)/ln(Ftu/Fty), ε_pu = ε_f − Ftu/E (MIL-HDBK-5H one-point estimate);
     # the law then passes through (ε_f, Ftu). Closed form and Newton inverse: 1e-12.
@@ -165,6 +167,7 @@ def test_exponent_through_the_failure_point():
     assert (default.name, default.basis, default.source) == ("y", "", "")
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.materials.MaterialCurveWarning")  # n alone, on purpose
 def test_a_low_exponent_sets_the_failure_strain():
     # n = 1.5 (inside the law's (1, 1000]): ε_f = Ftu/E + 0.002 (Ftu/Fty)^n, closed form.
     m = Material.ramberg_osgood("x", **RO, ramberg_osgood_n=1.5)
@@ -329,3 +332,35 @@ def test_upper_bounds_are_inclusive(name, change, message):
     Material(**{**BASE, **change})
     with pytest.raises(ValueError, match=exactly(message)):
         Material(**{**BASE, **change, name: float(np.nextafter(change[name], np.inf))})
+
+
+# --------------------------------------------------------------------------- past the ultimate strain
+def test_a_law_given_by_n_alone_says_where_its_curve_ends_and_can_be_continued():
+    from mjgear.materials import MaterialCurveWarning
+    from mjgear.section import TubeSection, moment_curvature
+
+    lib = get_material("Al7075-T6")
+    props = dict(youngs_modulus=lib.youngs_modulus, poisson_ratio=0.33, density=2810.0,
+                 yield_stress=lib.yield_stress, ultimate_stress=lib.ultimate_stress)
+    # n = 10: the law reaches Ftu at ε_u = Ftu/E + 0.002 (Ftu/Fty)^10 = 1.53 %
+    with pytest.warns(MaterialCurveWarning, match=r"ends at ε_u = 0\.01529, where the law reaches Ftu, and the hinge "
+                                                   r"moment is held beyond it\. Give failure_strain"):
+        alone = Material.ramberg_osgood("n-alone", ramberg_osgood_n=10.0, **props)
+    capped = Material.ramberg_osgood("cap", ramberg_osgood_n=10.0, failure_strain=0.03, **props)
+    continued = Material.ramberg_osgood("continue", ramberg_osgood_n=10.0, failure_strain=0.03,
+                                        stress_beyond_ultimate="continue", **props)
+    assert float(capped.stress(0.03)) == lib.ultimate_stress
+    # continued: the law itself, ε(σ) = σ/E + 0.002 (σ/Fty)^n at σ(3 %)
+    sigma = float(continued.stress(0.03))
+    assert sigma > lib.ultimate_stress
+    assert sigma / lib.youngs_modulus + 0.002 * (sigma / lib.yield_stress) ** 10 == pytest.approx(0.03, rel=1e-12)
+    section = TubeSection.from_wall(0.0762, 0.00635)
+    kappa = 0.03 / section.outer_radius
+    m_flat, m_cap, m_cont = (float(moment_curvature(section, m).moment_at(kappa)) for m in (alone, capped, continued))
+    # held past ε_u the moment is flat; continued (capped) it keeps rising, towards but below
+    # the fully plastic moment at Ftu, Ftu (D³ − d³)/6; continued along the law, higher still
+    plastic_moment = lib.ultimate_stress * (0.0762**3 - (0.0762 - 2 * 0.00635) ** 3) / 6.0
+    assert m_flat < m_cap < plastic_moment < m_cont
+    assert m_cap / m_flat - 1.0 > 0.05  # 9.4 % at 3 % strain for this law
+    with pytest.raises(ValueError, match=r"stress_beyond_ultimate must be one of 'cap', 'continue'; got 'extend'"):
+        Material.ramberg_osgood("x", ramberg_osgood_n=10.0, failure_strain=0.03, stress_beyond_ultimate="extend", **props)

@@ -96,7 +96,7 @@ def test_bad_pushover_input(al7075):
         pushover(member, -0.1)
     with pytest.raises(ValueError, match="member must be one of 'forward', 'rear', 'gear'; got 'nose'"):
         pushover(GearDesign(), 0.1, member="nose")
-    with pytest.raises(TypeError, match="target must be a TubeMember or a GearDesign"):
+    with pytest.raises(TypeError, match="target must be a TubeMember, a GearDesign or a GearDeck"):
         pushover("gear", 0.1)
 
 

@@ -143,3 +143,66 @@ def test_stop_strain_ends_the_loading_at_that_strain():
                      settings=SETTINGS, stop_strain=0.01, unload=False)
     assert curve.max_strain[-1] >= 0.01 > curve.max_strain[-3]  # stopped at the first record past it
     assert curve.displacement[-1] < 0.05  # well before the stroke's end
+
+
+# ======================================================================= the workaround it replaces
+
+
+def _reference_half_axis():
+    from mjgear.axis import cross_member_axis
+    from mjgear.design import GearDesign
+
+    d = GearDesign.reference()
+    path, _ = cross_member_axis(prefix="fwd", center_half_length=d.fwd_center_half_length,
+                                bend_radius=d.fwd_bend_radius, lower_bend_radius=d.fwd_lower_bend_radius,
+                                tread=d.tread, height=d.height)
+    return path
+
+
+@pytest.mark.slow
+def test_the_folded_zigzag_workaround_and_the_half_model_with_a_roller_agree():
+    """The reference forward half member (centre to skid, 74.8 × 63.5 mm, elastic–plastic), its
+    attachment at b = 0.4 m a roller (driven down, x and rotation free), its centre a symmetry
+    plane. Before supports, the only way to model it was the old standalone pushover (start
+    clamped and driven) with the centre span folded into a zigzag of vertical legs at the
+    attachment: of the same length and section, the legs carry the same constant moment
+    (the vertical load runs along them; frictionless ground: no horizontal one), so the
+    attachment turns by M b / EI as on the real span. With 15 legs the two give the same
+    curve within 0.5 % past the loading's start-up (measured 0.31 %, the folds' small sway
+    shrinking as 1/legs) and the same initial stiffness (measured 0.20 %)."""
+    path = _reference_half_axis()
+    D, d, b, stroke, legs = 0.0748, 0.0635, 0.4, 0.25, 15
+    settings = ModelSettings(bend_flexibility=False, element_length=0.08)
+    member = TubeMember.from_points(path.points, D, d, MATERIAL, features=(b,) + tuple(path.corners))
+    half = pushover(member, stroke, friction=0.0, supports=[Support(0.0, fixed="x rot")], drive_arc_length=b,
+                    settings=settings, unload=False, speed=0.5)
+    outer = path.points[path.arc_length >= b - 1e-12]
+    attachment = [np.interp(b, path.arc_length, path.points[:, k]) for k in range(2)]
+    if np.hypot(*(outer[0] - attachment)) > 1e-12:
+        outer = np.vstack([attachment, outer])
+    top = attachment[1] + b / legs
+    zigzag = [[attachment[0], top if k % 2 == 0 else attachment[1]] for k in range(legs)]  # top, bottom, ...
+    points = np.vstack([zigzag, outer])
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    folded = TubeMember.from_points(points, D, d, MATERIAL, features=tuple(s[1:legs + 1]))
+    old = pushover(folded, stroke, friction=0.0, support="clamped", settings=settings, unload=False, speed=0.5)
+    x = np.linspace(0.15, 0.98, 60) * stroke
+    ratio = np.interp(x, old.displacement, old.force) / np.interp(x, half.displacement, half.force)
+    assert np.abs(ratio - 1.0).max() < 0.005
+    assert old.initial_stiffness == pytest.approx(half.initial_stiffness, rel=0.005)
+    assert half.max_strain.max() > 2.0 * MATERIAL.yield_strain  # the comparison runs well into the plastic range
+
+
+def test_a_diverging_pushover_raises_instead_of_returning_garbage(monkeypatch):
+    """Without the step rule for jointed supports (SUPPORT_STEP_ELEMENT_LENGTH) the half member
+    on a symmetry-plane support diverges at 5 cm elements; MuJoCo then resets the state, and
+    the pushover must say so rather than return the forces it recorded after."""
+    import mjgear.mjcf
+    from mjgear.errors import SimulationError
+
+    path = _reference_half_axis()
+    member = TubeMember.from_points(path.points, 0.0748, 0.0635, MATERIAL, features=(0.4,) + tuple(path.corners))
+    monkeypatch.setattr(mjgear.mjcf, "SUPPORT_STEP_ELEMENT_LENGTH", 0.01)
+    with pytest.raises(SimulationError, match="pushover diverged at t = .* MuJoCo reports non-finite or huge values"):
+        pushover(member, 0.1, friction=0.0, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4,
+                 settings=ModelSettings(bend_flexibility=False, element_length=0.05), unload=False, plastic=False)
