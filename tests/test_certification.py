@@ -179,17 +179,24 @@ def test_sliding_landings_load_the_ground_by_the_rules_ratio(case, axis, ratio):
 
 @pytest.fixture(scope="module")
 def certified(tmp_path_factory):
-    """``mjgear certify`` of the prototype at one weight, with a two-attitude sweep (20 s)."""
+    """``mjgear certify`` of the prototype at one weight, with a two-attitude sweep (20 s).
+
+    The prototype is given as its gear deck (``mjgear deck``): the same model bit for bit
+    (tests/test_deck.py), so these checks also show that certification takes a deck."""
     directory = tmp_path_factory.mktemp("certify")
+    deck = directory / "prototype-deck.toml"
+    assert main(["deck", "-o", str(deck)], out=io.StringIO()) == 0
     out = io.StringIO()
-    status = main(["certify", "--weights", "2700,2700", "--attitudes", "0:0,0:5", "-o", str(directory)], out=out)
-    return status, out.getvalue(), directory
+    status = main(["certify", str(deck), "--weights", "2700,2700", "--attitudes", "0:0,0:5", "-o", str(directory / "report")],
+                  out=out)
+    return status, out.getvalue(), directory / "report"
 
 
 @pytest.mark.slow
 def test_certify_runs_every_case_and_says_which_fail(certified):
     status, text, directory = certified
     data = json.loads((directory / "certification.json").read_text())
+    assert data["design"]["kind"] == "gear-deck" and data["design"]["name"] == "prototype-2700kg"
     titles = [c["title"] for c in data["cases"]]
     assert titles == ["limit drop, level", "limit drop, roll 5°", "level landing", "reserve energy, level",
                       "reserve energy, roll 5°", "level landing with drag", "side load, inward on the left skid",

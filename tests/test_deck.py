@@ -133,6 +133,11 @@ def test_the_example_deck_is_a_gear_no_design_describes():
     assert geometry.attachments == {"fwd": "pinned_axially_free", "rear": "pinned"}
     model = gear_model(deck).compile()
     assert model.jnt_stiffness[model.joint("fwd_L_axial").id] == 0.0  # free to slide along the span
+    # the rear member's central pin turns about the member plane's normal (x), unless clamped
+    assert tuple(model.jnt_axis[model.joint("rear_attach").id]) == (1.0, 0.0, 0.0)
+    clamped = dataclasses.replace(deck, rear=dataclasses.replace(deck.rear, attachment="clamped"))
+    names = {gear_model(clamped).compile().joint(j).name for j in range(model.njnt - 1)}
+    assert "rear_attach" not in names and "fwd_L_attach" in names
 
 
 # ======================================================================= attachments

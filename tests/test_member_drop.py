@@ -9,9 +9,10 @@ Checks against solutions built independently of the drop's time loop:
   +0.11 %: the member's own 5 kg, 0.25 % of the mass, and its vibration ride on top), and it
   springs back to no residual deflection (within 0.5 mm of 171 mm);
 - a plastic drop leaves the residual deflection of the same member pushed quasi-statically
-  to the drop's largest deflection and unloaded, within 1 % (measured 0.09 %: the hinge law
+  to the drop's largest deflection and unloaded, within 1 % (measured 0.13 %: the hinge law
   has no rate effect, so only the plastic state at the deepest point counts);
-- the energy booked step by step balances the input within 0.5 % (measured 0.05 %).
+- the energy booked step by step balances the input within 0.5 % (elastic; measured 0.05 %)
+  and 0.2 % (plastic, 5 % damping; measured 0.06 %).
 """
 
 from __future__ import annotations
@@ -65,12 +66,15 @@ def test_an_elastic_member_drop_is_the_sdof_of_its_own_pushover():
 
 @pytest.mark.slow
 def test_a_plastic_member_drop_leaves_the_static_residual_deflection():
-    result = member_drop(HALF_MEMBER, MASS, 1.0, LIFT, supports=SYMMETRY, mass_arc_length=0.0, friction=0.0)
+    # 5 % structural damping: the damping takes 0.57 % of the input, so that a term lost from
+    # the ledger (which closes to 0.06 % here) shows against the 0.2 % bar
+    result = member_drop(HALF_MEMBER, MASS, 1.0, LIFT, supports=SYMMETRY, mass_arc_length=0.0, friction=0.0,
+                         damping_ratio=0.05)
     static = pushover(HALF_MEMBER, result.max_deflection, friction=0.0, supports=SYMMETRY, drive_arc_length=0.0,
                       unload=True)
     assert result.residual_deflection > 0.3 * result.max_deflection  # well into the plastic range
     assert result.residual_deflection == pytest.approx(static.residual_deflection, rel=0.01)
-    assert result.energy_error < 5e-3
+    assert result.energy_error < 2e-3
     e = result.energy
     # the impact's kinetic energy went mostly into plastic work
     assert e["plastic"][-1] > 0.5 * e["input"][0]

@@ -193,16 +193,23 @@ def test_the_folded_zigzag_workaround_and_the_half_model_with_a_roller_agree():
     assert half.max_strain.max() > 2.0 * MATERIAL.yield_strain  # the comparison runs well into the plastic range
 
 
-def test_a_diverging_pushover_raises_instead_of_returning_garbage(monkeypatch):
-    """Without the step rule for jointed supports (SUPPORT_STEP_ELEMENT_LENGTH) the half member
-    on a symmetry-plane support diverges at 5 cm elements; MuJoCo then resets the state, and
-    the pushover must say so rather than return the forces it recorded after."""
+@pytest.mark.slow
+def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raises(monkeypatch):
+    """The half member on a symmetry-plane support (its z joint welded to the member), driven
+    at its attachment, at 5 cm elements: with the step rule for jointed supports
+    (SUPPORT_STEP_ELEMENT_LENGTH) it runs and matches the run at 8 cm within 1 % (the O(l²)
+    lumping; measured 0.1 %); without it, it diverges, MuJoCo resets the state, and the
+    pushover must say so rather than return the forces recorded after."""
     import mjgear.mjcf
     from mjgear.errors import SimulationError
 
     path = _reference_half_axis()
     member = TubeMember.from_points(path.points, 0.0748, 0.0635, MATERIAL, features=(0.4,) + tuple(path.corners))
+    kwargs = dict(friction=0.0, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4, unload=False,
+                  plastic=False, speed=0.5)
+    fine = pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.05), **kwargs)
+    coarse = pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.08), **kwargs)
+    assert fine.force.max() == pytest.approx(coarse.force.max(), rel=0.01)
     monkeypatch.setattr(mjgear.mjcf, "SUPPORT_STEP_ELEMENT_LENGTH", 0.01)
     with pytest.raises(SimulationError, match="pushover diverged at t = .* MuJoCo reports non-finite or huge values"):
-        pushover(member, 0.1, friction=0.0, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4,
-                 settings=ModelSettings(bend_flexibility=False, element_length=0.05), unload=False, plastic=False)
+        pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.05), **kwargs)
