@@ -589,7 +589,10 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
               f"{result.nfev_cached} from the archive; {result.nit} iterations; {result.wall_time:.0f} s\n\n")
     rows = [("design variable", "initial", "best", "unit")]
     for name, a, b in zip(problem.variables, result.initial.x, result.x):
-        (ta, unit), (tb, _) = _display(name, a), _display(name, b)
+        if problem.on_deck:  # a deck's named parameter, in the deck's own units
+            (ta, tb), unit = (f"{a:.6g}", f"{b:.6g}"), "deck"
+        else:
+            (ta, unit), (tb, _) = _display(name, a), _display(name, b)
         rows.append((name, ta, tb, unit))
     _table(rows, out)
     names = [problem.objective] + [c.metric for c in problem.metric_constraints if c.metric != problem.objective]
@@ -605,7 +608,7 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
 
         a = evaluate_expression(c.expression, problem.design(result.initial.x))
         b = evaluate_expression(c.expression, result.design)
-        unit = "m²" if c.expression.replace(" ", "") == "tread*height" else "SI"
+        unit = "deck" if problem.on_deck else "m²" if c.expression.replace(" ", "") == "tread*height" else "SI"
         rows.append((c.expression, f"{a:.4g}", f"{b:.4g}", unit, _constraint_label(c)))
     out.write("\n")
     _table(rows, out)
@@ -614,7 +617,8 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
         from mjgear.units import display_unit
 
         factor, unit = display_unit(problem.objective)
-        out.write(f"\nbest design as written to best_design.toml (lengths to 0.01 mm, angles to 0.001°), "
+        rounding = "6 significant digits" if problem.on_deck else "lengths to 0.01 mm, angles to 0.001°"
+        out.write(f"\nbest design as written to best_design.toml ({rounding}), "
                   f"re-verified by {v.replicates} drops (two jittered by 1e-9): {problem.objective} "
                   f"{v.objective_mean * factor:.4f} {unit}, spread {v.objective_spread * factor:.2g} {unit}; "
                   f"{'every constraint met' if v.feasible else 'NOT feasible'}\n")

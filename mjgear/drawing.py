@@ -56,25 +56,31 @@ def _label(axis, point, text: str, *, dx: float = 30.0, dy: float = 30.0, fontsi
                   arrowprops=dict(arrowstyle="-", color=color, lw=0.5), ha="left" if dx >= 0 else "right")
 
 
+_LABELS: dict[str, tuple[str, str]] = {
+    # dimension: (a design's parameter, a deck's key)
+    "tread": ("tread", "tread (members' ends)"),
+    "height": ("height", "fwd.axis centre height"),
+    "fwd_span": ("fwd_attachment_half_span", "fwd.attachment.at"),
+    "damper_span": ("damper_half_span", "dampers.at"),
+    "damper_length": ("damper_length", "dampers.length"),
+    "belly": ("belly_offset", "fuselage.belly.offset"),
+    "skid_length": ("skid_length", "skids.length"),
+    "skid_x": ("skid_x", "skids.x"),
+    "fwd_x": ("fwd_x", "fwd.x"),
+    "rear_x": ("rear_x", "rear.x"),
+    "cg_x": ("cg_x", "fuselage.cg_x"),
+    "cg_height": ("cg_height", "fuselage.cg_height"),
+    "belly_half_length": ("belly_half_length", "fuselage.belly.half_length"),
+    "skid_diameter": ("skid_outer_diameter", "skids.outer_diameter"),
+    "fwd_incl": ("fwd_inclination", "fwd.inclination"),
+    "rear_incl": ("rear_inclination", "rear.inclination"),
+}
+
+
 def _names(gear: GearDesign | GearDeck) -> dict[str, str]:
     """The label of each dimension: the parameter names of a design, the deck keys of a deck."""
-    if isinstance(gear, GearDesign):
-        return {
-            "tread": "tread", "height": "height", "fwd_span": "fwd_attachment_half_span",
-            "damper_span": "damper_half_span", "damper_length": "damper_length", "belly": "belly_offset",
-            "skid_length": "skid_length", "skid_x": "skid_x", "fwd_x": "fwd_x", "rear_x": "rear_x",
-            "cg_x": "cg_x", "cg_height": "cg_height", "belly_half_length": "belly_half_length",
-            "sleeve": "rear_sleeve_length / 2", "skid_diameter": "skid_outer_diameter",
-            "fwd_incl": "fwd_inclination", "rear_incl": "rear_inclination",
-        }
-    return {
-        "tread": "tread (members' ends)", "height": "fwd.axis centre height", "fwd_span": "fwd.attachment.at",
-        "damper_span": "dampers.at", "damper_length": "dampers.length", "belly": "fuselage.belly.offset",
-        "skid_length": "skids.length", "skid_x": "skids.x", "fwd_x": "fwd.x", "rear_x": "rear.x",
-        "cg_x": "fuselage.cg_x", "cg_height": "fuselage.cg_height", "belly_half_length": "fuselage.belly.half_length",
-        "sleeve": "sleeves", "skid_diameter": "skids.outer_diameter",
-        "fwd_incl": "fwd.inclination", "rear_incl": "rear.inclination",
-    }
+    column = 0 if isinstance(gear, GearDesign) else 1
+    return {key: labels[column] for key, labels in _LABELS.items()}
 
 
 def _front_view(axis, gear, geometry, names: dict[str, str]) -> None:

@@ -18,6 +18,7 @@ What must hold:
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import math
 import re
@@ -269,3 +270,11 @@ def test_an_optimization_varies_the_decks_named_parameters(tmp_path):
         path.write_text(dict_to_toml(data), encoding="utf-8")
         problem_from_dict({"start": str(path), "variables": {"names": ["fwd_wall_diameter"]}})
     assert math.isfinite(result.fun)
+    # the command line shows a deck's parameters as they are, in the deck's units
+    problem_file = tmp_path / "problem.toml"
+    problem_file.write_text(f'start = "{EXAMPLE}"\nmodel = "analytic"\nformulation = "n_min"\n'
+                            '[variables]\nnames = ["height"]\n[optimizer]\nmax_drops = 6\n', encoding="utf-8")
+    out = io.StringIO()
+    assert main(["optimize", str(problem_file), "-o", str(tmp_path / "cli"), "--workers", "1"], out=out) == 0
+    row = next(line for line in out.getvalue().splitlines() if line.startswith("height"))
+    assert row.split()[1] == "470" and row.split()[-1] == "deck"  # 470 mm as written, not 470,000
