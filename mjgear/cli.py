@@ -349,7 +349,8 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
         ("efficiency", f"{m.efficiency:.3f}", "-", ""),
         ("margin of safety δ_U/δ0 − 1", margin, "-",
          margin_note or f"δ_U {failure_deflection * MM_PER_M:.0f} mm (pushover)"),
-        ("max damper force", f"{m.max_damper_force / 1e3:.2f}", "kN", ""),
+        ("max damper force", f"{m.max_damper_force / 1e3:.2f}", "kN", "")
+        if getattr(design, "has_dampers", True) else ("max damper force", "n/a", "kN", "the gear has no dampers"),
         ("peak skid penetration", f"{m.peak_penetration * 1e3:.2f}", "mm", ""),
         ("energy error", f"{100 * m.energy_error:.2f}", "%", ""),
         ("wall time", f"{result.history.wall_time:.1f}", "s", f"{result.history.n_steps} steps"),

@@ -282,11 +282,9 @@ class GearDeck:
     def from_vector(self, names: Sequence[str], x: npt.ArrayLike) -> GearDeck:
         """This deck with named parameters set to ``x`` [deck units], re-read and re-validated."""
         self._check_parameter_names(names)
-        if self.source is None:
-            raise ValueError(f"deck {self.name!r} was not read from a file: it has no named parameters to vary.")
         values = dict(self.parameters)
         values.update({n: float(v) for n, v in zip(names, np.asarray(x, dtype=float))})
-        return GearDeck.from_dict(self.source, source=f"deck {self.name!r}", parameters=values)
+        return GearDeck.from_dict(self.to_dict(), source=f"deck {self.name!r}", parameters=values)
 
     def replace_parameters(self, **values: float) -> GearDeck:
         """This deck with some named parameters changed [deck units]."""
@@ -305,6 +303,7 @@ class GearDeck:
         if self.source is None:
             return _deck_data(self)
         data = json.loads(json.dumps(self.source))
+        data["name"] = self.name
         # the fuselage as it is now (a certification replaces the mass, CG and inertias)
         factor = LENGTH_UNITS[data["unit"]]
         fuselage = data["fuselage"]
@@ -323,6 +322,10 @@ class GearDeck:
                 parameters[name] = value
         if parameters:
             data["parameters"] = parameters
+        # a deck changed in code (dataclasses.replace of a member, the skids, the dampers) is
+        # no longer what its source says: then its plain data in SI, without the expressions
+        if not _same_deck(GearDeck.from_dict(data, source=f"deck {self.name!r}"), self):
+            return _deck_data(self)
         return data
 
     def to_toml(self, path: str | Path | None = None, *, notes: str = "") -> str:
@@ -344,8 +347,17 @@ def _deck_data(deck: GearDeck) -> dict[str, Any]:
     from mjgear.library import material_names
 
     def material(m: Material) -> str:
-        if m.name not in material_names():
-            materials[m.name] = {k: v for k, v in m.to_dict().items() if k not in ("schema_version", "name")}
+        from mjgear.library import get_material
+
+        if m.name in material_names() and get_material(m.name) == m:
+            return m.name
+        if m.is_tabulated:  # the table defines E, Fty, Ftu and the failure strain itself
+            keys = ("table_strain", "table_stress", "poisson_ratio", "density", "basis", "source")
+        else:
+            keys = ("youngs_modulus", "poisson_ratio", "density", "yield_stress", "ultimate_stress",
+                    "ramberg_osgood_n", "failure_strain", "stress_beyond_ultimate", "basis", "source")
+        data = m.to_dict()
+        materials[m.name] = {k: data[k] for k in keys if k in data}
         return m.name
 
     def member(m: MemberDeck) -> dict[str, Any]:
@@ -388,6 +400,21 @@ def _deck_data(deck: GearDeck) -> dict[str, Any]:
     return data
 
 
+def _same_deck(a: GearDeck, b: GearDeck) -> bool:
+    """Whether two decks describe the same gear (every field but the source), to rounding."""
+    def same(x: Any, y: Any) -> bool:
+        if isinstance(x, MemberDeck) and isinstance(y, MemberDeck):
+            return all(same(getattr(x, f.name), getattr(y, f.name)) for f in dataclasses.fields(MemberDeck))
+        if isinstance(x, float) and isinstance(y, float):
+            return math.isclose(x, y, rel_tol=1e-12, abs_tol=1e-12)
+        if isinstance(x, (tuple, list)) and isinstance(y, (tuple, list)):
+            return len(x) == len(y) and all(same(p, q) for p, q in zip(x, y))
+        return x == y
+
+    return all(same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(GearDeck)
+               if f.name not in ("source", "parameters", "parameter_bounds"))
+
+
 def is_deck_data(data: Mapping[str, Any]) -> bool:
     """Whether parsed TOML is a gear deck (``kind = "gear-deck"``) rather than a design file."""
     return data.get("kind") == DECK_KIND
@@ -426,9 +453,8 @@ class _DeckReader:
             raise ValueError(f"{source}: schema_version must be {SCHEMA_VERSION}; got {version!r}.")
         self.length_factor = LENGTH_UNITS[self._choice("unit", LENGTH_UNITS, data)]
         self.angle_factor = ANGLE_UNITS[self._choice("angle_unit", ANGLE_UNITS, data)]
-        self.stress_factor = STRESS_UNITS[data["stress_unit"]] if "stress_unit" in data else None
-        if "stress_unit" in data:
-            self._choice("stress_unit", STRESS_UNITS, data)
+        self.stress_factor = STRESS_UNITS[self._choice("stress_unit", STRESS_UNITS, data)] \
+            if "stress_unit" in data else None
         self.parameters, self.bounds = self._parameters(parameters)
 
     @staticmethod
@@ -470,6 +496,9 @@ class _DeckReader:
                     high = self._number(entry["high"], f"parameters.{name}.high", {})
                     if not low < high:
                         raise ValueError(f"{self.source}: parameters.{name}: low = {low:g} must be below high = {high:g}.")
+                    if not low <= value <= high:
+                        raise ValueError(f"{self.source}: parameters.{name} = {value:g} lies outside its own range "
+                                         f"[{low:g}, {high:g}].")
                     bounds[name] = (low, high)
             else:
                 value = self._number(entry, f"parameters.{name}", {})
@@ -645,6 +674,7 @@ class _DeckReader:
                               for k, v in enumerate(self._required(entry, "table_stress", where))]
                     clash = sorted(set(entry) & {"youngs_modulus", "yield_stress", "ultimate_stress", "ramberg_osgood_n",
                                                  "failure_strain"})
+                    clash += ["stress_beyond_ultimate"] if "stress_beyond_ultimate" in entry else []
                     if clash:
                         raise ValueError(f"{where}: a tabulated curve defines {', '.join(clash)} itself; remove them.")
                     material = Material.from_table(
@@ -696,6 +726,13 @@ class _DeckReader:
         path = member.path()
         half = float(path.arc_length[-1])
         end_height = float(path.points[-1, 1])
+        low_point = int(np.argmin(path.points[:, 1]))
+        if path.points[low_point, 1] < -END_TOLERANCE:
+            raise ValueError(f"{self.source}: {role}.axis dips {-path.points[low_point, 1] * 1e3:.1f} mm below the skid "
+                             f"axis at s = {path.arc_length[low_point] * 1e3:.0f} mm: a member must stay above its skid.")
+        if path.points[:, 0].min() < -1e-9:
+            raise ValueError(f"{self.source}: {role}.axis crosses the plane of symmetry (outboard < 0): the half member "
+                             "runs from the centre outboard to its skid.")
         if abs(end_height) > END_TOLERANCE:
             raise ValueError(
                 f"{self.source}: {role}.axis ends {end_height * 1e3:+.2f} mm from the skid axis (z = 0); a member must end "
@@ -719,7 +756,13 @@ class _DeckReader:
         attachment = self._table("attachment", role, table, allowed=("kind", "at"))
         kind = self._choice("kind", ATTACHMENT_KINDS, attachment, f"{role}.attachment")
         if role == "fwd":
-            at = self.length(attachment, "at", "fwd.attachment", low=0.0, high=half, low_inclusive=False, extra=along)
+            # on the centre span, before the first bend: the attachment slides along the span
+            first = member.pieces[0]
+            span = first[1] if first[0] == "straight" else 0.0
+            if span <= 0.0:
+                raise ValueError(f"{self.source}: fwd.axis starts with a bend: the forward attachments need a straight "
+                                 "centre span to slide along.")
+            at = self.length(attachment, "at", "fwd.attachment", low=0.0, high=span, low_inclusive=False, extra=along)
         else:
             at = self.length(attachment, "at", "rear.attachment", low=0.0, high=0.0)
             if kind == "pinned_axially_free":
@@ -828,6 +871,7 @@ class _DeckReader:
         if abs(pts[0, 0]) > 1e-9:
             raise ValueError(f"{self.source}: {where}.points[0] must be the member's centre, at outboard 0; got "
                              f"{pts[0, 0] / self.length_factor:.6g}.")
+        self._check(float(pts[0, 1]), f"{where}.points[0][1]", 0.0, 5.0, "m", low_inclusive=False)
         segments = np.diff(pts, axis=0)
         lengths = np.linalg.norm(segments, axis=1)
         if np.any(lengths <= 0.0):

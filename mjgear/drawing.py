@@ -71,7 +71,8 @@ _LABELS: dict[str, tuple[str, str]] = {
     "cg_x": ("cg_x", "fuselage.cg_x"),
     "cg_height": ("cg_height", "fuselage.cg_height"),
     "belly_half_length": ("belly_half_length", "fuselage.belly.half_length"),
-    "skid_diameter": ("skid_outer_diameter", "skids.outer_diameter"),
+    "skid_diameter": ("skid_outer_diameter × skid_inner_diameter", "skids.outer_diameter × inner_diameter"),
+    "sleeve": ("rear_sleeve_length / 2, rear_sleeve_thickness", "sleeves"),
     "fwd_incl": ("fwd_inclination", "fwd.inclination"),
     "rear_incl": ("rear_inclination", "rear.inclination"),
 }
@@ -107,7 +108,7 @@ def _front_view(axis, gear, geometry, names: dict[str, str]) -> None:
                 point = member.point_at(s)[1:] * mm * np.array([-1.0, 1.0])  # drawn on the right half
                 text = f"{role}_diameter_{k + 1} Ø{d * mm:.1f}" if design_like else f"Ø{d * mm:.1f} at s = {s * mm:.0f}"
                 axis.plot(*point, "o", ms=3, color=_COLOURS[role])
-                _label(axis, point, text, dx=90.0, dy=-60.0 - 30.0 * k, color=_COLOURS[role])
+                _label(axis, point, text, dx=-50.0 - 15.0 * k, dy=-70.0 - 32.0 * k, color=_COLOURS[role])
     fwd = geometry.members["fwd_L"]
     rear = geometry.members["rear_L"]
     z_skid = float(geometry.members["skid_L"].points[0, 2]) * mm
@@ -147,9 +148,13 @@ def _front_view(axis, gear, geometry, names: dict[str, str]) -> None:
             for sign in (1.0, -1.0):
                 axis.plot(sign * yz[:, 0], yz[:, 1], color=_COLOURS[role], lw=6.0, alpha=0.3,
                           label=f"{role} sleeve {t * mm:.1f} mm" if sign > 0 and k == 0 else None)
+            text = f"{names['sleeve']}: {b * mm:.0f}, {t * mm:.1f}" if isinstance(gear, GearDesign) else \
+                f"{role} sleeve s = {a * mm:.0f}–{b * mm:.0f}, {t * mm:.1f} thick"
+            _label(axis, (-yz[-1, 0], yz[-1, 1]), text, dx=-40.0, dy=120.0 + 35.0 * (role == "fwd"),
+                   color=_COLOURS[role])
     belly = float(geometry.belly_points[0, 2]) * mm
     axis.axhline(belly, color="#888888", lw=0.8, ls=":")
-    axis.text(-y_end, belly + 12.0, f"belly ({names['belly']})", fontsize=6.5, color="#666666")
+    axis.text(y_end, belly + 12.0, f"belly ({names['belly']})", fontsize=6.5, color="#666666", ha="right")
     axis.set_ylim(-200.0, None)
     axis.set_title("front view (looking aft), mm", fontsize=9)
     axis.set_aspect("equal")

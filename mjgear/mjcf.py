@@ -633,12 +633,13 @@ def gear_model(
                 # alone it could not bend without stretching (its chord shortens), so the
                 # welded span would lock and carry spurious axial forces. The tube's axial
                 # compliance over the half span b is lumped here: a slide along the span
-                # with stiffness E A / b (the two halves in series give E A / 2b).
+                # with stiffness 1 / ∫₀ᵇ ds / (E A(s)) (E A / b for a uniform span; the two
+                # halves in series give half that), the sleeves and tapers in A(s).
                 # An axially free attachment lets the span slide: no axial stiffness.
-                section = disc.member.section_at(s_root)
-                k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else \
-                    disc.member.material.youngs_modulus * section.area / s_root
-                mass_half_span = disc.member.material.density * section.area * s_root
+                areas, ds = _span_areas(disc.member, s_root)
+                compliance = float(np.sum(ds / areas)) / disc.member.material.youngs_modulus
+                k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else 1.0 / compliance
+                mass_half_span = disc.member.material.density * float(np.sum(areas * ds))
                 axial = '{indent}' + (
                     f'<joint name="fwd_{side}_axial" type="slide" axis="{_v(disc.member.tangent_at(s_root)[0])}" '
                     f'stiffness="{k_axial:.6g}" damping="{beta * k_axial:.6g}" armature="{mass_half_span:.6g}"/>'
@@ -801,6 +802,18 @@ move as one rigid body, and splitting the segment's mass and inertia (same centr
 leaves that body exact. A carrier of its own light mass (0.1 of the segment) let the weld
 open by 1.7e-4 rad, five times the full model's centre weld, and moved the deflections by
 0.6 %."""
+
+
+SPAN_QUADRATURE = 200
+"""Midpoint samples of the centre span for its axial stiffness and mass."""
+
+
+def _span_areas(member: TubeMember, length: float) -> tuple[FloatArray, FloatArray]:
+    """Cross-section areas (tube and sleeves) at the midpoints of SPAN_QUADRATURE equal
+    pieces of [0, ``length``] along ``member`` [m²], and the pieces' lengths [m]."""
+    edges = np.linspace(0.0, length, SPAN_QUADRATURE + 1)
+    middles = 0.5 * (edges[1:] + edges[:-1])
+    return np.array([member.section_at(float(s)).area for s in middles]), np.diff(edges)
 
 
 def _share_first_body(disc: MemberDiscretization, share: float) -> MemberDiscretization:

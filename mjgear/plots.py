@@ -192,22 +192,9 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     axis.legend(fontsize=8)
     paths.append(_save(figure, directory / "deflection.png"))
 
-    figure, axis = plt.subplots(figsize=(8, 4.2))
     forces = -h.damper_force * KN_PER_N
-    if forces.shape[1] == 2 and np.array_equal(forces[:, 0], forces[:, 1]):
-        axis.plot(t, forces[:, 0], color="C0", label="left = right damper (symmetric drop)")
-    else:  # the right one dashed over the left one, so that neither hides the other
-        for k, style in zip(range(forces.shape[1]), (dict(color="C0", lw=2.2), dict(color="C1", lw=1.2, ls="--"))):
-            axis.plot(t, forces[:, k], label=("left", "right")[k] + " damper", **style)
-    cutoff = result.design.damper_cutoff_force * KN_PER_N
-    for sign in (1.0, -1.0):
-        axis.axhline(sign * cutoff, color="C3", ls=":", label=f"cut-off ±{cutoff:.1f} kN" if sign > 0 else None)
-    axis.set_xlabel("time [ms]")
-    axis.set_ylabel("damper force (compression +) [kN]")
-    axis.set_title(title)
-    axis.grid(True, alpha=0.3)
-    axis.legend()
-    paths.append(_save(figure, directory / "dampers.png"))
+    if forces.shape[1] > 0:  # a gear deck may have no dampers
+        paths.append(_plot_dampers(t, forces, result.design.damper_cutoff_force * KN_PER_N, title, directory))
 
     figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     peak = int(np.argmax(np.where(impact, force, -np.inf)))
@@ -256,6 +243,24 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
 # --------------------------------------------------------------------------- gear drawings
 STRAIN_COLORMAP = "inferno"
 
+
+
+def _plot_dampers(t: np.ndarray, forces: np.ndarray, cutoff: float, title: str, directory: Path) -> Path:
+    """dampers.png: the damper forces [kN] against time [ms], with the cut-off ±``cutoff`` [kN]."""
+    figure, axis = plt.subplots(figsize=(8, 4.2))
+    if forces.shape[1] == 2 and np.array_equal(forces[:, 0], forces[:, 1]):
+        axis.plot(t, forces[:, 0], color="C0", label="left = right damper (symmetric drop)")
+    else:  # the right one dashed over the left one, so that neither hides the other
+        for k, style in zip(range(forces.shape[1]), (dict(color="C0", lw=2.2), dict(color="C1", lw=1.2, ls="--"))):
+            axis.plot(t, forces[:, k], label=("left", "right")[k] + " damper", **style)
+    for sign in (1.0, -1.0):
+        axis.axhline(sign * cutoff, color="C3", ls=":", label=f"cut-off ±{cutoff:.1f} kN" if sign > 0 else None)
+    axis.set_xlabel("time [ms]")
+    axis.set_ylabel("damper force (compression +) [kN]")
+    axis.set_title(title)
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    return _save(figure, directory / "dampers.png")
 
 def strain_rgba(strain: np.ndarray, max_strain: float) -> np.ndarray:
     """RGBA colours [0, 1] of strains [-] on the strain colour map, 0 to ``max_strain``."""
@@ -484,7 +489,7 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
     failure = _failure_strain(certification)
     if np.isfinite(failure):
         right.axvline(failure * MICROSTRAIN_PER_STRAIN, color="k", ls="--",
-                      label=f"{certification.design.material} failure strain")
+                      label=f"{_failure_material(certification)} failure strain")
         right.legend(loc="lower right", fontsize=8)
     right.set_xlabel("worst strain, hinges and element edges [µε]")
     left.set_yticks(y, labels, fontsize=8)
@@ -544,8 +549,18 @@ def member_label(member: str) -> str:
     return member_title(member)
 
 
-def _failure_strain(certification) -> float:
-    """The forward cross tube's material failure strain [-] (the strain plots' line)."""
+def _cross_member_materials(certification) -> list:
     from mjgear.geometry import gear_geometry
 
-    return float(gear_geometry(certification.design).members["fwd_L"].material.failure_strain)
+    members = gear_geometry(certification.design).members
+    return [members["fwd_L"].material, members["rear_L"].material]
+
+
+def _failure_strain(certification) -> float:
+    """The smaller of the cross tubes' material failure strains [-] (the strain plots' line)."""
+    return float(min(m.failure_strain for m in _cross_member_materials(certification)))
+
+
+def _failure_material(certification) -> str:
+    """The name of the cross-tube material with the smaller failure strain."""
+    return min(_cross_member_materials(certification), key=lambda m: m.failure_strain).name

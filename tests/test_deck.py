@@ -26,6 +26,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from mjgear.cli import main
 from mjgear.deck import GearDeck, dict_to_toml, load_gear
@@ -137,7 +138,8 @@ def test_the_example_deck_is_a_gear_no_design_describes():
     # the rear member's central pin turns about the member plane's normal (x), unless clamped
     assert tuple(model.jnt_axis[model.joint("rear_attach").id]) == (1.0, 0.0, 0.0)
     clamped = dataclasses.replace(deck, rear=dataclasses.replace(deck.rear, attachment="clamped"))
-    names = {gear_model(clamped).compile().joint(j).name for j in range(model.njnt - 1)}
+    clamped_model = gear_model(clamped).compile()
+    names = {clamped_model.joint(j).name for j in range(clamped_model.njnt)}
     assert "rear_attach" not in names and "fwd_L_attach" in names
 
 
@@ -153,9 +155,14 @@ def test_the_attachments_match_the_member_on_explicit_supports():
         whole = pushover(gear, stroke, member="forward", friction=0.35, unload=False, speed=0.4)
         half_member = gear_geometry(gear).members["fwd_L"]
         supports = [Support(0.0, fixed="x rot")]  # the symmetry plane; the attachment a roller
-        if kind == "pinned":  # held along the span through the tube's own axial stiffness E A / b
-            area = half_member.section_at(b).area
-            supports.append(Support(b, fixed="x", stiffness=half_member.material.youngs_modulus * area / b))
+        if kind == "pinned":
+            # held along the span through the tube's own axial stiffness, the centre span's
+            # pieces in series: 1 / ∫₀ᵇ ds / (E A(s)), A with the sleeve over 330–470 mm
+            compliance, _ = quad(lambda s: 1.0 / half_member.section_at(s).area, 0.0, b, points=[0.33], limit=200)
+            k_axial = half_member.material.youngs_modulus / compliance
+            model = gear_model(gear).compile()
+            assert model.jnt_stiffness[model.joint("fwd_L_axial").id] == pytest.approx(k_axial, rel=1e-3)
+            supports.append(Support(b, fixed="x", stiffness=k_axial))
         half = pushover(half_member, stroke, friction=0.35, supports=supports, drive_arc_length=b, unload=False,
                         speed=0.4)
         x = np.linspace(0.15, 0.98, 40) * stroke  # past the start-up ramp
@@ -224,6 +231,14 @@ def _broken(path: str, value) -> dict:
     ("materials.Al7075-T73.yield_stress", None, r"missing materials\.Al7075-T73\.yield_stress"),
     ("kind", "gear", r'kind must be "gear-deck"'),
     ("fwd.colour", "blue", r"fwd has unknown keys \['colour'\]"),
+    ("stress_unit", "psi", r"deck\.toml: stress_unit must be one of 'Pa', 'MPa', 'ksi'; got 'psi'"),
+    ("parameters.height", {"value": 900.0, "low": 380.0, "high": 560.0},
+     r"parameters\.height = 900 lies outside its own range \[380, 560\]"),
+    ("fwd.attachment.at", 1000.0, r"fwd\.attachment\.at must be in \(0, 0\.633\d*\] m; got 1"),  # on the leg
+    ("fwd.axis.points", [[0, -100.0], [700.0, -100.0], ["tread/2", 0]], r"fwd\.axis\.points\[0\]\[1\] must be in "
+                                                                        r"\(0, 5\] m; got -0\.1"),
+    ("fwd.axis", {"points": [[0, "height"], [700.0, "height"], [900.0, -200.0], ["tread/2", 0]],
+                  "bend_radii": [100.0, 50.0]}, r"fwd\.axis dips 1\d\d\.\d mm below the skid axis"),
 ])
 def test_a_bad_deck_is_refused_naming_the_member_and_the_key(path, value, message):
     with pytest.raises((ValueError, TypeError), match=message):
@@ -238,6 +253,35 @@ def test_a_deck_written_back_reads_the_same():
     assert again.height == pytest.approx(0.5 + 0.0, abs=1e-12)  # 500 mm, the parameter changed
     text = dict_to_toml({"a": {"b c": 1.0}})
     assert tomllib.loads(text) == {"a": {"b c": 1.0}}  # keys that are not bare are quoted
+
+
+def test_a_deck_changed_in_code_writes_what_it_is():
+    deck = load_gear(EXAMPLE)
+    # a member changed: its source no longer says what it is, so it is written in SI
+    changed = dataclasses.replace(deck, fwd=dataclasses.replace(deck.fwd, attachment="pinned"), name="changed")
+    data = changed.to_dict()
+    assert data["name"] == "changed" and data["fwd"]["attachment"]["kind"] == "pinned" and data["unit"] == "m"
+    assert data != deck.to_dict()  # so its evaluations are not taken from the original's archive entries
+    assert_same_model(gear_model(GearDeck.from_dict(data)).xml, gear_model(changed).xml)
+    # the fuselage changed (as a certification does): still the deck in its units, with its parameters
+    heavier = dataclasses.replace(deck, mass=3000.0, cg_x=0.05)
+    assert heavier.to_dict()["unit"] == "mm" and heavier.to_dict()["fuselage"]["mass"] == 3000.0
+    moved = heavier.replace_parameters(height=500.0)
+    assert moved.mass == 3000.0 and moved.cg_x == pytest.approx(0.05) and moved.height == pytest.approx(0.5)
+    # a tabulated material (test data) is written as its table and read back the same
+    from mjgear.materials import Material
+
+    table = Material.from_table("coupon", [0.0, 0.006, 0.02, 0.08], [0.0, 426e6, 480e6, 505e6],
+                                poisson_ratio=0.33, density=2810.0)
+    tabulated = dataclasses.replace(deck, rear=dataclasses.replace(deck.rear, material=table))
+    again = GearDeck.from_dict(tabulated.to_dict())
+    assert again.rear.material == table
+    assert_same_model(gear_model(again).xml, gear_model(tabulated).xml)
+    data = _example_data()
+    data["materials"]["coupon"] = {"table_strain": [0.0, 0.006, 0.02], "table_stress": [0.0, 426.0, 480.0],
+                                   "poisson_ratio": 0.33, "density": 2810.0, "stress_beyond_ultimate": "continue"}
+    with pytest.raises(ValueError, match=r"a tabulated curve defines stress_beyond_ultimate itself"):
+        GearDeck.from_dict(data)
 
 
 # ======================================================================= optimization

@@ -8,11 +8,12 @@ Checks against solutions built independently of the drop's time loop:
   solution M ẍ = (1 − L) M g − F(x) within 1 %, the issue's bar (measured +0.43 %, +0.43 %,
   +0.11 %: the member's own 5 kg, 0.25 % of the mass, and its vibration ride on top), and it
   springs back to no residual deflection (within 0.5 mm of 171 mm);
-- a plastic drop leaves the residual deflection of the same member pushed quasi-statically
-  to the drop's largest deflection and unloaded, within 1 % (measured 0.13 %: the hinge law
-  has no rate effect, so only the plastic state at the deepest point counts);
+- a plastic drop on friction leaves the residual deflection of the same member pushed
+  quasi-statically to the drop's largest deflection and unloaded, within 1 % (measured
+  0.14 %: the hinge law has no rate effect, so only the plastic state at the deepest point
+  counts); an elastic one on friction springs back (within 0.5 mm; measured 0.14 mm);
 - the energy booked step by step balances the input within 0.5 % (elastic; measured 0.05 %)
-  and 0.2 % (plastic, 5 % damping; measured 0.06 %).
+  and 0.2 % (plastic, friction, 5 % damping; measured 0.07 %).
 """
 
 from __future__ import annotations
@@ -61,24 +62,38 @@ def test_an_elastic_member_drop_is_the_sdof_of_its_own_pushover():
     assert result.time_of_peak == pytest.approx(t_peak, rel=0.01)
     assert abs(result.residual_deflection) < 5e-4
     assert result.energy_error < 5e-3
-    assert result.energy["plastic"][-1] == 0.0
+    # the record holds the whole impact: the elastic member throws the mass back off the ground
+    assert result.ground_force[-1] < 0.01 * result.peak_ground_force
+    assert result.deflection[-1] < 0.2 * result.max_deflection
 
 
 @pytest.mark.slow
 def test_a_plastic_member_drop_leaves_the_static_residual_deflection():
-    # 5 % structural damping: the damping takes 0.57 % of the input, so that a term lost from
-    # the ledger (which closes to 0.06 % here) shows against the 0.2 % bar
-    result = member_drop(HALF_MEMBER, MASS, 1.0, LIFT, supports=SYMMETRY, mass_arc_length=0.0, friction=0.0,
+    # on friction 0.35 (the far end slides out, then is held) and at 5 % structural damping:
+    # the damping takes 0.48 % of the input and the ground 16 %, so that a term lost from the
+    # ledger (which closes to 0.07 % here) shows against the 0.2 % bar
+    result = member_drop(HALF_MEMBER, MASS, 1.0, LIFT, supports=SYMMETRY, mass_arc_length=0.0, friction=0.35,
                          damping_ratio=0.05)
-    static = pushover(HALF_MEMBER, result.max_deflection, friction=0.0, supports=SYMMETRY, drive_arc_length=0.0,
+    static = pushover(HALF_MEMBER, result.max_deflection, friction=0.35, supports=SYMMETRY, drive_arc_length=0.0,
                       unload=True)
+    assert result.settled
     assert result.residual_deflection > 0.3 * result.max_deflection  # well into the plastic range
     assert result.residual_deflection == pytest.approx(static.residual_deflection, rel=0.01)
     assert result.energy_error < 2e-3
     e = result.energy
-    # the impact's kinetic energy went mostly into plastic work
-    assert e["plastic"][-1] > 0.5 * e["input"][0]
-    assert result.time[np.argmax(result.ground_force)] == result.time_of_peak
+    assert e["plastic"][-1] > 0.4 * e["input"].max()  # the impact's energy went mostly into plastic work
+
+
+@pytest.mark.slow
+def test_an_elastic_member_on_friction_springs_back_once_unloaded():
+    # the far end slides out under load and, with friction, must slide back as the load comes
+    # off: the residual is read only once the member has settled (a fixed 50 ms hold read
+    # 23 mm here, a review's find); measured −0.14 mm of 143 mm
+    result = member_drop(HALF_MEMBER, MASS, 0.45, LIFT, supports=SYMMETRY, mass_arc_length=0.0, friction=0.35,
+                         plastic=False)
+    assert result.settled
+    assert abs(result.residual_deflection) < 5e-4
+    assert result.energy_error < 5e-3
 
 
 def test_a_member_drop_refuses_what_is_not_a_drop():
@@ -90,3 +105,7 @@ def test_a_member_drop_refuses_what_is_not_a_drop():
         member_drop(HALF_MEMBER, 0.0, 1.0, supports=SYMMETRY)
     with pytest.raises(ValueError, match=r"sink_speed must be in \(0"):
         member_drop(HALF_MEMBER, MASS, -1.0, supports=SYMMETRY)
+    with pytest.raises(ValueError, match=r"no support holds rot: the member would turn freely"):
+        member_drop(HALF_MEMBER, MASS, 1.0, supports=())
+    with pytest.raises(ValueError, match=r"mass_arc_length must be in \[0, 1\.26054\) m; got 1\.26054\. The far end"):
+        member_drop(HALF_MEMBER, MASS, 1.0, supports=SYMMETRY, mass_arc_length=HALF_MEMBER.length)
