@@ -106,7 +106,9 @@ def _front_view(axis, gear, geometry, names: dict[str, str]) -> None:
         if role == "fwd":
             for k, (s, d) in enumerate(zip(member.diameter_arc_length, member.diameter_values)):
                 point = member.point_at(s)[1:] * mm * np.array([-1.0, 1.0])  # drawn on the right half
-                text = f"{role}_diameter_{k + 1} Ø{d * mm:.1f}" if design_like else f"Ø{d * mm:.1f} at s = {s * mm:.0f}"
+                fraction = ("0", "1/3", "2/3", "1")[k] if k < 4 else "?"
+                text = f"{role}_diameter_{k + 1} (s/S = {fraction}) Ø{d * mm:.1f}" if design_like else \
+                    f"Ø{d * mm:.1f} at s = {s * mm:.0f}"
                 axis.plot(*point, "o", ms=3, color=_COLOURS[role])
                 _label(axis, point, text, dx=-50.0 - 15.0 * k, dy=-70.0 - 32.0 * k, color=_COLOURS[role])
     fwd = geometry.members["fwd_L"]
