@@ -804,14 +804,35 @@ open by 1.7e-4 rad, five times the full model's centre weld, and moved the defle
 0.6 %."""
 
 
+def _with_axial_compliance(member: TubeMember, supports: Sequence) -> list:
+    """``supports`` with the member's own axial stiffness between two that hold x rigidly.
+
+    The lumped chain is rigid along its axis: between two points held in x it cannot lengthen,
+    so it would lock as it bends and carry spurious membrane tension (a fixed–fixed beam of
+    2.5 cm elements read 12 % stiff at 0.5 mm). The later support of each such pair holds x
+    through the tube between them, 1 / ∫ ds / (E A(s)), as the gear's forward span does.
+    """
+    from mjgear.supports import Support
+
+    rigid_x = sorted((s for s in supports if "x" in s.dofs and s.stiffness_of("x") is None), key=lambda s: s.arc_length)
+    replaced = {}
+    for previous, support in zip(rigid_x, rigid_x[1:]):
+        areas, ds = _span_areas(member, support.arc_length, previous.arc_length)
+        k_axial = member.material.youngs_modulus / float(np.sum(ds / areas))
+        stiffness = {d: support.stiffness_of(d) for d in support.dofs if support.stiffness_of(d) is not None}
+        stiffness["x"] = k_axial
+        replaced[id(support)] = Support(support.arc_length, fixed=support.fixed, stiffness=stiffness)
+    return [replaced.get(id(s), s) for s in supports]
+
+
 SPAN_QUADRATURE = 200
 """Midpoint samples of the centre span for its axial stiffness and mass."""
 
 
-def _span_areas(member: TubeMember, length: float) -> tuple[FloatArray, FloatArray]:
+def _span_areas(member: TubeMember, length: float, start: float = 0.0) -> tuple[FloatArray, FloatArray]:
     """Cross-section areas (tube and sleeves) at the midpoints of SPAN_QUADRATURE equal
-    pieces of [0, ``length``] along ``member`` [m²], and the pieces' lengths [m]."""
-    edges = np.linspace(0.0, length, SPAN_QUADRATURE + 1)
+    pieces of [``start``, ``length``] along ``member`` [m²], and the pieces' lengths [m]."""
+    edges = np.linspace(start, length, SPAN_QUADRATURE + 1)
     middles = 0.5 * (edges[1:] + edges[:-1])
     return np.array([member.section_at(float(s)).area for s in middles]), np.diff(edges)
 
@@ -1020,6 +1041,12 @@ least MuJoCo keeps stable) it sinks 10⁴ times less, and the ground is a rigid 
 SUPPORT_MASS = 0.2
 """Mass of a support's body [kg]: the joints of its free or elastic dofs need one (the
 pushover is quasi-static; it adds to the member point's inertia only)."""
+WELDED_SUPPORT_STEP_ELEMENT_LENGTH = 0.05
+"""Any support welded or connected to the member (not at the drive point): at elements
+shorter than this [m] the step is cut by (element_length / this)². At 2.5 cm elements and the
+1e-4 s step a simply supported beam read 2.8 % soft and a fixed–fixed one 2.9 %; at 5e-5 s
+both are within 0.002 % of their 5 cm values' convergence (the soft constraints of light
+segments; the step does not change the 5 cm results: 0.211 % at 1e-4, 5e-5 and 2.5e-5 s)."""
 SUPPORT_STEP_ELEMENT_LENGTH = 0.08
 """A support body with joints (free or elastic dofs) welded to the member: at elements
 shorter than this [m] the step is cut by (element_length / this)². Measured on the reference
@@ -1081,11 +1108,16 @@ def member_support_model(
                          "drive moves: hold x or rot there, or drive another point.")
     features = tuple(sorted(set(member.features) | set(positions) | {float(drive_arc_length)}))
     member = dataclasses.replace(member, features=features)
+    supports = _with_axial_compliance(member, supports)
+    at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
     disc = discretize(member, settings)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
     jointed = [s for s in supports if s not in at_drive and (set(("x", "z")) - set(s.dofs) or s.stiffness)]
+    welded = [s for s in supports if s not in at_drive]
     if jointed and settings.element_length < SUPPORT_STEP_ELEMENT_LENGTH:
         max_timestep *= (settings.element_length / SUPPORT_STEP_ELEMENT_LENGTH) ** 2
+    elif welded and settings.element_length < WELDED_SUPPORT_STEP_ELEMENT_LENGTH:
+        max_timestep *= (settings.element_length / WELDED_SUPPORT_STEP_ELEMENT_LENGTH) ** 2
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
     normal = member.plane_normal / np.linalg.norm(member.plane_normal)

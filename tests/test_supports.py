@@ -2,11 +2,12 @@
 supports=[Support(...)], drive_arc_length=...)`` against beam theory.
 
 Elastic straight tubes (76.2 × 63.5 mm, 7075-T6, EI = 3.72e5 N·m², L = 1 m) at 5 cm
-elements, where the lumped hinges are within 0.4 % of beam theory for every case here
-(measured: simply supported +0.21 %, propped cantilever +0.19 %, fixed–fixed +0.01 %,
-half beam +0.38 %; at the default 11 cm elements 0–3.3 %, the lumped model's O(l²)
-error). Bars: 0.5 % on stiffnesses, as the issue asks of the half-beam comparison; 1 % on
-moments, rotations and the spring (one more quantity read off the same records).
+elements, where the lumped hinges are within 1 % of beam theory for every case here
+(measured: simply supported +0.21 %, propped cantilever +0.19 %, fixed–fixed +0.90 %,
+half beam +0.38 %; at 2.5 cm +0.06 %, +0.04 %, +0.22 %: the lumped model's O(l²) error).
+Bars: 0.5 % on stiffnesses, as the issue asks of the half-beam comparison, 1 % for the
+fixed–fixed beam (its O(l²) error at 5 cm); 1 % on moments, rotations and the spring (one
+more quantity read off the same records).
 """
 
 from __future__ import annotations
@@ -106,13 +107,35 @@ def test_a_simply_supported_beam_matches_beam_theory():
 
 
 @pytest.mark.slow
+def test_at_short_elements_a_welded_support_converges_to_beam_theory():
+    """At 2.5 cm elements the simply supported beam is within 0.2 % of 48 EI/L³ (measured
+    +0.06 %, the O(l²) lumping error a quarter of 5 cm's): its step is cut for the support's
+    connect to the light end segment (WELDED_SUPPORT_STEP_ELEMENT_LENGTH); at the 1e-4 s step
+    it read 6.8 % soft at this speed, 0.005 m/s (at 0.01 m/s it did not show: the error comes
+    and goes with the loading's pace, so the test loads as slowly as a default pushover)."""
+    settings = ModelSettings(bend_flexibility=False, element_length=0.025)
+    curve = pushover(BEAM, 0.002, friction=0.0, supports=[Support(0.0, "x z")], drive_arc_length=0.5, plastic=False,
+                     settings=settings, unload=False, speed=0.005)
+    assert curve.initial_stiffness == pytest.approx(48.0 * EI / L**3, rel=0.002)
+
+
+@pytest.mark.slow
 def test_a_propped_cantilever_and_a_fixed_fixed_beam_match_beam_theory():
     """Central load: propped cantilever (clamped at s = 0, the far end on the ground)
-    k = 768 EI/(7 L³); fixed at both ends k = 192 EI/L³."""
+    k = 768 EI/(7 L³); fixed at both ends k = 192 EI/L³.
+
+    The fixed–fixed beam is held in x at both ends: between them the member has its own axial
+    stiffness (the lumped chain alone is rigid along its axis and locked as it bent, a
+    stiffening of 1.6 % at 0.5 mm here and 12 % at 2.5 cm elements). So its curve is straight:
+    the secant at full stroke within 0.3 % of the tangent (measured 0.04 %). Its lumping
+    error is the O(l²) of the hinges: +0.90 % at 5 cm, +0.22 % at 2.5 cm (measured, 4.1 times
+    less), hence its 1 % bar at 5 cm; the propped cantilever's is +0.19 %, bar 0.5 %."""
     propped = _elastic(BEAM, 0.001, [Support(0.0, "x z rot")], 0.5)
     assert propped.initial_stiffness == pytest.approx(768.0 * EI / (7.0 * L**3), rel=0.005)
     fixed = _elastic(BEAM, 0.0005, [Support(0.0, "x z rot"), Support(L, "x z rot")], 0.5)
-    assert fixed.initial_stiffness == pytest.approx(192.0 * EI / L**3, rel=0.005)
+    assert fixed.initial_stiffness == pytest.approx(192.0 * EI / L**3, rel=0.01)
+    last = int(np.flatnonzero(fixed.loading)[-1])
+    assert fixed.force[last] / fixed.displacement[last] == pytest.approx(fixed.initial_stiffness, rel=0.003)
 
 
 @pytest.mark.slow
