@@ -247,8 +247,8 @@ MUTANTS = (
            ("tests/test_certification.py",)),
     # issue #15: decks, the member drop, supports at short elements, curves past ε_u
     Mutant("an axially free attachment keeps its axial stiffness", "mjgear/mjcf.py",
-           '                k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else \\',
-           "                k_axial = 0.0 if False else \\",
+           '                k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else 1.0 / compliance',
+           "                k_axial = 0.0 if False else 1.0 / compliance",
            ("tests/test_deck.py",)),
     Mutant("the rear attachment always pinned", "mjgear/mjcf.py",
            '                    pinned = geometry.attachments["rear"] == "pinned" and not symmetric',
