@@ -193,10 +193,6 @@ class GearDeck:
         """The forward member's attachment (:data:`ATTACHMENT_KINDS`)."""
         return self.fwd.attachment
 
-    def materials(self) -> dict[str, Material]:
-        """Every material of the gear by member role (``fwd``, ``rear``, ``skid``)."""
-        return {"fwd": self.fwd.material, "rear": self.rear.material, "skid": self.skid_material_properties}
-
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_design(cls, design: GearDesign) -> GearDeck:
@@ -266,14 +262,6 @@ class GearDeck:
         return cls.from_dict(read_toml(path), source=str(path))
 
     # ------------------------------------------------------------------ optimization over named values
-    @staticmethod
-    def parameter_unit(name: str) -> str:
-        """The unit a named parameter's value is in: the deck's own (not SI), "" here."""
-        return ""
-
-    def parameter_names(self) -> list[str]:
-        return list(self.parameters)
-
     def to_vector(self, names: Sequence[str]) -> FloatArray:
         """The named parameters' values [deck units]."""
         self._check_parameter_names(names)
