@@ -501,10 +501,7 @@ class _DeckReader:
     def _number(self, value: Any, where: str, names: Mapping[str, float]) -> float:
         if isinstance(value, str):
             known = ", ".join(names) or "(none: add a [parameters] table)"
-            try:
-                return evaluate(value, names, where=f"{self.source}: {where}", known=known)
-            except ValueError:
-                raise
+            return evaluate(value, names, where=f"{self.source}: {where}", known=known)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise TypeError(f"{self.source}: {where} must be a number or an expression; got {value!r}.")
         if not math.isfinite(float(value)):
