@@ -58,7 +58,7 @@ STRESS_UNITS: dict[str, float] = {"Pa": 1.0, "MPa": 1.0e6, "ksi": 6.894757293168
 ATTACHMENT_KINDS: tuple[str, ...] = ("clamped", "pinned", "pinned_axially_free")
 """How a cross member is held by the fuselage: clamped (no rotation), pinned (free to rotate
 about the member plane's normal; the forward member also slides along its span against the
-tube's own axial stiffness E A / b over the half span b), or pinned and axially free (the
+tube's own axial stiffness over the half span b, 1 / ∫₀ᵇ ds / (E A)), or pinned and axially free (the
 forward member slides along its span freely: its centre span can shorten without membrane
 tension)."""
 END_TOLERANCE = 0.5e-3
@@ -270,9 +270,13 @@ class GearDeck:
     def from_vector(self, names: Sequence[str], x: npt.ArrayLike) -> GearDeck:
         """This deck with named parameters set to ``x`` [deck units], re-read and re-validated."""
         self._check_parameter_names(names)
+        data = self.to_dict()
+        if self.parameters and "parameters" not in data:
+            raise ValueError(f"deck {self.name!r} was changed in code (a member, the skids or the dampers): its named "
+                             "parameters no longer describe it. Write it (to_toml) and give it parameters again.")
         values = dict(self.parameters)
         values.update({n: float(v) for n, v in zip(names, np.asarray(x, dtype=float))})
-        return GearDeck.from_dict(self.to_dict(), source=f"deck {self.name!r}", parameters=values)
+        return GearDeck.from_dict(data, source=f"deck {self.name!r}", parameters=values)
 
     def replace_parameters(self, **values: float) -> GearDeck:
         """This deck with some named parameters changed [deck units]."""
@@ -295,12 +299,19 @@ class GearDeck:
         # the fuselage as it is now (a certification replaces the mass, CG and inertias)
         factor = LENGTH_UNITS[data["unit"]]
         fuselage = data["fuselage"]
-        fuselage.update(mass=self.mass, inertia=[self.inertia_xx, self.inertia_yy, self.inertia_zz])
+        # (a value the source gives, as a number or an expression, is kept where it still holds)
+        def changed(written: Any, value: float, scale: float = 1.0) -> bool:
+            return not math.isclose(value, _DeckReader.length_of(written, data, self.parameters) * scale,
+                                    rel_tol=1e-12, abs_tol=1e-12)
+
+        if changed(fuselage["mass"], self.mass):
+            fuselage["mass"] = self.mass
+        inertia = [self.inertia_xx, self.inertia_yy, self.inertia_zz]
+        fuselage["inertia"] = [value if changed(written, value) else written
+                               for written, value in zip(fuselage["inertia"], inertia)]
         for key in ("cg_x", "cg_height"):
-            value = getattr(self, key)
-            if not math.isclose(value, _DeckReader.length_of(fuselage[key], data, self.parameters) * factor,
-                                rel_tol=1e-12, abs_tol=1e-12):
-                fuselage[key] = value / factor
+            if changed(fuselage[key], getattr(self, key), factor):
+                fuselage[key] = getattr(self, key) / factor
         parameters = data.get("parameters", {})
         for name, value in self.parameters.items():
             entry = parameters.get(name)
@@ -496,6 +507,9 @@ class _DeckReader:
                 raise ValueError(f"{self.source}: unknown parameter {name!r}; the deck's parameters are "
                                  f"{', '.join(values) or '(none)'}.")
             values[name] = check_range(**{f"parameters.{name}": value})
+            if name in bounds and not bounds[name][0] <= values[name] <= bounds[name][1]:
+                raise ValueError(f"{self.source}: parameters.{name} = {values[name]:g} lies outside its own range "
+                                 f"[{bounds[name][0]:g}, {bounds[name][1]:g}].")
         return values, bounds
 
     def _number(self, value: Any, where: str, names: Mapping[str, float]) -> float:

@@ -20,6 +20,7 @@ to the largest input.
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -178,6 +179,9 @@ def member_drop(
     with control_callback(run.controller):
         run.impact()
         residual, settled = run.unload()
+    if not settled:
+        warnings.warn(f"member drop: the member had not settled {UNLOAD_MAX_HOLD:g} s after its load came off; its "
+                      "residual deflection is the last one, still moving (result.settled is False).", stacklevel=2)
     wall = time.perf_counter() - start
     table = np.array(run.rows)
     t, d, f = table[:, 0], table[:, 1], table[:, 2]

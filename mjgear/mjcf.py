@@ -807,16 +807,28 @@ open by 1.7e-4 rad, five times the full model's centre weld, and moved the defle
 def _with_axial_compliance(member: TubeMember, supports: Sequence) -> list:
     """``supports`` with the member's own axial stiffness between two that hold x rigidly.
 
-    The lumped chain is rigid along its axis: between two points held in x it cannot lengthen,
-    so it would lock as it bends and carry spurious membrane tension (a fixed–fixed beam of
-    2.5 cm elements read 12 % stiff at 0.5 mm). The later support of each such pair holds x
-    through the tube between them, 1 / ∫ ds / (E A(s)), as the gear's forward span does.
+    The lumped chain is rigid along its axis: on a straight span along x between two points
+    held in x it cannot lengthen, so it would lock as it bends and carry spurious membrane
+    tension (a fixed–fixed beam of 2.5 cm elements read 12 % stiff at 0.5 mm). The later
+    support of each such pair holds x through the tube between them, 1 / ∫ ds / (E A(s)), as
+    the gear's forward span does. A curved or inclined span between them does not lock (its
+    bending changes the chord) and is left as it is. With three or more such supports in
+    line, each later spring runs to the world, not to the support before it: the middle
+    spans' membrane forces are then approximate.
     """
     from mjgear.supports import Support
 
+    normal = member.plane_normal / np.linalg.norm(member.plane_normal)
+    horizontal = np.cross(normal, np.array([0.0, 0.0, 1.0]))
+    if np.linalg.norm(horizontal) < 1e-9:
+        return list(supports)
+    horizontal /= np.linalg.norm(horizontal)
     rigid_x = sorted((s for s in supports if "x" in s.dofs and s.stiffness_of("x") is None), key=lambda s: s.arc_length)
     replaced = {}
     for previous, support in zip(rigid_x, rigid_x[1:]):
+        tangents = member.tangent_at(np.linspace(previous.arc_length, support.arc_length, 64))
+        if np.any(np.abs(tangents @ horizontal) < 1.0 - 1e-9):
+            continue  # not a straight span along x: it does not lock
         areas, ds = _span_areas(member, support.arc_length, previous.arc_length)
         k_axial = member.material.youngs_modulus / float(np.sum(ds / areas))
         stiffness = {d: support.stiffness_of(d) for d in support.dofs if support.stiffness_of(d) is not None}

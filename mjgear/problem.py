@@ -500,6 +500,10 @@ def _deck_problem(data: dict[str, Any], deck: GearDeck, source: str) -> Problem:
                              f"({name} = {{ value = ..., low = ..., high = ... }}).")
         if not low < high:
             raise ValueError(f"variables.bounds.{name} must satisfy low < high; got [{low:g}, {high:g}].")
+        own = deck.parameter_bounds.get(name)
+        if own is not None and not own[0] <= low < high <= own[1]:
+            raise ValueError(f"variables.bounds.{name} must lie within the deck's own range [{own[0]:g}, {own[1]:g}] "
+                             f"(its parameters.{name}); got [{low:g}, {high:g}]: widen the deck's range to search beyond it.")
         bounds[name] = (low, high)
     for name in given:
         if name not in names:

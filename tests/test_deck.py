@@ -277,11 +277,28 @@ def test_a_deck_changed_in_code_writes_what_it_is():
     again = GearDeck.from_dict(tabulated.to_dict())
     assert again.rear.material == table
     assert_same_model(gear_model(again).xml, gear_model(tabulated).xml)
+    # ... but its named parameters no longer describe it: varying them is refused
+    with pytest.raises(ValueError, match=r"was changed in code .* its named parameters no longer describe it"):
+        changed.replace_parameters(height=500.0)
     data = _example_data()
     data["materials"]["coupon"] = {"table_strain": [0.0, 0.006, 0.02], "table_stress": [0.0, 426.0, 480.0],
                                    "poisson_ratio": 0.33, "density": 2810.0, "stress_beyond_ultimate": "continue"}
     with pytest.raises(ValueError, match=r"a tabulated curve defines stress_beyond_ultimate itself"):
         GearDeck.from_dict(data)
+
+
+def test_named_parameters_stay_in_their_range_and_drive_every_value():
+    deck = load_gear(EXAMPLE)
+    with pytest.raises(ValueError, match=r"parameters\.height = 600 lies outside its own range \[380, 560\]"):
+        deck.replace_parameters(height=600.0)
+    # the fuselage's mass and inertia as expressions follow their parameter (a second read keeps them)
+    data = _example_data()
+    data["parameters"]["m"] = {"value": 2700.0, "low": 2000.0, "high": 3500.0}
+    data["fuselage"]["mass"] = "m"
+    data["fuselage"]["inertia"][0] = "1800 * m / 2700"
+    heavier = GearDeck.from_dict(data).replace_parameters(m=3000.0).replace_parameters(height=500.0)
+    assert heavier.mass == 3000.0 and heavier.inertia_xx == pytest.approx(2000.0)
+    assert heavier.to_dict()["fuselage"]["mass"] == "m"
 
 
 # ======================================================================= optimization
@@ -305,6 +322,9 @@ def test_an_optimization_varies_the_decks_named_parameters(tmp_path):
     best = load_gear(tmp_path / "best_design.toml")
     assert isinstance(best, GearDeck)
     assert best.parameters["tread"] * best.parameters["height"] / 1e6 <= 1.1 + 1e-9
+    with pytest.raises(ValueError, match=r"variables\.bounds\.tread must lie within the deck's own range "
+                                         r"\[2000, 2500\] \(its parameters\.tread\); got \[2520, 2600\]"):
+        problem_from_dict({"start": str(EXAMPLE), "variables": {"names": ["tread"], "bounds": {"tread": [2520, 2600]}}})
     with pytest.raises(ValueError, match=r"variables\.names: 'mass' is not a named parameter of deck"):
         problem_from_dict({"start": str(EXAMPLE), "variables": {"names": ["mass"]}})
     with pytest.raises(ValueError, match=r"variables\.bounds\.fwd_wall_diameter|a deck parameter has no range"):

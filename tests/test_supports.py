@@ -127,9 +127,10 @@ def test_a_propped_cantilever_and_a_fixed_fixed_beam_match_beam_theory():
     The fixed–fixed beam is held in x at both ends: between them the member has its own axial
     stiffness (the lumped chain alone is rigid along its axis and locked as it bent, a
     stiffening of 1.6 % at 0.5 mm here and 12 % at 2.5 cm elements). So its curve is straight:
-    the secant at full stroke within 0.3 % of the tangent (measured 0.04 %). Its lumping
-    error is the O(l²) of the hinges: +0.90 % at 5 cm, +0.22 % at 2.5 cm (measured, 4.1 times
-    less), hence its 1 % bar at 5 cm; the propped cantilever's is +0.19 %, bar 0.5 %."""
+    the secant at full stroke within 0.3 % of the tangent (measured 0.04 %). Its error against
+    theory: +0.90 % at 5 cm and +0.22 % at 2.5 cm at the default steps; at 5 cm it also moves
+    with the step, +0.33 % at 1e-4 s to +0.98 % at 2e-5 s. Hence its 1 % bar at 5 cm. The
+    propped cantilever's is +0.19 %, bar 0.5 %."""
     propped = _elastic(BEAM, 0.001, [Support(0.0, "x z rot")], 0.5)
     assert propped.initial_stiffness == pytest.approx(768.0 * EI / (7.0 * L**3), rel=0.005)
     fixed = _elastic(BEAM, 0.0005, [Support(0.0, "x z rot"), Support(L, "x z rot")], 0.5)
@@ -236,3 +237,21 @@ def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raise
     monkeypatch.setattr(mjgear.mjcf, "SUPPORT_STEP_ELEMENT_LENGTH", 0.01)
     with pytest.raises(SimulationError, match="pushover diverged at t = .* MuJoCo reports non-finite or huge values"):
         pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.05), **kwargs)
+
+
+def test_only_a_straight_span_along_x_between_two_x_supports_gets_the_axial_spring():
+    """The rigid chain locks between two points held in x only where it runs straight along x;
+    an arch between them bends its chord and is left as it is (a spring there read 11 % soft,
+    a review's find)."""
+    from mjgear.mjcf import _with_axial_compliance
+
+    straight = _with_axial_compliance(BEAM, [Support(0.0, "x z rot"), Support(L, "x z rot")])
+    area = math.pi * (D**2 - d**2) / 4.0
+    assert straight[0].stiffness is None
+    assert straight[1].stiffness_of("x") == pytest.approx(MATERIAL.youngs_modulus * area / L, rel=1e-9)
+    assert straight[1].stiffness_of("z") is None and straight[1].stiffness_of("rot") is None
+    path = _reference_half_axis()
+    arch = TubeMember.from_points(path.points, 0.0748, 0.0635, MATERIAL)
+    supports = [Support(0.0, "x rot"), Support(0.8 * arch.length, "x z")]
+    assert _with_axial_compliance(arch, supports) == supports
+
