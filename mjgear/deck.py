@@ -179,20 +179,6 @@ class GearDeck:
         """Skid-to-skid distance (skid axes) [m]: where the members end."""
         return 2.0 * float(self.fwd.path().points[-1, 0])
 
-    @property
-    def fwd_attachment_half_span(self) -> float:
-        return self.fwd.attachment_arc_length
-
-    @property
-    def material(self) -> str:
-        """Name of the forward member's material."""
-        return self.fwd.material.name
-
-    @property
-    def attachment(self) -> str:
-        """The forward member's attachment (:data:`ATTACHMENT_KINDS`)."""
-        return self.fwd.attachment
-
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_design(cls, design: GearDesign) -> GearDeck:
@@ -301,7 +287,7 @@ class GearDeck:
         fuselage = data["fuselage"]
         # (a value the source gives, as a number or an expression, is kept where it still holds)
         def changed(written: Any, value: float, scale: float = 1.0) -> bool:
-            return not math.isclose(value, _DeckReader.length_of(written, data, self.parameters) * scale,
+            return not math.isclose(value, _DeckReader.length_of(written, self.parameters) * scale,
                                     rel_tol=1e-12, abs_tol=1e-12)
 
         if changed(fuselage["mass"], self.mass):
@@ -457,7 +443,7 @@ class _DeckReader:
         self.parameters, self.bounds = self._parameters(parameters)
 
     @staticmethod
-    def length_of(value: Any, data: Mapping[str, Any], parameters: Mapping[str, float]) -> float:
+    def length_of(value: Any, parameters: Mapping[str, float]) -> float:
         """A number or expression of ``data`` in its own units (no checks)."""
         return float(value) if not isinstance(value, str) else evaluate(value, parameters, where="deck")
 

@@ -804,7 +804,7 @@ open by 1.7e-4 rad, five times the full model's centre weld, and moved the defle
 0.6 %."""
 
 
-def _with_axial_compliance(member: TubeMember, supports: Sequence) -> list:
+def _with_axial_compliance(member: TubeMember, supports: Sequence, horizontal: FloatArray) -> list:
     """``supports`` with the member's own axial stiffness between two that hold x rigidly.
 
     The lumped chain is rigid along its axis: on a straight span along x between two points
@@ -818,11 +818,6 @@ def _with_axial_compliance(member: TubeMember, supports: Sequence) -> list:
     """
     from mjgear.supports import Support
 
-    normal = member.plane_normal / np.linalg.norm(member.plane_normal)
-    horizontal = np.cross(normal, np.array([0.0, 0.0, 1.0]))
-    if np.linalg.norm(horizontal) < 1e-9:
-        return list(supports)
-    horizontal /= np.linalg.norm(horizontal)
     rigid_x = sorted((s for s in supports if "x" in s.dofs and s.stiffness_of("x") is None), key=lambda s: s.arc_length)
     replaced = {}
     for previous, support in zip(rigid_x, rigid_x[1:]):
@@ -1120,7 +1115,15 @@ def member_support_model(
                          "drive moves: hold x or rot there, or drive another point.")
     features = tuple(sorted(set(member.features) | set(positions) | {float(drive_arc_length)}))
     member = dataclasses.replace(member, features=features)
-    supports = _with_axial_compliance(member, supports)
+    normal = member.plane_normal / np.linalg.norm(member.plane_normal)
+    start, end = member.points[0], member.points[-1]
+    horizontal = np.cross(normal, np.array([0.0, 0.0, 1.0]))
+    if np.linalg.norm(horizontal) < 1e-9:
+        raise ValueError("the member's plane is horizontal: its in-plane dofs have no vertical.")
+    horizontal /= np.linalg.norm(horizontal)
+    if float((end - start) @ horizontal) < 0.0:
+        horizontal = -horizontal  # x points from the start towards the end
+    supports = _with_axial_compliance(member, supports, horizontal)
     at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
     disc = discretize(member, settings)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
@@ -1132,14 +1135,6 @@ def member_support_model(
         max_timestep *= (settings.element_length / WELDED_SUPPORT_STEP_ELEMENT_LENGTH) ** 2
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
-    normal = member.plane_normal / np.linalg.norm(member.plane_normal)
-    start, end = member.points[0], member.points[-1]
-    horizontal = np.cross(normal, np.array([0.0, 0.0, 1.0]))
-    if np.linalg.norm(horizontal) < 1e-9:
-        raise ValueError("the member's plane is horizontal: its in-plane dofs have no vertical.")
-    horizontal /= np.linalg.norm(horizontal)
-    if float((end - start) @ horizontal) < 0.0:
-        horizontal = -horizontal  # x points from the start towards the end
 
     root = disc.body_index_at(drive_arc_length)
     root_origin = start if root == 0 else disc.hinge_points[root - 1]

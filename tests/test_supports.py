@@ -245,7 +245,7 @@ def test_only_a_straight_span_along_x_between_two_x_supports_gets_the_axial_spri
     a review's find)."""
     from mjgear.mjcf import _with_axial_compliance
 
-    straight = _with_axial_compliance(BEAM, [Support(0.0, "x z rot"), Support(L, "x z rot")])
+    straight = _with_axial_compliance(BEAM, [Support(0.0, "x z rot"), Support(L, "x z rot")], np.array([1.0, 0.0, 0.0]))
     area = math.pi * (D**2 - d**2) / 4.0
     assert straight[0].stiffness is None
     assert straight[1].stiffness_of("x") == pytest.approx(MATERIAL.youngs_modulus * area / L, rel=1e-9)
@@ -253,5 +253,5 @@ def test_only_a_straight_span_along_x_between_two_x_supports_gets_the_axial_spri
     path = _reference_half_axis()
     arch = TubeMember.from_points(path.points, 0.0748, 0.0635, MATERIAL)
     supports = [Support(0.0, "x rot"), Support(0.8 * arch.length, "x z")]
-    assert _with_axial_compliance(arch, supports) == supports
+    assert _with_axial_compliance(arch, supports, np.array([1.0, 0.0, 0.0])) == supports
 
