@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench paper-tasks bench-optimizers lhs venv clean mutants hand-mutants
+.PHONY: run test bench paper-tasks bench-optimizers bench-tr-levers lhs venv clean mutants hand-mutants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -34,6 +34,11 @@ paper-tasks: $(STAMP)
 # the optimizers against each other: 2 tasks x 5 seeds x 4 arms x 160 drops (~45 min on 2 cores)
 bench-optimizers: $(STAMP)
 	$(BIN)/python benchmarks/bench_optimizers.py
+
+# the trust region's levers against the --budget 40 bar of task 1, one change at a time
+# (18 settings x 5 seeds x 40 drops, ~20 min on 2 cores)
+bench-tr-levers: $(STAMP)
+	$(BIN)/python benchmarks/bench_tr_levers.py
 
 # every design of the paper tasks' boxes simulates: 4 x 100 drops (issue #12, ~4 min)
 lhs: $(STAMP)

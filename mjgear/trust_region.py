@@ -58,7 +58,9 @@ MERIT_PENALTY = 10.0
 ACCEPT_RATIO = 0.1
 """A step is taken when the actual merit decrease is at least this share of the predicted."""
 GOOD_RATIO, POOR_RATIO = 0.75, 0.25
-"""ρ above GOOD_RATIO with the step on the edge doubles the radius; below POOR_RATIO halves it."""
+"""ρ above GOOD_RATIO with the step on the edge doubles the radius; below POOR_RATIO shrinks it."""
+SHRINK = 0.5
+"""The factor a poor step (ρ < POOR_RATIO) shrinks the radius by."""
 MAX_RADIUS = 0.5
 """Largest trust-region half-width (unit box)."""
 UNSURE = 2.0
@@ -397,7 +399,7 @@ def trust_region(run: _Run) -> None:
         if ratio >= GOOD_RATIO and on_edge:
             radius = min(2.0 * radius, MAX_RADIUS)
         elif ratio < POOR_RATIO:
-            radius = 0.5 * radius
+            radius = SHRINK * radius
     if models is not None:  # the accuracy of the last models, for the report
         for name, model in zip(run.outputs(), models.outputs):
             run.accuracy[name] = model.loo()
