@@ -4,7 +4,7 @@ Run from the repository root: ``.venv/bin/python benchmarks/bench_tr_levers.py [
 [--budget 40] [--task task1-2025kg-n_min] [--levers baseline,sigma-0,...] [--jobs 2]``.
 
 Issue #13 asks ``mjgear optimize data/problems/task1-2025kg-n_min.toml --budget 40`` for a
-re-verified feasible design within 1 % of the best known load factor (2.383 g, found by the
+re-verified feasible design within 1 % of the best known load factor (2.363 g, found by the
 trust region in 160 drops, ``make bench-optimizers``). This script runs exactly that
 (``mjgear.optimize.optimize`` with ``budget=40``, the start jittered by 1e-9 per seed as
 ``bench_optimizers.py`` does) once with the default method and once per lever, each lever a
@@ -25,7 +25,8 @@ A lever is applied in the worker process by setting a module constant or a setti
 replacing the trust region's surrogate or models class with a subclass; ``LEVERS`` names each
 attribute it touches, and ``tests/test_benchmarks.py`` checks that they still exist.
 
-``--offline [ARCHIVES]`` instead measures how well four models of the max strain predict the
+``--trace SEED`` instead prints the default method's steps on one seed, each drop against
+what the GPs predicted there. ``--offline [ARCHIVES]`` instead measures how well four models of the max strain predict the
 next drop of the trust region's runs of ``make bench-optimizers`` (no drop is run), then
 runs 5 drops along the steepest descent of the first run's stencil gradient.
 
@@ -58,9 +59,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 OUT = Path("out/bench-tr-levers")
-BEST_KNOWN = 2.383
+BEST_KNOWN = 2.363
 """The best re-verified task-1 load factor any optimizer has found [g] (README, "The
-optimizers compared"); the bar is 1 % above it."""
+optimizers compared", 2026-12-17); the bar is 1 % above it."""
 
 
 # --------------------------------------------------------------------------- the levers
@@ -92,7 +93,10 @@ def _surrogate_subclass(kind: str) -> type:
 
         def predict(self, u):
             mean, std = super().predict(u)
-            if self._log:  # the median and the delta-method σ of the output
+            # the median and the delta-method σ of the output: the trust region tightens a
+            # constraint by mean ± k σ, which is e^m (1 ± k s), not the log-normal quantile
+            # e^(m ± k s); the two differ by (k s)²/2 relative
+            if self._log:
                 mean = np.exp(mean)
                 return mean, mean * std
             return mean, std
@@ -193,7 +197,7 @@ LEVERS: tuple[Lever, ...] = (
     Lever("baseline", "the default method"),
     Lever("stencil-0.1", "stencil and first region radius 0.1 (default 0.2)", settings={"initial_radius": 0.1}),
     Lever("stencil-0.3", "stencil and first region radius 0.3", settings={"initial_radius": 0.3}),
-    Lever("noise-1e-8", "GP noise set at the measured noise (variance 1e-8 of the standardized output), not fitted",
+    Lever("noise-1e-8", "GP noise fixed at variance 1e-8 of the standardized output (near the measured noise)",
           surrogate="noise=1e-8"),
     Lever("noise-1e-6", "GP noise set at variance 1e-6, not fitted", surrogate="noise=1e-6"),
     Lever("sigma-0", "metric constraints tightened by 0 σ (default 1)", settings={"feasibility_sigma": 0.0}),
@@ -223,6 +227,9 @@ def apply(lever: Lever) -> None:
         if not hasattr(tr, name):
             raise AttributeError(f"lever {lever.name}: mjgear.trust_region has no {name}")
         setattr(tr, name, value)
+    for name, wanted in (("Surrogate", lever.surrogate), ("_Models", lever.zones)):
+        if wanted and not hasattr(tr, name):
+            raise AttributeError(f"lever {lever.name}: mjgear.trust_region has no {name}")
     if lever.surrogate:
         tr.Surrogate = _surrogate_subclass(lever.surrogate)
     if lever.zones:
@@ -255,7 +262,24 @@ def run_one(task: str, seed: int, budget: int, lever_name: str) -> dict[str, Any
     return {"task": task, "seed": seed, "lever": lever_name, "budget": budget,
             "load_factor": float(verification.objective_mean) if verification else None,
             "feasible": bool(verification.feasible) if verification else False,
-            "drops": int(result.nfev), "wall_time": time.perf_counter() - start}
+            "drops": int(result.nfev), "wall_time": time.perf_counter() - start, "code": code_version()}
+
+
+def code_version() -> str:
+    """SHA-256 (first 16 hex digits) of what a run depends on: the package, its templates
+    and data, and the two benchmark scripts. A rerun reuses a finished run only when it
+    matches (a run of older code is run again, not silently kept)."""
+    import hashlib
+
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    files = [p for folder in ("mjgear", "templates", "data") for p in sorted((root / folder).rglob("*"))
+             if p.is_file() and "__pycache__" not in p.parts]
+    files += [root / "benchmarks" / "bench_tr_levers.py", root / "benchmarks" / "bench_optimizers.py"]
+    for path in files:
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def _job(args: tuple) -> dict[str, Any]:
@@ -277,7 +301,8 @@ def table(runs: list[dict], levers: list[str], seeds: int) -> str:
             if r is None or r["load_factor"] is None:
                 cells.append("–")
                 continue
-            values.append(r["load_factor"])
+            if r["feasible"]:  # the median is of the re-verified feasible designs
+                values.append(r["load_factor"])
             cells.append(f"{r['load_factor']:.3f}" + ("" if r["feasible"] else " (infeasible)"))
         median = float(np.median(values)) if values else math.nan
         delta = "" if name == "baseline" else f"{100 * (median / base_median - 1):+.1f} %"
@@ -369,6 +394,11 @@ def descent_line(task: str, archives: Path) -> str:
     problem, runs = _archive_runs(task, archives)
     rows = runs[0][:problem.dimension + 1]
     u0, f0 = rows[0][0], rows[0][1][problem.objective]
+    moved = [int(np.sum(np.abs(u - u0) > 1e-2)) for u, _ in rows[1:]]  # the grid moves the others by < 1e-3
+    axes = {int(np.argmax(np.abs(u - u0))) for u, _ in rows[1:]}
+    if len(rows) < problem.dimension + 1 or moved != [1] * problem.dimension or len(axes) != problem.dimension:
+        raise SystemExit("the first run's first drops are not the start and a full coordinate stencil "
+                         "(a stencil drop failed?): no gradient to follow")
     gradient = np.zeros(problem.dimension)
     for u, metrics in rows[1:]:
         i = int(np.argmax(np.abs(u - u0)))
@@ -385,6 +415,49 @@ def descent_line(task: str, archives: Path) -> str:
     return "\n".join(lines)
 
 
+def trace(task: str, seed: int, budget: int) -> str:
+    """The default method's steps on one seed: the region, and per output the drop's value
+    against the GP means' prediction there (objective; normalized margins of the metric
+    constraints), and whether the step moved the centre."""
+    import mjgear.trust_region as tr
+    from mjgear.optimize import optimize
+
+    steps: list[dict] = []
+    subproblem, evaluate = tr._subproblem, tr._evaluate_on_grid
+
+    def traced_subproblem(models, centre, radius, scale):
+        steps.append({"centre": np.array(centre, float), "radius": radius, "models": models})
+        return subproblem(models, centre, radius, scale)
+
+    def traced_evaluate(run, units):
+        results = evaluate(run, units)
+        if steps and "results" not in steps[-1] and run.stage.startswith("tr "):
+            prediction = steps[-1]["models"].predict(np.array(units))
+            steps[-1].update(results=results, points=[np.array(u, float) for u in units], prediction=prediction)
+        return results
+
+    tr._subproblem, tr._evaluate_on_grid = traced_subproblem, traced_evaluate
+    problem = lever_problem(task, seed, budget, LEVERS[0])
+    with tempfile.TemporaryDirectory() as run_dir:
+        optimize(problem, run_dir=run_dir, workers=1, budget=budget)
+    steps = [s for s in steps if "results" in s]
+    names = [c.metric for c in problem.metric_constraints]
+    lines = ["| step | region Δ | " + problem.objective + ": drop / GP | "
+             + " | ".join(f"{n} margin: drop / GP" for n in names) + " | centre moved |",
+             "| --- | --- | --- | " + " | ".join("---" for _ in names) + " | --- |"]
+    for k, step in enumerate(steps):
+        d, p = step["results"][0], step["prediction"]
+        moved = "" if k + 1 == len(steps) else ("yes" if not np.array_equal(steps[k + 1]["centre"], step["centre"])
+                                                else "no")
+        if d.ok:
+            cells = " | ".join(f"{d.margins[j]:+.3f} / {p['mean_margins'][0, j]:+.3f}" for j in range(len(names)))
+            lines.append(f"| {k + 1} | {step['radius']:.3g} | {d.objective:.3f} / {p['f'][0]:.3f} | {cells} | {moved} |")
+        else:
+            lines.append(f"| {k + 1} | {step['radius']:.3g} | failed: {d.message} | " + " | ".join("" for _ in names)
+                         + f" | {moved} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="task1-2025kg-n_min")
@@ -397,8 +470,14 @@ def main() -> None:
                         metavar="ARCHIVES", help="instead of the levers: the strain models' one-step-ahead errors "
                         "on the trust region's drops of make bench-optimizers (default out/bench-optimizers), "
                         "and 5 drops along the steepest descent of its first stencil")
+    parser.add_argument("--trace", type=int, metavar="SEED", default=None,
+                        help="instead of the levers: the default method's steps on one seed, drop against GP")
     args = parser.parse_args()
     from mjgear.io import read_json, write_json
+
+    if args.trace is not None:
+        print(trace(args.task, args.trace, args.budget))
+        return
 
     if args.offline is not None:
         print(offline_strain_models(args.task, args.offline))
@@ -411,7 +490,8 @@ def main() -> None:
     if unknown:
         parser.error(f"--levers: unknown {unknown}; known: {[lv.name for lv in LEVERS]}")
     path = args.out / "results.json"
-    runs: list[dict] = read_json(path)["runs"] if path.exists() else []
+    code = code_version()
+    runs: list[dict] = [r for r in (read_json(path)["runs"] if path.exists() else []) if r.get("code") == code]
     done = {(r["task"], r["seed"], r["lever"], r["budget"]) for r in runs}
     jobs = [(args.task, s, args.budget, name) for name in levers for s in range(1, args.seeds + 1)
             if (args.task, s, name, args.budget) not in done]
@@ -421,14 +501,19 @@ def main() -> None:
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs, mp_context=context,
                                                 max_tasks_per_child=1) as pool:
         futures = [pool.submit(_job, job) for job in jobs]
-        for k, future in enumerate(concurrent.futures.as_completed(futures), 1):
-            r = future.result()
-            runs.append(r)
-            args.out.mkdir(parents=True, exist_ok=True)
-            write_json(path, {"best_known": BEST_KNOWN, "runs": runs})
-            print(f"[{k}/{len(jobs)}] {r['lever']} seed {r['seed']}: {r['load_factor']:.4f} g"
-                  f"{'' if r['feasible'] else ' infeasible'}, {r['drops']} drops, {r['wall_time']:.0f} s "
-                  f"({time.perf_counter() - start:.0f} s in all)", file=sys.stderr, flush=True)
+        try:
+            for k, future in enumerate(concurrent.futures.as_completed(futures), 1):
+                r = future.result()
+                runs.append(r)
+                args.out.mkdir(parents=True, exist_ok=True)
+                write_json(path, {"best_known": BEST_KNOWN, "code": code, "runs": runs})
+                value = "no design" if r["load_factor"] is None else f"{r['load_factor']:.4f} g"
+                print(f"[{k}/{len(jobs)}] {r['lever']} seed {r['seed']}: {value}"
+                      f"{'' if r['feasible'] else ' infeasible'}, {r['drops']} drops, {r['wall_time']:.0f} s "
+                      f"({time.perf_counter() - start:.0f} s in all)", file=sys.stderr, flush=True)
+        except BaseException:
+            pool.shutdown(cancel_futures=True)  # the finished runs are written; a rerun does the rest
+            raise
     mine = [r for r in runs if r["task"] == args.task and r["budget"] == args.budget]
     print(table(mine, levers, args.seeds))
     print(f"\nbar: {1.01 * BEST_KNOWN:.3f} g (1 % above the best known {BEST_KNOWN} g); {path}")

@@ -10,7 +10,7 @@ constraints stay exact and analytic. Each iteration:
    the step of least violation), with each metric constraint tightened by
    ``feasibility_sigma`` GP standard deviations and the viability model held ≥ 0;
 2. verifies the step with one real drop, two where the objective's GP is unsure along the
-   step (its σ at the step is more than half the predicted decrease: the midpoint too);
+   step (its σ at the step is more than twice the predicted decrease: the midpoint too);
 3. compares the actual decrease of the L1 merit φ = f/|f₀| + P Σ max(0, −margin) with the
    decrease the GP means predicted, ρ = actual / predicted: ρ ≥ 0.1 moves the centre
    there, ρ ≥ 0.75 with the step on the region's edge doubles Δ, ρ < 0.25 halves it;

@@ -60,3 +60,25 @@ def test_the_optimizers_noise_probe_sees_no_noise():
         sigma = float(np.sqrt(np.sum(residual**2) / (len(offsets) - 3)))
         assert sigma <= 5e-4 * values[0], (seed, values)
         assert np.ptp(values) > 100 * sigma  # the probe did see the design change
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known defect, found 2026-12-17 (docs/optimization.md, 'A discontinuous max strain'): where a "
+    "hard element edge (the bend's start) comes within a sliver of the forward attachment, the "
+    "element between them reads the plastic strain peak of a much shorter element. Strict: the "
+    "test turns red once the layout is fixed, to be made a plain test then."))
+def test_the_max_strain_is_continuous_where_the_attachment_meets_the_bend():
+    """The attachment at 0.4 m, on the end of the central straight (``fwd_center_half_length``
+    = 0.4 m, the lower bound of the paper's box, where task 1's optimizer goes). Moving the
+    bend's start out by 1e-9 m is a change the drop cannot feel (its load factor moves by
+    3e-5 relative); the max strain should move by no more than that change's share of its
+    noise, far below 1 %. Measured: 21,918 µε → 33,271 µε."""
+    from pathlib import Path
+
+    design = mjgear.GearDesign.from_toml(Path(__file__).parent / "designs" / "attachment-at-bend-2025kg.toml")
+    case = mjgear.DropCase(sink_speed=2.0, lift_ratio=2.0 / 3.0, friction=0.35)  # task 1's
+    at = mjgear.drop(design, case).metrics
+    beyond = mjgear.drop(dataclasses.replace(design, fwd_center_half_length=design.fwd_center_half_length + 1e-9),
+                         case).metrics
+    assert beyond.load_factor == pytest.approx(at.load_factor, rel=1e-4)  # the drop itself is continuous
+    assert beyond.max_strain == pytest.approx(at.max_strain, rel=0.01)
