@@ -67,7 +67,7 @@ optimizers compared", 2026-12-17); the bar is 1 % above it."""
 # --------------------------------------------------------------------------- the levers
 def _surrogate_subclass(kind: str) -> type:
     """A ``mjgear.surrogate.Surrogate`` subclass for the model-choice levers."""
-    from sklearn.gaussian_process.kernels import ConstantKernel, DotProduct, Matern, WhiteKernel
+    from sklearn.gaussian_process.kernels import ConstantKernel, DotProduct, WhiteKernel
 
     from mjgear.surrogate import Surrogate
 
@@ -77,8 +77,7 @@ def _surrogate_subclass(kind: str) -> type:
             self._log = False
             if kernel is not None:
                 return
-            matern = ConstantKernel(1.0, (1e-3, 1e3)) * Matern(length_scale=np.full(dimension, 0.5),
-                                                                length_scale_bounds=(1e-2, 1e2), nu=2.5)
+            matern = self.gp.kernel.k1  # the default kernel is (constant × Matérn) + white noise
             if kind == "trend":
                 self.gp.kernel = (matern + ConstantKernel(0.1, (1e-4, 1e2)) * DotProduct(1.0, "fixed")
                                   + WhiteKernel(1e-4, (1e-10, 1e-1)))

@@ -41,6 +41,8 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from mjgear.errors import DIVERGENCE_WARNINGS
+
 _C_VALUES = {
     "int": ctypes.c_int, "mjtNum": ctypes.c_double, "double": ctypes.c_double, "float": ctypes.c_float,
     "mjtSize": ctypes.c_uint64, "uint64_t": ctypes.c_uint64, "int64_t": ctypes.c_int64, "uint32_t": ctypes.c_uint32,
@@ -51,7 +53,7 @@ DATA_FIELDS = ("ncon", "ne", "nefc", "nJ", "time", "contact", "efc_force", "efc_
                "efc_J_colind")
 """The ``mjData`` fields the step loop reads through their offsets (in this order); the
 layout then gives the ``number`` counters of the WARNINGS."""
-WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
+WARNINGS = tuple(warning for warning, _ in DIVERGENCE_WARNINGS)
 """MuJoCo's warnings of a diverged state, whose counters the step loop watches."""
 CONTACT_FIELDS = ("dist", "pos", "frame", "geom", "efc_address")
 """The ``mjContact`` fields it reads (offsets within one contact, in this order)."""

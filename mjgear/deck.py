@@ -329,11 +329,9 @@ def _deck_data(deck: GearDeck) -> dict[str, Any]:
     """The plain data (SI: m, rad, Pa) of a deck made in code, which :meth:`GearDeck.from_dict`
     reads back to the same members (within rounding of the last bit)."""
     materials: dict[str, Any] = {}
-    from mjgear.library import material_names
+    from mjgear.library import get_material, material_names
 
     def material(m: Material) -> str:
-        from mjgear.library import get_material
-
         if m.name in material_names() and get_material(m.name) == m:
             return m.name
         if m.is_tabulated:  # the table defines E, Fty, Ftu and the failure strain itself
@@ -444,7 +442,7 @@ class _DeckReader:
 
     @staticmethod
     def length_of(value: Any, parameters: Mapping[str, float]) -> float:
-        """A number or expression of ``data`` in its own units (no checks)."""
+        """A deck value, a number or an expression of ``parameters``, in the deck's units (no checks)."""
         return float(value) if not isinstance(value, str) else evaluate(value, parameters, where="deck")
 
     # ------------------------------------------------------------ primitives
@@ -481,9 +479,6 @@ class _DeckReader:
                     high = self._number(entry["high"], f"parameters.{name}.high", {})
                     if not low < high:
                         raise ValueError(f"{self.source}: parameters.{name}: low = {low:g} must be below high = {high:g}.")
-                    if not low <= value <= high:
-                        raise ValueError(f"{self.source}: parameters.{name} = {value:g} lies outside its own range "
-                                         f"[{low:g}, {high:g}].")
                     bounds[name] = (low, high)
             else:
                 value = self._number(entry, f"parameters.{name}", {})
@@ -493,9 +488,10 @@ class _DeckReader:
                 raise ValueError(f"{self.source}: unknown parameter {name!r}; the deck's parameters are "
                                  f"{', '.join(values) or '(none)'}.")
             values[name] = check_range(**{f"parameters.{name}": value})
-            if name in bounds and not bounds[name][0] <= values[name] <= bounds[name][1]:
+        for name, (low, high) in bounds.items():  # the file's values and the overrides alike
+            if not low <= values[name] <= high:
                 raise ValueError(f"{self.source}: parameters.{name} = {values[name]:g} lies outside its own range "
-                                 f"[{bounds[name][0]:g}, {bounds[name][1]:g}].")
+                                 f"[{low:g}, {high:g}].")
         return values, bounds
 
     def _number(self, value: Any, where: str, names: Mapping[str, float]) -> float:

@@ -1,6 +1,20 @@
-"""Errors of the simulations."""
+"""Errors of the simulations, and how MuJoCo says a run has diverged."""
 
 from __future__ import annotations
+
+import mujoco
+
+DIVERGENCE_WARNINGS = ((mujoco.mjtWarning.mjWARN_BADQPOS, "positions"), (mujoco.mjtWarning.mjWARN_BADQVEL, "velocities"),
+                       (mujoco.mjtWarning.mjWARN_BADQACC, "accelerations"))
+"""MuJoCo's warnings of a diverged step (after which it resets the data), with what each is of."""
+
+
+def mujoco_diverged(data: mujoco.MjData) -> str:
+    """What MuJoCo found non-finite or huge in ``data`` so far ("positions", ...), or ""."""
+    for warning, what in DIVERGENCE_WARNINGS:
+        if data.warning[warning].number:
+            return what
+    return ""
 
 
 class SimulationError(RuntimeError):

@@ -31,7 +31,7 @@ import numpy.typing as npt
 from mjgear._validation import check_range
 from mjgear.cases import MAX_LIFT_RATIO, MAX_SINK_SPEED
 from mjgear.controller import PlasticHingeController, control_callback
-from mjgear.errors import SimulationError
+from mjgear.errors import SimulationError, mujoco_diverged
 from mjgear.geometry import ModelSettings, TubeMember
 from mjgear.history import RECORD_INTERVAL
 from mjgear.metrics import cfc_filter
@@ -56,7 +56,6 @@ SETTLED_SPREAD = 2.0e-5
 """[m], see UNLOAD_TIME (the gear drop's)."""
 UNLOAD_DAMPING_FACTOR = 10.0
 """The structural damping is raised by this factor while unloading (the residual is static)."""
-_DIVERGED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
 
 
 @dataclass(frozen=True, eq=False)
@@ -277,7 +276,7 @@ class _MemberDropRun:
         mujoco.mj_step(model, data)
         self.controller.after_step(model, data)
         self.n_steps += 1
-        if any(data.warning[w].number for w in _DIVERGED) or not np.isfinite(data.qpos).all():
+        if mujoco_diverged(data) or not np.isfinite(data.qpos).all():
             raise SimulationError(f"member drop diverged at t = {data.time:.6g} s: MuJoCo reports non-finite or huge "
                                   "values (and resets the state).")
         v_mid = 0.5 * (self._v_before + data.qvel)

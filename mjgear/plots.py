@@ -244,7 +244,6 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
 STRAIN_COLORMAP = "inferno"
 
 
-
 def _plot_dampers(t: np.ndarray, forces: np.ndarray, cutoff: float, title: str, directory: Path) -> Path:
     """dampers.png: the damper forces [kN] against time [ms], with the cut-off ±``cutoff`` [kN]."""
     figure, axis = plt.subplots(figsize=(8, 4.2))
@@ -261,6 +260,7 @@ def _plot_dampers(t: np.ndarray, forces: np.ndarray, cutoff: float, title: str, 
     axis.grid(True, alpha=0.3)
     axis.legend()
     return _save(figure, directory / "dampers.png")
+
 
 def strain_rgba(strain: np.ndarray, max_strain: float) -> np.ndarray:
     """RGBA colours [0, 1] of strains [-] on the strain colour map, 0 to ``max_strain``."""
@@ -486,10 +486,11 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
         left.legend(loc="lower right", fontsize=8)
     strains = np.array([o.metrics.max_strain for o in outcomes]) * MICROSTRAIN_PER_STRAIN
     right.barh(y, strains, color=colors)
-    failure = _failure_strain(certification)
+    failure_material = _weakest_cross_member_material(certification)
+    failure = float(failure_material.failure_strain)
     if np.isfinite(failure):
         right.axvline(failure * MICROSTRAIN_PER_STRAIN, color="k", ls="--",
-                      label=f"{_failure_material(certification)} failure strain")
+                      label=f"{failure_material.name} failure strain")
         right.legend(loc="lower right", fontsize=8)
     right.set_xlabel("worst strain, hinges and element edges [µε]")
     left.set_yticks(y, labels, fontsize=8)
@@ -549,18 +550,9 @@ def member_label(member: str) -> str:
     return member_title(member)
 
 
-def _cross_member_materials(certification) -> list:
+def _weakest_cross_member_material(certification):
+    """The cross tubes' material with the smaller failure strain (the strain plot's line)."""
     from mjgear.geometry import gear_geometry
 
     members = gear_geometry(certification.design).members
-    return [members["fwd_L"].material, members["rear_L"].material]
-
-
-def _failure_strain(certification) -> float:
-    """The smaller of the cross tubes' material failure strains [-] (the strain plots' line)."""
-    return float(min(m.failure_strain for m in _cross_member_materials(certification)))
-
-
-def _failure_material(certification) -> str:
-    """The name of the cross-tube material with the smaller failure strain."""
-    return min(_cross_member_materials(certification), key=lambda m: m.failure_strain).name
+    return min((members["fwd_L"].material, members["rear_L"].material), key=lambda m: m.failure_strain)

@@ -20,7 +20,7 @@ import numpy.typing as npt
 from mjgear import _loop, _native
 from mjgear.cases import DropCase
 from mjgear.controller import DropController, control_callback, hinge_strain
-from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError
+from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError, mujoco_diverged
 from mjgear.friction import NO_FLOATS, NO_INDEX, contact_capacity
 from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window
 from mjgear.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
@@ -63,9 +63,6 @@ SETTLE_TIME = 0.03
 """See SETTLED_SPEED [s]."""
 ENERGY_ERROR_LIMIT = 0.10
 """An energy error beyond this fraction of the input stops the run as diverged."""
-UNSTABLE_WARNINGS = ((mujoco.mjtWarning.mjWARN_BADQPOS, "positions"), (mujoco.mjtWarning.mjWARN_BADQVEL, "velocities"),
-                     (mujoco.mjtWarning.mjWARN_BADQACC, "accelerations"))
-"""MuJoCo's warnings of a diverged step (after which it resets the data)."""
 WELD_PUMPING_LIMIT = 0.05
 """A run that loses its energy balance while the welds have put more than this fraction of
 the input in failed numerically (WeldInstabilityError), not physically."""
@@ -465,10 +462,10 @@ class DropRun:
     def check(self) -> None:
         """Raise SimulationError if the run has diverged (its last sample)."""
         data, recorder = self.data, self.recorder
-        for warning, what in UNSTABLE_WARNINGS:  # numerical: run again at a smaller step
-            if data.warning[warning].number:
-                raise NumericalInstabilityError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): MuJoCo "
-                                                f"reports non-finite {what}.")
+        what = mujoco_diverged(data)
+        if what:  # numerical: run again at a smaller step
+            raise NumericalInstabilityError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): MuJoCo "
+                                            f"reports non-finite {what}.")
         if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             raise SimulationError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): non-finite state.")
         i = recorder.n - 1

@@ -24,7 +24,7 @@ from mjgear.geometry import ModelSettings, TubeMember
 from mjgear.mjcf import GeneratedModel, first_mode_frequency, gear_model, member_pushover_model, member_support_model
 from mjgear.supports import Support
 from mjgear.controller import PlasticHingeController, control_callback
-from mjgear.errors import SimulationError
+from mjgear.errors import SimulationError, mujoco_diverged
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -420,12 +420,11 @@ def _run_pushover(
             raise SimulationError(
                 f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): non-finite accelerations."
             )
-        for warning in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC):
-            if data.warning[warning].number:  # MuJoCo has reset the state: what follows would be garbage
-                raise SimulationError(
-                    f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): MuJoCo reports "
-                    "non-finite or huge values and reset the state; run it at a smaller time step."
-                )
+        if mujoco_diverged(data):  # MuJoCo has reset the state: what follows would be garbage
+            raise SimulationError(
+                f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): MuJoCo reports "
+                "non-finite or huge values and reset the state; run it at a smaller time step."
+            )
 
     with control_callback(controller):
         record(True)
