@@ -32,6 +32,7 @@ from mjgear.errors import SimulationError
 from mjgear.history import DropHistory
 from mjgear.metrics import DropMetrics
 from mjgear.landing import DropResult, drop
+from mjgear.mesh_study import ConvergenceResult, convergence
 from mjgear.supports import Support
 
 __all__ = [
@@ -51,4 +52,6 @@ __all__ = [
     "SimulationError",
     "Support",
     "drop",
+    "convergence",
+    "ConvergenceResult",
 ]

@@ -365,12 +365,45 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
     if m.failed:
         out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
     _table(rows, out)
+    study = _check_mesh(design, case, result, out) if args.check_mesh else None
     if args.output:
         from mjgear.report import save_report
 
-        written = save_report(result, args.output)
+        written = save_report(result, args.output, convergence=study)
         out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 1 if m.failed else 0
+
+
+MESH_STUDY_UNITS = {"load_factor": (1.0, "g", ".4f"), "max_strain": (1e6, "µε", ",.0f"),
+                    "strain_variation": (1e6, "µε", ",.0f")}
+
+
+def _check_mesh(design, case, result, out: TextIO):
+    """``drop --check-mesh``: the mesh study of the drop just run, as a table."""
+    from mjgear.mesh_study import convergence
+
+    _stage("drop", "mesh study: the drop on meshes 2 and 4 times finer, and at half the step ...")
+    study = convergence(design, case, coarse=result,
+                        progress=lambda done, total, what: _stage("drop", f"mesh study {done}/{total}: {what}")
+                        if done < total else None)
+    h = [f"{1e3 * x:.0f} mm" if x >= 0.01 else f"{1e3 * x:.1f} mm" for x in study.element_lengths]
+    rows = [("metric", f"h = {h[0]}", h[1], h[2], "order p", "converged", "error at h", "GCI", "half step", "unit")]
+    for name, m in study.metrics.items():
+        scale, unit, fmt = MESH_STUDY_UNITS.get(name, (1e3, "mm", ".2f"))
+
+        def show(x: float, fmt: str = fmt, scale: float = scale) -> str:
+            return "n/a" if not np.isfinite(x) else format(scale * x, fmt)
+
+        order = f"{m.observed_order:.2f}" if m.behaviour == "monotone" else m.behaviour
+        rows.append((name, show(m.values[0]), show(m.values[1]), show(m.values[2]), order, show(m.extrapolated),
+                     f"{100 * m.relative_coarse_error:+.2f} %", f"{100 * m.relative_gci:.2f} %",
+                     f"{100 * m.step_error / abs(m.values[0]):+.2f} %" if m.values[0] else "n/a", unit))
+    out.write(f"\nmesh study (grid convergence index, Roache; ASME V&V 20), wall "
+              f"{' / '.join(f'{t:.1f}' for t in study.wall_times)} s:\n")
+    _table(rows, out)
+    out.write("converged: Richardson's extrapolation where the order is monotone, else the finest mesh; error at h: "
+              "the default mesh against it; GCI: its uncertainty band (F_s 1.25 with an order, 3 without).\n")
+    return study
 
 
 def _floats(text: str, option: str, count: int | None = None) -> tuple[float, ...]:
@@ -684,6 +717,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="folder for metrics.json, history.npz, history.csv, model.xml, plots")
     drop.add_argument("--no-margin", action="store_true",
                       help="skip the gear pushover to failure (about 4 s) that gives the margin of safety")
+    drop.add_argument("--check-mesh", action="store_true",
+                      help="run the drop again on meshes 2 and 4 times finer and at half the step, and report "
+                           "each metric's discretization error (grid convergence index)")
     drop.set_defaults(handler=_cmd_drop)
 
     certify_parser = commands.add_parser(

@@ -382,19 +382,30 @@ class MemberDiscretization:
         return np.array([g * sec.polar_moment for sec in self.hinge_sections]) / self.element_length
 
 
-def element_edges(member: TubeMember, element_length: float, *, refine_factor: int = 2) -> FloatArray:
+def element_edges(member: TubeMember, element_length: float, *, refine_factor: int = 2,
+                  grade_features: bool = False) -> FloatArray:
     """Element boundaries along the member [m].
 
-    Sleeve ends (steps of section) and the member's ``features`` (attachment
-    points) are always edges; taper knots and bend ends are edges unless they fall
-    within 0.4 element lengths of another edge (no sliver elements). Pieces between
-    edges are split uniformly at most ``element_length`` long, ``refine_factor``
-    times finer next to a step of section.
+    Sleeve ends (steps of section) and the member's ``features`` (its point loads:
+    attachments, damper points, saddles, supports) are always edges, and the elements next
+    to them are ``refine_factor`` times shorter (:func:`graded_sizes`; next to features
+    only with ``grade_features``, as on the gear's cross members): the moment peaks there, and the
+    plastic zone and the recovered edge strain (:func:`mjgear.metrics.edge_strains`) need
+    short elements. Two hard edges closer than MIN_EDGE_GAP are one (no sliver element).
+    Taper knots and bend ends are edges unless they fall within 0.4 element lengths of
+    another edge: nothing is read from them that needs an edge (a hinge's flexibility
+    factor is its element's average, and strains at knots and bend ends are recovered
+    where they are), so dropping one changes the layout, not what it resolves.
     """
     length = member.length
     snap = 0.4 * element_length
     steps = member.section_steps
-    hard = sorted(set(steps) | set(member.inner_features))
+    features = member.inner_features
+    graded = sorted(set(steps) | (set(features) if grade_features else set()))
+    hard: list[float] = []
+    for x in sorted(set(steps) | set(features)):
+        if not hard or x - hard[-1] >= MIN_EDGE_GAP:
+            hard.append(x)
     soft = [float(x) for a, b, _ in member.bends for x in (a, b)]
     if member.diameter_arc_length.size <= 8:  # explicit taper knots; a per-point polyline diameter adds none
         soft += [float(x) for x in member.diameter_arc_length]
@@ -405,8 +416,8 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
     marks = sorted(set(marks))
     edges = [0.0]
     for a, b in zip(marks[:-1], marks[1:]):
-        at_a = any(abs(a - x) < 1e-12 for x in steps)
-        at_b = any(abs(b - x) < 1e-12 for x in steps)
+        at_a = any(abs(a - x) < MIN_EDGE_GAP for x in graded)
+        at_b = any(abs(b - x) < MIN_EDGE_GAP for x in graded)
         sizes = graded_sizes(b - a, element_length, element_length / refine_factor, at_a, at_b)
         edges.extend((a + np.cumsum(sizes))[:-1].tolist() + [b])
     return np.array(edges)
@@ -447,24 +458,31 @@ def graded_sizes(length: float, element_length: float, smallest: float, at_start
 
 
 def discretize(
-    member: TubeMember, settings: ModelSettings | None = None, *, element_length: float | None = None
+    member: TubeMember, settings: ModelSettings | None = None, *, element_length: float | None = None,
+    grade_features: bool = False,
 ) -> MemberDiscretization:
     """Cut a member into elements, hinges and bodies (see :class:`MemberDiscretization`).
 
     ``element_length`` [m] overrides ``settings.element_length`` (used for skids).
+    ``grade_features``: short elements next to the member's point loads as next to sleeve
+    ends (:func:`element_edges`; the gear's cross members; the member rigs of
+    :mod:`mjgear.static` grade sleeve ends only).
     """
     settings = settings or ModelSettings()
     target = settings.element_length if element_length is None else element_length
-    edges = element_edges(member, target, refine_factor=settings.refine_factor)
+    edges = element_edges(member, target, refine_factor=settings.refine_factor, grade_features=grade_features)
     hinge_s = 0.5 * (edges[:-1] + edges[1:])
     lengths = np.diff(edges)
     sections = tuple(member.section_at(s) for s in hinge_s)
     flex = np.ones(hinge_s.size)
     if settings.bend_flexibility:
-        for k, s in enumerate(hinge_s):
-            radius = member.bend_radius_at(float(s))
-            if radius is not None:
-                flex[k] = bend_flexibility_factor(sections[k], radius)
+        # the element's compliance k l/(EI) is ∫ k ds/(EI): k averaged over the element (1 on
+        # straights), continuous as a bend end moves across it
+        for k, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
+            for start, end, radius in member.bends:
+                overlap = min(b, end) - max(a, start)
+                if overlap > 0.0:
+                    flex[k] += overlap / (b - a) * (bend_flexibility_factor(sections[k], radius) - 1.0)
     cuts = np.concatenate([[0.0], hinge_s, [member.length]])
     mass, com, inertia = _body_mass_properties(member, cuts)
     tangents = _centred_tangents(member, hinge_s)
@@ -619,7 +637,7 @@ def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
         leg_angle[prefix] = leg_angle_of(spec.pieces)
         knots_s = np.array(spec.diameter_arc_length)
         knots_d = np.array(spec.diameter_values)
-        features = tuple(path.corners)
+        features: tuple[float, ...] = ()  # the member's point loads
         if prefix == "fwd":
             features += (spec.attachment_arc_length,)
         elif deck.has_dampers:

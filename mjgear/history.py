@@ -81,6 +81,12 @@ class DropHistory:
         Each hinge's monotonic moment–strain backbone: bending moment [N·m] and the
         outer-fibre material strain [-] it gives (for strains recovered from moments,
         :func:`mjgear.metrics.edge_strains`).
+    edge_member, edge_arc_length : arrays, shape (n_edges,)
+        The cross members' element edges whose own sections are tabulated [m] (empty in
+        a history written before they were: its edges read their hinges' backbones).
+    edge_backbone_moment, edge_backbone_strain : ndarray, shape (n_edges, 2, n_points)
+        The backbones of the sections just below and above each edge
+        (:class:`mjgear.edge_sections.EdgeBackbones`) [N·m], [-].
     settled_corner_height : ndarray, shape (4,)
         ``corner_height`` of the unloaded gear, for the residual deflections [m] (NaN
         without unloading): the static solution of :mod:`mjgear.unloading`, or the mean
@@ -130,6 +136,10 @@ class DropHistory:
     backbone_moment: FloatArray = field(repr=False)
     backbone_strain: FloatArray = field(repr=False)
     settled_corner_height: FloatArray = field(default_factory=lambda: np.full(4, np.nan), repr=False)
+    edge_member: npt.NDArray[np.str_] = field(default_factory=lambda: np.zeros(0, dtype=str), repr=False)
+    edge_arc_length: FloatArray = field(default_factory=lambda: np.zeros(0), repr=False)
+    edge_backbone_moment: FloatArray = field(default_factory=lambda: np.zeros((0, 2, 2)), repr=False)
+    edge_backbone_strain: FloatArray = field(default_factory=lambda: np.zeros((0, 2, 2)), repr=False)
     weight: float = 0.0
     total_mass: float = 0.0
     lift_ratio: float = 0.0
@@ -159,6 +169,14 @@ class DropHistory:
             else:
                 out[name] = np.asarray(value)
         return out
+
+
+def energy_error(history: DropHistory) -> float:
+    """The largest mismatch over the run between the input energy and where it went
+    (ENERGY_TERMS), relative to the largest input [-] (``DropMetrics.energy_error``)."""
+    e = history.energy
+    out = sum(e[name] for name in ENERGY_TERMS)
+    return float(np.max(np.abs(e["input"] - out)) / max(float(np.max(e["input"])), 1e-12))
 
 
 def unloading_window(time: FloatArray, phase: npt.NDArray[np.int8]) -> npt.NDArray[np.bool_]:

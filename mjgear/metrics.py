@@ -16,6 +16,7 @@ import numpy.typing as npt
 from scipy.signal import filtfilt
 
 from mjgear.history import CORNERS, DropHistory, ENERGY_TERMS
+from mjgear.history import energy_error as history_energy_error
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -249,10 +250,8 @@ class EdgeStrains:
     peak_moment : ndarray, shape (n_edges,)
         Max over the rows given of the bending moment at the edge [N·m].
     side_strain : ndarray, shape (n_edges, 2)
-        Outer-fibre strain that moment gives on either side of the edge (nan where there
-        is no hinge) [-]. At a step of section (``history.section_step_*``) each side's
-        backbone gives its own; elsewhere the section changes continuously (tapers) and
-        both are the interpolation between the two hinges' backbone strains.
+        Outer-fibre strain that moment gives on the section on either side of the edge
+        (nan where there is no hinge) [-]: equal but at a step of section (a sleeve end).
     strain : ndarray, shape (n_edges,)
         The larger of the two (the weaker section) [-].
     """
@@ -333,9 +332,11 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
     estimate, second order in the element length.
 
     The max over time of each edge's moment is turned into the outer-fibre strain by
-    each adjacent hinge's monotonic backbone. At a step of section
-    (``history.section_step_*``) each side keeps its own and the larger (the weaker
-    section) governs; elsewhere (tapers) the two are interpolated to the edge. This is
+    the monotonic backbone of the edge's own section on either side
+    (``history.edge_backbone_*``, :mod:`mjgear.edge_sections`): on a taper both sides
+    are one section, at a step of section (a sleeve end) each side keeps its own and the
+    larger (the weaker section) governs. (A history without edge tables reads each
+    adjacent hinge's backbone, interpolated to the edge on tapers.) This is
     the Bernoulli beam's nominal strain at that section (no stress concentration),
     exact for loading that is monotonic up to the peak (the drop is one loading
     cycle; isotropic hardening gives the same peak for a reversal). Moments are
@@ -363,6 +364,9 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
     loads = set(zip(history.load_point_member.astype(str), history.load_point_arc_length.astype(float)))
     names = history.hinge_member.astype(str)
     backbone = np.maximum.accumulate(history.backbone_moment, axis=1)  # for np.interp
+    edge_backbone = np.maximum.accumulate(np.nan_to_num(history.edge_backbone_moment, nan=0.0), axis=2)
+    tables = {(str(m), round(float(x), 9)): k
+              for k, (m, x) in enumerate(zip(history.edge_member, history.edge_arc_length))}
     members, positions, sides, peaks, side_strains = [], [], [], [], []
     for name in dict.fromkeys(names):
         index = np.flatnonzero(names == name)
@@ -378,11 +382,17 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
             above = int(order[i]) if i < order.size else -1
             peak = max(0.0, float(m_edge.max()))
             strain = [np.nan, np.nan]
+            own = tables.get((name, round(float(edge[i]), 9)))
             for k, h in enumerate((below, above)):
-                if h >= 0:  # beyond the table's last moment the section has failed: its last strain
+                if h < 0:
+                    continue
+                # beyond the table's last moment the section has failed: its last strain
+                if own is not None:  # the edge's own section on that side
+                    strain[k] = float(np.interp(peak, edge_backbone[own, k], history.edge_backbone_strain[own, k]))
+                else:  # a history without edge tables: the hinge's
                     strain[k] = float(np.interp(peak, backbone[h], history.backbone_strain[h]))
-            if below >= 0 and above >= 0 and not _on(steps, name, float(edge[i])):
-                # a continuous change (taper): the section at the edge lies between its neighbours'
+            if own is None and below >= 0 and above >= 0 and not _on(steps, name, float(edge[i])):
+                # a continuous change (taper): between the neighbours' strains
                 w = (edge[i] - s[i - 1]) / (s[i] - s[i - 1])
                 strain = [(1.0 - w) * strain[0] + w * strain[1]] * 2
             members.append(name)
@@ -540,9 +550,7 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     bottom = int(np.argmax(np.where(impact, stroke, -np.inf)))
     work = float(np.trapezoid(force[: bottom + 1], stroke[: bottom + 1]))
     efficiency = work / (float(force[: bottom + 1].max()) * float(stroke[bottom])) if stroke[bottom] > 0 else math.nan
-    e = history.energy
-    out = sum(e[name] for name in ENERGY_TERMS)
-    energy_error = float(np.max(np.abs(e["input"] - out)) / max(float(np.max(e["input"])), 1e-12))
+    energy_error = history_energy_error(history)
     max_deflection = float(peak_deflection.max())
     failure, failure_time = landing_failure(history, belly_ground=belly_ground)
     corner = dict(zip(CORNERS, peak_deflection.tolist()))

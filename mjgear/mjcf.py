@@ -27,6 +27,7 @@ import numpy.typing as npt
 
 from mjgear._validation import check_range
 from mjgear.design import GearDesign
+from mjgear.edge_sections import EdgeBackbones, edge_backbones
 from mjgear.geometry import GearGeometry, MemberDiscretization, ModelSettings, TubeMember, discretize, gear_geometry
 from mjgear.section import MomentCurvature, moment_curvature
 from mjgear.units import STANDARD_GRAVITY
@@ -195,6 +196,9 @@ class GeneratedModel:
     friction_model : {"bristle", "mujoco"}
         Who applies it: the control callback's bristle law (:mod:`mjgear.friction`; the
         MuJoCo contacts are then frictionless) or MuJoCo's contacts.
+    edge_backbones : EdgeBackbones
+        The sections at the cross members' element edges and their backbones (for edge
+        strains read on the edge's own section, :mod:`mjgear.edge_sections`).
     """
 
     xml: str = field(repr=False)
@@ -208,6 +212,7 @@ class GeneratedModel:
     symmetric: bool = False
     ground_friction: float = 0.0
     friction_model: str = "mujoco"
+    edge_backbones: EdgeBackbones = field(default_factory=EdgeBackbones.empty, repr=False)
 
     def compile(self):
         """``mujoco.MjModel`` of this MJCF."""
@@ -576,7 +581,7 @@ def gear_model(
             if skids:
                 discs[name] = discretize(member, settings, element_length=settings.skid_element_length)
         elif name.split("_")[0] in members:
-            discs[name] = discretize(member, settings)
+            discs[name] = discretize(member, settings, grade_features=True)
     reference = discs[f"{members[0]}_L"]
     zeta = design.structural_damping_ratio if damping_ratio is None else damping_ratio
     beta = damping_coefficient(zeta, first_mode_frequency(reference))
@@ -640,8 +645,12 @@ def gear_model(
                 compliance = float(np.sum(ds / areas)) / disc.member.material.youngs_modulus
                 k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else 1.0 / compliance
                 mass_half_span = disc.member.material.density * float(np.sum(areas * ds))
+                # along the span's chord (the centre straight's direction even where a bend starts
+                # at the attachment: the tangent there jumps to the arc's first chord)
+                span_axis = disc.member.point_at(s_root) - disc.member.points[0]
+                span_axis = span_axis / np.linalg.norm(span_axis)
                 axial = '{indent}' + (
-                    f'<joint name="fwd_{side}_axial" type="slide" axis="{_v(disc.member.tangent_at(s_root)[0])}" '
+                    f'<joint name="fwd_{side}_axial" type="slide" axis="{_v(span_axis)}" '
                     f'stiffness="{k_axial:.6g}" damping="{beta * k_axial:.6g}" armature="{mass_half_span:.6g}"/>'
                 )
                 pin = axial + ("\n" + pin if pin else "")
@@ -792,6 +801,8 @@ def gear_model(
         symmetric=symmetric,
         ground_friction=float(friction),
         friction_model=settings.friction_model,
+        edge_backbones=edge_backbones(discs, method=settings.moment_curvature_method,
+                                      n_points=settings.n_curve_points),
     )
 
 

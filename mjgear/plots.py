@@ -556,3 +556,45 @@ def _weakest_cross_member_material(certification):
 
     members = gear_geometry(certification.design).members
     return min((members["fwd_L"].material, members["rear_L"].material), key=lambda m: m.failure_strain)
+
+
+CONVERGENCE_UNITS = {"load_factor": (1.0, "g"), "max_strain": (MICROSTRAIN_PER_STRAIN, "µε"),
+                     "strain_variation": (MICROSTRAIN_PER_STRAIN, "µε")}
+"""Display scale and unit of the mesh study's metrics (the rest are lengths, in mm)."""
+
+
+def plot_convergence(result, path: str | os.PathLike[str], *, title: str = "") -> Path:
+    """A mesh study (:class:`mjgear.mesh_study.ConvergenceResult`): each metric against the
+    element length, with its extrapolated value and the coarse mesh's GCI band."""
+    names = list(result.metrics)
+    columns = 3
+    rows = (len(names) + columns - 1) // columns
+    figure, axes = plt.subplots(rows, columns, figsize=(11.0, 2.9 * rows), squeeze=False)
+    h = 1e3 * np.array(result.element_lengths)
+    for ax, name in zip(axes.flat, names):
+        m = result.metrics[name]
+        scale, unit = CONVERGENCE_UNITS.get(name, (1e3, "mm"))
+        values = scale * np.array(m.values)
+        ax.plot(h, values, "o-", color="C0", label="mesh")
+        if np.isfinite(m.half_step_value):
+            ax.plot([h[0]], [scale * m.half_step_value], "s", color="C2", mfc="none", label="half step")
+        if np.isfinite(m.extrapolated):
+            ext = scale * m.extrapolated
+            ax.axhline(ext, color="C1", lw=0.9, ls="--", label="extrapolated" if m.behaviour == "monotone" else "finest")
+            band = scale * m.gci
+            ax.fill_between([0.0, 1.05 * h[0]], ext - band, ext + band, color="C1", alpha=0.12, lw=0,
+                            label="GCI of the coarse mesh")
+        order = f", p = {m.observed_order:.2f}" if np.isfinite(m.observed_order) else ""
+        ax.set_title(f"{name}\n{m.behaviour}{order}, GCI {100 * m.relative_gci:.2f} %", fontsize=9)
+        ax.set_xlim(0.0, 1.05 * h[0])
+        ax.set_xlabel("element length [mm]", fontsize=8)
+        ax.set_ylabel(unit, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(names):]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    figure.suptitle(title or "mesh convergence", fontsize=11)
+    figure.tight_layout(rect=(0, 0.04, 1, 0.97))
+    return _save(figure, path)

@@ -76,7 +76,7 @@ def write_history_csv(history: DropHistory, directory: str | Path, *, provenance
     return paths
 
 
-def save_report(result: DropResult, directory: str | Path, *, plots: bool = True) -> list[Path]:
+def save_report(result: DropResult, directory: str | Path, *, plots: bool = True, convergence=None) -> list[Path]:
     """Write the drop's report to ``directory`` (created if needed) and return its paths.
 
     ``metrics.json`` (version, design, case, metrics; SI), ``history.npz`` (every history
@@ -84,16 +84,22 @@ def save_report(result: DropResult, directory: str | Path, *, plots: bool = True
     channel with its unit, :func:`write_history_csv`), ``model.xml`` (the MJCF that ran)
     and, with ``plots``, the report's figures
     (load factor and ground reaction, deflections, dampers, strains, energy balance, the
-    gear at peak load). Each file is written atomically.
+    gear at peak load). Each file is written atomically. With ``convergence`` (a
+    :class:`mjgear.mesh_study.ConvergenceResult` of the same drop) ``metrics.json`` also
+    holds each metric's discretization error under ``discretization_error``, and the
+    figures ``convergence.png``.
     """
     from mjgear import __version__, io
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    io.write_json(directory / "metrics.json", {
+    content = {
         "mjgear_version": __version__, "design": result.design.to_dict(), "case": result.case.to_dict(),
         "metrics": result.metrics.to_dict(),
-    })
+    }
+    if convergence is not None:
+        content["discretization_error"] = convergence.to_dict()
+    io.write_json(directory / "metrics.json", content)
     io.write_npz(directory / "history.npz", result.history.arrays())
     with io.atomic_open(directory / "model.xml", "w", encoding="utf-8") as handle:
         handle.write(result.xml)
@@ -106,5 +112,8 @@ def save_report(result: DropResult, directory: str | Path, *, plots: bool = True
         from mjgear.animation import peak_load_still
 
         written += figures.plot_drop_report(result, directory)
+        if convergence is not None:
+            written.append(figures.plot_convergence(convergence, directory / "convergence.png",
+                                                    title=f"mesh convergence: {result.design.name}"))
         written.append(peak_load_still(result, directory / "peak_load.png"))
     return written

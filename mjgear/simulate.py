@@ -22,7 +22,7 @@ from mjgear.cases import DropCase
 from mjgear.controller import DropController, control_callback, hinge_strain
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError, mujoco_diverged
 from mjgear.friction import NO_FLOATS, NO_INDEX, contact_capacity
-from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, unloading_window
+from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, energy_error, unloading_window
 from mjgear.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
 from mjgear.units import STANDARD_GRAVITY
 from mjgear.unloading import settled_corner_height
@@ -68,6 +68,13 @@ WELD_PUMPING_LIMIT = 0.05
 the input in failed numerically (WeldInstabilityError), not physically."""
 WELD_RETRY_FACTORS = (1.0, 0.5, 0.25)
 """Steps (fractions of the default) at which a drop whose welds went unstable is run again."""
+ACCEPTED_ENERGY_ERROR = 0.005
+"""A finished drop whose energy error (:func:`mjgear.history.energy_error`) is beyond this
+fraction of the input is refused as numerically corrupted and run again at a smaller step
+(WELD_RETRY_FACTORS). Sound drops balance within 0.01–0.06 %; on refined meshes (0.03 m
+elements) a drop whose first try diverged ran to the end at half the step with a 9 % error and
+241,000 µε (its hinges driven past their tables' end), and the same drop at a quarter of the
+step balances within 0.013 % with 13,041 µε."""
 CHECK_INTERVAL = 5.0e-3
 """The run is checked for divergence (finite state, MuJoCo's warnings, energy balance)
 this often [s]."""
@@ -389,6 +396,8 @@ class Recorder:
             load_point_arc_length=np.array([x for _, x in loads], dtype=float),
             backbone_moment=c.law.moment_table.copy(), backbone_strain=c.law.backbone_outer_strain(c.flexibility),
             corner_height=s.corner_heights_of(model, qpos), settled_corner_height=np.asarray(settled, dtype=float),
+            edge_member=generated.edge_backbones.member, edge_arc_length=generated.edge_backbones.arc_length,
+            edge_backbone_moment=generated.edge_backbones.moment, edge_backbone_strain=generated.edge_backbones.strain,
             weight=weight,
             total_mass=k * float(model.body_mass.sum()), lift_ratio=case.lift_ratio,
             sink_speed=case.sink_speed, n_steps=n_steps, timestep=float(model.opt.timestep),
@@ -573,8 +582,9 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
 
     A run that diverges numerically (NumericalInstabilityError: the loop-closing welds pump
     energy in, MuJoCo's soft welds between the lightest segments being unstable at a time
-    constant of two steps, or MuJoCo reports non-finite accelerations) is run again at half
-    and then a quarter of the step (WELD_RETRY_FACTORS): the history says which step ran.
+    constant of two steps, MuJoCo reports non-finite accelerations, or the finished run's
+    energy error is beyond ACCEPTED_ENERGY_ERROR) is run again at half and then a quarter of
+    the step (WELD_RETRY_FACTORS): the history says which step ran.
 
     Raises
     ------
@@ -610,5 +620,11 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
         run.check()  # the last samples too: a run may end between two checks
     if case.unload and case.unloading == "static":
         settled = settled_corner_height(model, data, controller, run.sensors, touchdown)
-    return run.recorder.history(generated, model, weight=weight, case=case, settled=settled, n_steps=run.step,
-                                wall_start=wall_start)
+    history = run.recorder.history(generated, model, weight=weight, case=case, settled=settled, n_steps=run.step,
+                                   wall_start=wall_start)
+    error = energy_error(history)
+    if not error <= ACCEPTED_ENERGY_ERROR:
+        raise NumericalInstabilityError(
+            f"drop at a step of {model.opt.timestep:.3g} s ran with an energy error of {error:.2%} of the input, "
+            f"beyond the {ACCEPTED_ENERGY_ERROR:.1%} a sound run keeps: its result is numerically corrupted.")
+    return history

@@ -40,11 +40,13 @@ def test_a_roll_drops_max_strain_is_the_largest_of_every_hinge_and_edge(roll_dro
     edges = edge_strains(h, impact)
     every = max(float(h.strain[impact].max()), float(edges.strain.max()))
     assert m.max_strain == every  # the same numbers: exact
-    # the premise: the right rear half governs, and the left halves alone (what the metrics
-    # and plots covered before) miss it by more than round-off (measured 30,900 µε)
-    assert m.governing_member == "rear_R"
-    left = max(float(m.strain_distributions[name][1].max()) for name in ("fwd_L", "rear_L"))
-    assert left < 0.95 * m.max_strain
+    # the premise: rolled, the two sides differ: the right rear half reads more than the left
+    # (what the metrics and plots covered before) by more than round-off, and the max over the
+    # four halves is the largest of them. (Since issue #25 the left forward attachment, graded
+    # and read on its own section, governs; before it the right rear half did, at 30,900 µε.)
+    peaks = {name: float(m.strain_distributions[name][1].max()) for name in HALF_MEMBERS}
+    assert peaks["rear_R"] > 1.05 * peaks["rear_L"]
+    assert m.max_strain == max(peaks.values()) and peaks[m.governing_member] == m.max_strain
     # the governing member's own distribution holds the max at the named arc length
     s, strain = m.strain_distributions[m.governing_member]
     k = int(np.argmax(strain))

@@ -243,7 +243,10 @@ def test_the_one_skid_case_ends_at_the_rules_load_or_fails(certified):
     # the prototype's rear member hangs from one pin: on one skid the gear carries 0.72 × the
     # level landing's 43 kN, as its note says, and the case fails on that
     assert ratio["value"] < 0.9 and not ratio["passed"] and not one["passed"]
-    assert any("carried at most 31" in note for note in one["notes"])
+    # the note's capacity and ratio are the check's (measured 0.72 × 43 kN before issue #25's
+    # graded attachments, now 0.7x)
+    note = next(note for note in one["notes"] if "carried at most" in note)
+    assert f"{ratio['value']:.2f} ×" in note
     assert one["case"]["ground_under"] == "left" and one["residual_deflection"] is None
     # its metrics end at the peak the search matched: the peak reaction it reports is the one
     # the ratio is of (the level landing's left skid: its ground force halved, half model)

@@ -9,9 +9,9 @@
   numerics with MuJoCo's friction stay within 1 % on the load factor and the deflections
   for the level drops (measured ≤ 0.54 %, ≤ 0.60 %): the half model, the early end with
   the static unloading and the touchdown half a step above the ground keep the answer.
-  Their max strain is within 3 % (measured ≤ 2.4 %): MuJoCo's friction itself moves it by
-  ±2 % under any change of the numerics (2.0 % between β and β/2 on the old model), which
-  is why it was replaced. The default's friction
+  Their max strain is no longer compared: issue #25 reads it on each edge's own section with
+  graded elements at the attachments, which moved it by up to +6 % (to within 0.6 % of the
+  mesh-converged value), beyond what the old model's reading can judge. The default's friction
   law moves it (reference drop: load factor −0.9 %, deflections −3.9 %, max strain −5.2 %;
   its skids dissipate 55 % more, what Coulomb friction says); that change is judged
   against independent solutions in tests/test_friction.py, as the issue asks.
@@ -62,7 +62,9 @@ def test_new_numerics_with_mujoco_friction_match_the_model_before_them(name):
     metrics, reference = _drop(BEFORE[name], ModelSettings(friction_model="mujoco")).metrics, BEFORE[name]["metrics"]
     for quantity in ("load_factor", "deflection_fwd", "deflection_rear"):
         assert getattr(metrics, quantity) == pytest.approx(reference[quantity], rel=0.01), quantity
-    assert metrics.max_strain == pytest.approx(reference["max_strain"], rel=0.03)
+    # (no max strain: the model before #12 read it on the neighbouring hinges' sections and an
+    # ungraded attachment; issue #25 moved the 3375 kg drop's by +6 %, to within 0.6 % of its
+    # mesh-converged value, tests/test_convergence.py)
 
 
 @pytest.mark.slow
@@ -81,23 +83,35 @@ DESIGNS = resource_path("data", "designs").parent.parent / "tests" / "designs"
 
 
 @pytest.mark.slow
-def test_a_drop_whose_welds_go_unstable_runs_again_at_a_smaller_step(monkeypatch):
-    """A task-1 DOE design (a 12 mm last element under the rear saddle's weld): at the
-    default step the weld pumps energy in (844 % of the input by t = 0.025 s); the drop is
-    run again at a smaller step (half or a quarter: this design needs one or the other
-    with the last digits of its TOML) and succeeds. Without the retry it fails, saying the
-    welds did it."""
+def test_a_drop_that_diverges_or_ends_corrupted_runs_again_at_a_smaller_step(monkeypatch):
+    """A run that diverges numerically, or ends with an energy error beyond
+    ACCEPTED_ENERGY_ERROR (0.5 %), is not a result: the drop is run again at half, then a
+    quarter of the step. (Refined to 0.03 m elements, the reference drop's first try diverged
+    and the second, at half the step, ran to the end with a 9 % energy error and 241,000 µε;
+    it was accepted then. Now it is refused and the quarter step balances within 0.013 %.)
+    Here the first try is made to fail, so that the test costs two ordinary drops."""
     from mjgear import simulate
-    from mjgear.mjcf import gear_model
+    from mjgear.errors import NumericalInstabilityError
 
-    design = mjgear.GearDesign.from_toml(DESIGNS / "weld-unstable-2025kg.toml")
+    design = mjgear.GearDesign.reference()
+    real = simulate._run_drop_once
+    steps = []
+
+    def first_fails(design, case, generated, wall_start):
+        steps.append(case.timestep)
+        if len(steps) == 1:
+            raise NumericalInstabilityError("made to fail")
+        return real(design, case, generated, wall_start)
+
+    monkeypatch.setattr(simulate, "_run_drop_once", first_fails)
     result = mjgear.drop(design)
-    step = gear_model(design, symmetric=True).timestep
-    assert any(result.history.timestep == pytest.approx(f * step, rel=1e-12) for f in (0.5, 0.25))
-    assert result.metrics.energy_error < 0.01
-    monkeypatch.setattr(simulate, "WELD_RETRY_FACTORS", (1.0,))
-    with pytest.raises(mjgear.SimulationError, match="welds put"):
-        mjgear.drop(design)
+    assert result.history.timestep == pytest.approx(0.5 * steps[0], rel=1e-12) and len(steps) == 2
+    assert result.metrics.energy_error < simulate.ACCEPTED_ENERGY_ERROR
+    # every try ends beyond a zero limit: refused at each step, an error that says why
+    monkeypatch.setattr(simulate, "_run_drop_once", real)
+    monkeypatch.setattr(simulate, "ACCEPTED_ENERGY_ERROR", 0.0)
+    with pytest.raises(mjgear.SimulationError, match=r"energy error of .* numerically corrupted.*0.5, 0.25 times"):
+        mjgear.drop(design, mjgear.DropCase(duration=0.02))
 
 
 @pytest.mark.slow

@@ -62,17 +62,18 @@ def test_the_optimizers_noise_probe_sees_no_noise():
         assert np.ptp(values) > 100 * sigma  # the probe did see the design change
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known defect, found 2026-12-17 (docs/optimization.md, 'A discontinuous max strain'): where a "
-    "hard element edge (the bend's start) comes within a sliver of the forward attachment, the "
-    "element between them reads the plastic strain peak of a much shorter element. Strict: the "
-    "test turns red once the layout is fixed, to be made a plain test then."))
+@pytest.mark.slow
 def test_the_max_strain_is_continuous_where_the_attachment_meets_the_bend():
     """The attachment at 0.4 m, on the end of the central straight (``fwd_center_half_length``
-    = 0.4 m, the lower bound of the paper's box, where task 1's optimizer goes). Moving the
-    bend's start out by 1e-9 m is a change the drop cannot feel (its load factor moves by
-    3e-5 relative); the max strain should move by no more than that change's share of its
-    noise, far below 1 %. Measured: 21,918 µε → 33,271 µε."""
+    = 0.4 m, the lower bound of the paper's box, where task 1's optimizer went). Moving the
+    bend's start out by 1e-9 m is a change the drop cannot feel. Before issue #25 the bend's
+    start was a hard element edge: 1e-9 m from the attachment it left a sliver element whose
+    stiff hinge read the joint moment at the load point, and the max strain jumped from
+    21,918 to 33,271 µε (both far from the mesh-converged ≈ 27,000 µε). Bend ends are now soft
+    edges (dropped within 0.4 elements of an edge), the attachment is graded, and the forward
+    axial slide runs along the span's chord (the tangent at the attachment jumped to the
+    arc's first chord when the bend started exactly there). Bar (issue #25): ε_max moves by
+    ≤ 0.05 % (measured: 0), the load factor by ≤ 1e-4."""
     from pathlib import Path
 
     design = mjgear.GearDesign.from_toml(Path(__file__).parent / "designs" / "attachment-at-bend-2025kg.toml")
@@ -80,5 +81,6 @@ def test_the_max_strain_is_continuous_where_the_attachment_meets_the_bend():
     at = mjgear.drop(design, case).metrics
     beyond = mjgear.drop(dataclasses.replace(design, fwd_center_half_length=design.fwd_center_half_length + 1e-9),
                          case).metrics
-    assert beyond.load_factor == pytest.approx(at.load_factor, rel=1e-4)  # the drop itself is continuous
-    assert beyond.max_strain == pytest.approx(at.max_strain, rel=0.01)
+    assert beyond.load_factor == pytest.approx(at.load_factor, rel=1e-4)
+    assert beyond.max_strain == pytest.approx(at.max_strain, rel=5e-4)
+    assert at.governing_member == "fwd_L" and at.max_strain_arc_length == pytest.approx(0.4, abs=1e-9)

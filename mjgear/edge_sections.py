@@ -1,0 +1,107 @@
+"""The sections at the element edges of a model and their moment–strain backbones.
+
+A strain recovered from a moment at an element edge (:func:`mjgear.metrics.edge_strains`)
+must be read on the section *at that edge*: on a taper the edge's section lies between its
+neighbouring hinges', and on the 7075 plateau the strain is so steep in the moment
+(d ln ε / d ln M of 10–16) that interpolating the neighbours' strains at one moment reads
+the thinner neighbour's plateau (an edge whose own section gives 9,748 µε read 21,515 µε,
+the mean of 7,231 and 35,800). At a member end the end's own section, not the nearest
+hinge's. At a step of section (a sleeve end) each side has its own.
+
+This module is pure physics: no MuJoCo, no files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from collections.abc import Mapping
+
+import numpy as np
+import numpy.typing as npt
+
+from mjgear.geometry import MemberDiscretization
+from mjgear.section import TubeSection, moment_curvature
+
+FloatArray = npt.NDArray[np.float64]
+
+SIDE_OFFSET = 1.0e-9
+"""How far either side of an edge its two sections are taken [m] (a sleeve end is a step:
+the sleeve counts on its own side only)."""
+
+
+@dataclass(frozen=True, eq=False)
+class EdgeBackbones:
+    """Straight-tube moment–strain backbones of both sides of every element edge of the
+    cross members (ends included), for strains recovered from moments.
+
+    Attributes
+    ----------
+    member : ndarray of str, shape (n_edges,)
+    arc_length : ndarray, shape (n_edges,)
+        Edge position along its member [m].
+    moment : ndarray, shape (n_edges, 2, n_points)
+        Bending moment of the section just below (0) and just above (1) the edge in arc
+        length, on a uniform curvature grid up to the failure strain [N·m]; NaN beyond a
+        member end.
+    strain : ndarray, shape (n_edges, 2, n_points)
+        The outer-fibre strain at those moments [-] (material strain: a bend's elastic
+        ovalization flexibility is not in it, as in the hinges' own backbones).
+    """
+
+    member: npt.NDArray[np.str_] = field(repr=False)
+    arc_length: FloatArray = field(repr=False)
+    moment: FloatArray = field(repr=False)
+    strain: FloatArray = field(repr=False)
+
+    @classmethod
+    def empty(cls) -> EdgeBackbones:
+        """No edges (a history that predates edge backbones reads its hinges' instead)."""
+        return cls(np.zeros(0, dtype=str), np.zeros(0), np.zeros((0, 2, 2)), np.zeros((0, 2, 2)))
+
+
+def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, method: str, n_points: int,
+                   cache: dict | None = None) -> EdgeBackbones:
+    """:class:`EdgeBackbones` of every discretized member but the skids (their ends are
+    free and their strains are not the gear's limits).
+
+    ``cache`` maps (section, material) to a curve, shared between calls (sections repeat
+    between edges of an untapered member and between the two sides of an edge).
+    """
+    cache = {} if cache is None else cache
+    members, positions, moments, strains = [], [], [], []
+    for name, disc in discretizations.items():
+        if name.startswith("skid"):
+            continue
+        member = disc.member
+        length = member.length
+        for s in disc.element_edges:
+            rows_m, rows_e = [], []
+            for at, inside in ((float(s) - SIDE_OFFSET, s > 0.0), (float(s) + SIDE_OFFSET, s < length)):
+                if not inside:
+                    rows_m.append(None)
+                    rows_e.append(None)
+                    continue
+                section = member.section_at(min(max(at, 0.0), length))
+                curve = _curve(section, member.material, method, n_points, cache)
+                rows_m.append(curve.moment)
+                rows_e.append(curve.curvature * curve.outer_radius)
+            template = next(r for r in rows_m if r is not None)
+            moments.append([np.full_like(template, np.nan) if r is None else r for r in rows_m])
+            strains.append([np.full_like(template, np.nan) if r is None else r for r in rows_e])
+            members.append(name)
+            positions.append(float(s))
+    if not members:
+        return EdgeBackbones.empty()
+    return EdgeBackbones(
+        member=np.array(members, dtype=str),
+        arc_length=np.array(positions, dtype=float),
+        moment=np.array(moments, dtype=float),
+        strain=np.array(strains, dtype=float),
+    )
+
+
+def _curve(section: TubeSection, material, method: str, n_points: int, cache: dict):
+    key = (section, material, method, n_points)
+    if key not in cache:
+        cache[key] = moment_curvature(section, material, method, n_points=n_points)
+    return cache[key]

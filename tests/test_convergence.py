@@ -1,0 +1,172 @@
+"""Answers that hold under refinement (issue #25): the element layout, strains read on each
+edge's own section, the grid convergence index, and ``drop --check-mesh``."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import mjgear
+from mjgear.mesh_study import SAFETY_FACTOR_NO_ORDER, SAFETY_FACTOR_THREE_GRIDS, grid_convergence
+from mjgear.geometry import MIN_EDGE_GAP, ModelSettings, TubeMember, discretize, element_edges
+from mjgear.library import get_material
+from mjgear.metrics import edge_strains
+from mjgear.section import fiber_moment
+
+DESIGNS = Path(__file__).parent / "designs"
+AT_BEND = DESIGNS / "attachment-at-bend-2025kg.toml"
+AL7075 = get_material("Al7075-T6")
+
+
+# --------------------------------------------------------------------------- the GCI
+def test_grid_convergence_recovers_a_second_order_sequence_exactly():
+    # φ(h) = 3 + 0.5 h² on h = 0.12, 0.06, 0.03: p = 2, φ_ext = 3, the coarse error 0.5 h²
+    h = np.array([0.12, 0.06, 0.03])
+    m = grid_convergence("x", 3.0 + 0.5 * h**2, 2.0)
+    assert m.behaviour == "monotone"
+    assert m.observed_order == pytest.approx(2.0, rel=1e-9)
+    assert m.extrapolated == pytest.approx(3.0, rel=1e-12)
+    assert m.coarse_error == pytest.approx(0.5 * 0.12**2, rel=1e-9)
+    assert m.gci == pytest.approx(SAFETY_FACTOR_THREE_GRIDS * 0.5 * 0.12**2, rel=1e-9)
+    assert m.relative_gci == pytest.approx(m.gci / 3.0, rel=1e-12)
+
+
+def test_grid_convergence_of_a_first_order_sequence_at_ratio_three():
+    h = np.array([0.09, 0.03, 0.01])
+    m = grid_convergence("x", 1.0 - 2.0 * h, 3.0)
+    assert m.observed_order == pytest.approx(1.0, rel=1e-9) and m.extrapolated == pytest.approx(1.0, rel=1e-12)
+
+
+def test_grid_convergence_without_an_order_takes_the_finest_value_and_roaches_factor_three():
+    m = grid_convergence("x", (1.0, 1.1, 1.05), 2.0)  # oscillating
+    assert m.behaviour == "oscillating" and math.isnan(m.observed_order)
+    assert m.extrapolated == 1.05
+    assert m.gci == pytest.approx(SAFETY_FACTOR_NO_ORDER * 0.05, rel=1e-12)
+    m = grid_convergence("x", (1.0 + 1e-2, 1.0 + 1e-3, 1.0 + 0.9e-3), 2.0)  # monotone, p = 6.5: not trusted
+    assert m.behaviour == "unordered" and m.extrapolated == pytest.approx(1.0009)
+    m = grid_convergence("x", (2.0, 2.0, 2.0), 2.0)
+    assert m.behaviour == "converged" and m.gci == 0.0
+
+
+def test_grid_convergence_refuses_what_it_cannot_use():
+    with pytest.raises(ValueError, match="values must be three"):
+        grid_convergence("x", (1.0, 2.0), 2.0)
+    with pytest.raises(ValueError, match="refinement_ratio must be in"):
+        grid_convergence("x", (1.0, 2.0, 3.0), 1.0)
+    with pytest.raises(ValueError, match="refinement_ratio must be in"):
+        mjgear.convergence(mjgear.GearDesign.reference(), refinement_ratio=10.0)
+
+
+# --------------------------------------------------------------------------- layout
+def test_hard_edges_closer_than_the_gap_are_one_and_features_are_graded():
+    member = dataclasses.replace(TubeMember.straight(1.0, 0.08, 0.0635, AL7075), features=(0.4, 0.4 + 1e-9, 0.7))
+    edges = element_edges(member, 0.12, refine_factor=4, grade_features=True)
+    sizes = np.diff(edges)
+    assert sizes.min() >= 0.03 - 1e-12  # no sliver: the two features 1e-9 m apart are one edge
+    assert np.isclose(edges, 0.4).sum() == 1 and np.isclose(edges, 0.7).sum() == 1
+    for x in (0.4, 0.7):  # the elements beside each load point are a quarter of the target
+        k = int(np.flatnonzero(np.isclose(edges, x))[0])
+        np.testing.assert_allclose(sizes[[k - 1, k]], 0.03, rtol=1e-9)
+    plain = np.diff(element_edges(member, 0.12, refine_factor=4))  # as the member rigs: sleeve ends only
+    assert plain.min() > 0.06
+
+
+def test_a_bend_end_is_a_soft_edge_and_the_flexibility_moves_continuously_with_it():
+    """A bend whose start moves across a hinge's midpoint: the element's flexibility factor is
+    its average over the element, so it changes in proportion (before, it jumped from 1 to k
+    where the midpoint entered the bend)."""
+    from mjgear.axis import planar_path
+
+    def member(start: float) -> TubeMember:
+        path = planar_path((0.0, 0.0), 0.0, [("straight", start, 0.0), ("arc", 0.15, -math.pi / 2),
+                                             ("straight", 0.5, 0.0)])
+        points = np.column_stack([path.points[:, 0], np.zeros(len(path.points)), path.points[:, 1]])
+        return TubeMember.from_points(points, 0.0762, 0.0635, AL7075, bends=path.bends)
+
+    settings = ModelSettings(element_length=0.12)
+    a, b = (discretize(member(x), settings) for x in (0.30, 0.30 + 1e-6))
+    assert a.n_hinges == b.n_hinges
+    assert np.abs(a.flexibility_factor - b.flexibility_factor).max() < 1e-3
+    assert a.flexibility_factor.max() > 1.5  # the bend is flexible (k ≈ 2 for this tube)
+
+
+# --------------------------------------------------------------------------- the edge's own section
+def _exact_strain(section, moment: float) -> float:
+    """The outer-fibre strain of ``section`` under ``moment``, by root finding on the fibre
+    integral (independent of the backbone tables)."""
+    failure = AL7075.failure_strain / section.outer_radius
+    kappa = brentq(lambda k: float(fiber_moment(section, AL7075, k)) - moment, 0.0, failure, xtol=1e-14, rtol=1e-12)
+    return kappa * section.outer_radius
+
+
+@pytest.fixture(scope="module")
+def at_bend_drop():
+    return mjgear.drop(mjgear.GearDesign.from_toml(AT_BEND))
+
+
+@pytest.mark.slow
+def test_edge_strains_are_read_on_the_edges_own_section(at_bend_drop):
+    """Every cross-member edge's strain is its own section's under the recovered peak
+    moment: checked against root finding on the fibre integral, within the backbone table's
+    interpolation (401 points to the 11 % failure strain: a strain step of 2.75e-4, and linear
+    interpolation on the plateau errs by a fraction of it)."""
+    from mjgear.geometry import gear_geometry
+
+    h = at_bend_drop.history
+    edges = edge_strains(h)
+    members = gear_geometry(at_bend_drop.design).members
+    checked = 0
+    for k in range(edges.member.size):
+        name, s, moment = str(edges.member[k]), float(edges.arc_length[k]), float(edges.peak_moment[k])
+        section = members[name].section_at(s)
+        if moment >= float(fiber_moment(section, AL7075, AL7075.failure_strain / section.outer_radius)):
+            continue
+        exact = _exact_strain(section, moment)
+        assert np.nanmax(edges.side_strain[k]) == pytest.approx(exact, abs=1.5e-4, rel=0.01), (name, s)
+        checked += 1
+    assert checked >= 20
+    # the premise: read the old way (each side's hinge, interpolated on tapers), some edge of
+    # this tapered design differs by more than that tolerance
+    old = edge_strains(dataclasses.replace(h, edge_member=np.zeros(0, dtype=str), edge_arc_length=np.zeros(0),
+                                           edge_backbone_moment=np.zeros((0, 2, 2)),
+                                           edge_backbone_strain=np.zeros((0, 2, 2))))
+    assert np.nanmax(np.abs(old.strain / edges.strain - 1.0)) > 0.05
+
+
+# --------------------------------------------------------------------------- the mesh study
+@pytest.mark.slow
+def test_drop_check_mesh_reports_each_metrics_discretization_error(tmp_path):
+    """``mjgear drop --check-mesh`` on the attachment-at-bend design (the forward attachment where
+    the bend starts: task 1's optimum before issue #25, whose max strain read 21,918 µε at the
+    default mesh against ≈ 27,000 µε converged). Issue #25's bars for the default mesh against
+    the mesh-converged value: n 0.5 %, deflections 1 %, clearance 1 mm, ε_max 2 %, f_Δε 3 %,
+    residual set 2 %. The order is not observed on this design (the three meshes oscillate), so
+    the converged value is the finest mesh's (h/4 = 30 mm). Measured: n 0.06 %, deflections
+    0.02 / 0.17 %, clearance 0.02 mm, ε_max 0.26 %, f_Δε 0.78 %, set 1.0 / 0.1 %."""
+    from mjgear.cli import main
+    from mjgear.io import read_json
+
+    out = tmp_path / "out"
+    text = tmp_path / "stdout.txt"
+    with text.open("w") as handle:
+        assert main(["drop", "--design", str(AT_BEND), "--no-margin", "--check-mesh", "-o", str(out)],
+                    out=handle) == 0
+    printed = text.read_text()
+    assert "mesh study (grid convergence index" in printed and "max_strain" in printed
+    study = read_json(out / "metrics.json")["discretization_error"]
+    assert (out / "convergence.png").stat().st_size > 10_000
+    assert study["element_lengths"] == pytest.approx([0.12, 0.06, 0.03])
+    m = study["metrics"]
+    for name, bar in (("load_factor", 0.005), ("deflection_fwd", 0.01), ("deflection_rear", 0.01),
+                      ("max_strain", 0.02), ("strain_variation", 0.03), ("residual_deflection_fwd", 0.02),
+                      ("residual_deflection_rear", 0.02)):
+        coarse, fine = m[name]["values"][0], m[name]["values"][2]
+        assert abs(coarse / fine - 1.0) <= bar, (name, m[name]["values"])
+        assert abs(m[name]["relative_coarse_error"]) <= bar, name
+    assert abs(m["clearance"]["values"][0] - m["clearance"]["values"][2]) <= 1e-3
+    assert all(0 < e for e in study["wall_times"])
