@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench paper-tasks bench-optimizers bench-tr-levers lhs venv clean mutants hand-mutants
+.PHONY: run test bench bench-mesh paper-tasks bench-optimizers bench-tr-levers lhs venv clean mutants hand-mutants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -26,6 +26,12 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_hinge.py
 	$(BIN)/python benchmarks/bench_model.py
 	$(BIN)/python benchmarks/bench_drop.py
+
+# mesh convergence of the drop's metrics (issue #25): docs/mesh-convergence.md and its figures
+# (two designs x 4 drops, ~3 min on 2 cores; more designs as DESIGNS='a.toml b.toml')
+DESIGNS ?=
+bench-mesh: $(STAMP)
+	$(BIN)/python benchmarks/bench_mesh.py $(DESIGNS)
 
 # the paper's four optimization tasks (≤ 3 min each on 2 cores)
 paper-tasks: $(STAMP)

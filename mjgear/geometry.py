@@ -72,6 +72,10 @@ class ModelSettings:
         ``element_length`` (:func:`graded_sizes`). The plastic hinge that forms where a
         sleeve ends needs it: without it the recovered peak strain of the reference drop
         moved by 3 % when the elements were halved.
+    subdivision : int
+        Every element of the layout is split into this many equal ones (cross members and
+        skids): a refinement that nests the coarser mesh, as a mesh study needs
+        (:func:`mjgear.convergence`); 1 is the layout itself.
     friction_model : {"bristle", "mujoco"}
         Ground friction: the control callback's elastic–plastic Coulomb law
         (:mod:`mjgear.friction`, smooth in the design), or MuJoCo's contact friction
@@ -87,6 +91,7 @@ class ModelSettings:
     moment_curvature_method: str = "fiber"
     n_curve_points: int = 401
     refine_factor: int = 4
+    subdivision: int = 1
     friction_model: str = "bristle"
     cone: str | None = None
 
@@ -95,6 +100,7 @@ class ModelSettings:
         check_range(skid_element_length=self.skid_element_length, low=0.002, high=2.0, unit="m")
         check_range(n_curve_points=self.n_curve_points, low=11, high=20001)
         check_range(refine_factor=self.refine_factor, low=1, high=8)
+        check_range(subdivision=self.subdivision, low=1, high=8)
         check_choice(("bristle", "mujoco"), friction_model=self.friction_model)
         if self.cone is not None:
             check_choice(("pyramidal", "elliptic"), cone=self.cone)
@@ -471,6 +477,9 @@ def discretize(
     settings = settings or ModelSettings()
     target = settings.element_length if element_length is None else element_length
     edges = element_edges(member, target, refine_factor=settings.refine_factor, grade_features=grade_features)
+    if settings.subdivision > 1:  # each element split in equal parts: the coarser mesh nested in this one
+        parts = np.linspace(0.0, 1.0, settings.subdivision + 1)[:-1]
+        edges = np.append((edges[:-1, None] + np.diff(edges)[:, None] * parts[None, :]).ravel(), edges[-1])
     hinge_s = 0.5 * (edges[:-1] + edges[1:])
     lengths = np.diff(edges)
     sections = tuple(member.section_at(s) for s in hinge_s)

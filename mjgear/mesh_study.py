@@ -144,7 +144,8 @@ class ConvergenceResult:
     Attributes
     ----------
     element_lengths : tuple of float
-        The cross members' target element length of each mesh, coarse to fine [m].
+        The cross members' target element length of each mesh, coarse to fine [m] (the
+        layout's, divided by the subdivision).
     refinement_ratio : float
     metrics : dict of str -> MetricConvergence
         CONVERGENCE_METRICS.
@@ -172,9 +173,10 @@ class ConvergenceResult:
 
 def convergence(design, case=None, *, settings=None, refinement_ratio: float = 2.0, coarse=None,
                 progress: Callable[[int, int, str], None] | None = None):
-    """Drop ``design`` on the model's mesh and two refinements (element lengths / r and
-    / r², cross members and skids together), and once more on the model's mesh at half the
-    time step; return the :class:`ConvergenceResult` of CONVERGENCE_METRICS.
+    """Drop ``design`` on the model's mesh and two refinements (every element split in r and
+    r² equal parts, cross members and skids together: ``ModelSettings.subdivision``, so that
+    each mesh nests the coarser one), and once more on the model's mesh at half the time
+    step; return the :class:`ConvergenceResult` of CONVERGENCE_METRICS. The ratio r is 2.
 
     ``coarse``, a drop of the same design, case and settings already run, saves its
     run. ``progress(done, total, what)`` is told before each drop. Raises what
@@ -185,18 +187,18 @@ def convergence(design, case=None, *, settings=None, refinement_ratio: float = 2
     from mjgear.geometry import ModelSettings
     from mjgear.landing import drop
 
-    r = check_range(refinement_ratio=refinement_ratio, low=1.2, high=4.0)
+    r = int(check_range(refinement_ratio=refinement_ratio, low=2, high=2))
     case = case or DropCase()
     base = settings or ModelSettings()
-    meshes = [dataclasses.replace(base, element_length=base.element_length / r**k,
-                                  skid_element_length=base.skid_element_length / r**k) for k in range(3)]
-    for mesh in meshes[1:]:
-        ModelSettings(**{f.name: getattr(mesh, f.name) for f in dataclasses.fields(mesh)})  # in range
+    if base.subdivision != 1:
+        raise ValueError(f"settings.subdivision must be 1 for a mesh study (it sets the refinements); "
+                         f"got {base.subdivision}.")
+    meshes = [dataclasses.replace(base, subdivision=r**k) for k in range(3)]
     drops = []
     total = 4
     for k, mesh in enumerate(meshes):
         if progress is not None:
-            progress(k, total, f"element length {1e3 * mesh.element_length:.1f} mm")
+            progress(k, total, f"element length {1e3 * base.element_length / mesh.subdivision:.1f} mm")
         drops.append(coarse if k == 0 and coarse is not None else drop(design, case, settings=mesh))
     coarse = drops[0]
     if progress is not None:
@@ -209,7 +211,7 @@ def convergence(design, case=None, *, settings=None, refinement_ratio: float = 2
         values = [float(getattr(d.metrics, name)) for d in drops[:3]]
         metrics[name] = grid_convergence(name, values, r, half_step_value=float(getattr(drops[3].metrics, name)))
     return ConvergenceResult(
-        element_lengths=tuple(m.element_length for m in meshes),
+        element_lengths=tuple(base.element_length / m.subdivision for m in meshes),
         refinement_ratio=r,
         metrics=metrics,
         drops=tuple(drops),

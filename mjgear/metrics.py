@@ -20,7 +20,7 @@ from mjgear.history import energy_error as history_energy_error
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 7
+METRICS_VERSION = 8
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under an older definition are not reused (2: max_strain and the strain
 distributions include the strains recovered at element edges; 3: lines through
@@ -28,7 +28,8 @@ two hinges never cross a point load, free ends left out; 4: the energy balance t
 force's work with the step's mean velocity and counts the welds' work on its own; 5: the
 drop of issue #12; 6: the energy error relative to the largest input, and the landing's
 failure: a design whose landing fails is infeasible; 7: deflections are the gear's compression
-per corner in the fuselage frame, Δδ per side, the strains of all four half members)."""
+per corner in the fuselage frame, Δδ per side, the strains of all four half members; 8: the
+drop of issue #25: graded load points, edge strains on each edge's own section)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 

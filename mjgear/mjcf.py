@@ -67,14 +67,21 @@ pins) poorly conditioned: without armature a weld between two segments drifts by
 mm under load. Armature adds rotor-like inertia to the hinge degrees of freedom
 only; it changes no static result and, at 10×, shifts only the higher modes by a
 few % (physics-references.md) while raising the stable step."""
-MIN_ARMATURE_LENGTH_FRACTION = 0.5
-"""Selective mass scaling: hinges of elements shorter than this fraction of the target
-element length get the bending armature of one that long (see _Emitter.hinge_joints).
-A sleeve ending 18–44 mm from a leg end leaves a light last segment (31 g against the
-reference's 126 g) between its stiff hinge and the rear saddle's weld; at the default step
-that weld pumped energy in (−24 kJ in 6 ms: 3 of 100 task-1 designs failed). Scaled, they
-run (their load factor within 0.06 % of a run at half the step); the reference drop moves
-by 0.0003 % (its sleeve-end elements, a quarter of the target long, are scaled too)."""
+ARMATURE_FLOOR_LENGTH = 0.12
+"""Selective mass scaling (as explicit FE codes scale the mass of their smallest elements):
+the hinges of elements shorter than this [m] get the armature (bending and torsion) of one
+this long. It is a length, not a fraction of the mesh's, so that refining the mesh does not
+shrink the step the model needs. The hinge stiffness EI/l grows as the elements shorten, and
+without the floor the loop-closing welds (the forward centre's carrier, the rear saddles)
+pumped energy in at the default step on refined meshes: the prototype's drop at 0.03 m
+elements diverged at β and again at β/2 (accepted then with a 9 % energy error and 241,000 µε)
+and ran at β/4 in 45 s. With the floor it runs at β in 4.4 s (0.058 %), its load factor
+within 0.05 % and its max strain within 0.04 % of the β/4 run without it. The armature adds
+rotational inertia to the hinge dofs only (no static result changes, and with armature already
+ARMATURE_FACTOR × the segments' own, only the highest modes move); the default mesh's drop moves
+by ≤ 0.01 % against the floor at half this length it had before. A sleeve ending 18–44 mm from
+a leg end leaves a light last segment between its stiff hinge and the rear saddle's weld: the
+floor is what lets it run too."""
 WELD_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 """Impedance of loop-closing welds: nearly hard (see _weld)."""
 NOSLIP_ITERATIONS = 10
@@ -308,11 +315,12 @@ class _Emitter:
         mass = float(disc.member.material.density * section.area * disc.element_length[k])
         bend_inertia = mass * float(disc.element_length[k]) ** 2 / 3.0
         twist_inertia = mass * 0.25 * (section.effective_outer_diameter**2 + section.inner_diameter**2) / 2.0
-        # selective mass scaling of short elements: their hinges' bending armature is at
-        # least that of an element MIN_ARMATURE_LENGTH_FRACTION of the target length long
-        floor = MIN_ARMATURE_LENGTH_FRACTION * self.settings.element_length
+        # selective mass scaling of short elements: their hinges' armature (bending and
+        # torsion) is at least that of an element ARMATURE_FLOOR_LENGTH long
+        floor = ARMATURE_FLOOR_LENGTH
         if disc.element_length[k] < floor:
             bend_inertia = float(disc.member.material.density * section.area) * floor**3 / 3.0
+            twist_inertia *= floor / float(disc.element_length[k])
         lines = []
         for name, axis, stiffness, inertia in zip(
             names, (n, b, t), (k_bend, k_bend, k_twist), (bend_inertia, bend_inertia, twist_inertia)

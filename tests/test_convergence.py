@@ -59,7 +59,20 @@ def test_grid_convergence_refuses_what_it_cannot_use():
     with pytest.raises(ValueError, match="refinement_ratio must be in"):
         grid_convergence("x", (1.0, 2.0, 3.0), 1.0)
     with pytest.raises(ValueError, match="refinement_ratio must be in"):
-        mjgear.convergence(mjgear.GearDesign.reference(), refinement_ratio=10.0)
+        mjgear.convergence(mjgear.GearDesign.reference(), refinement_ratio=3)
+    with pytest.raises(ValueError, match="settings.subdivision must be 1"):
+        mjgear.convergence(mjgear.GearDesign.reference(), settings=ModelSettings(subdivision=2))
+
+
+def test_a_subdivided_mesh_nests_the_layout_it_refines():
+    member = dataclasses.replace(TubeMember.straight(1.0, 0.08, 0.0635, AL7075), sleeves=((0.0, 0.3, 0.003),),
+                                 features=(0.55,))
+    coarse = discretize(member, ModelSettings(element_length=0.1), grade_features=True)
+    fine = discretize(member, ModelSettings(element_length=0.1, subdivision=2), grade_features=True)
+    np.testing.assert_allclose(fine.element_edges[::2], coarse.element_edges, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(fine.element_length, np.repeat(coarse.element_length / 2, 2), rtol=1e-12)
+    with pytest.raises(ValueError, match="subdivision must be in"):
+        ModelSettings(subdivision=0)
 
 
 # --------------------------------------------------------------------------- layout
