@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: run test bench bench-mesh paper-tasks bench-optimizers bench-tr-levers lhs venv clean mutants hand-mutants
+.PHONY: run test bench bench-mesh bench-smoothness paper-tasks bench-optimizers bench-tr-levers lhs venv clean mutants hand-mutants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -32,6 +32,11 @@ bench: $(STAMP)
 DESIGNS ?=
 bench-mesh: $(STAMP)
 	$(BIN)/python benchmarks/bench_mesh.py $(DESIGNS)
+
+# the drop's smoothness in every task variable (issue #25): docs/smoothness.md and .png
+# (2 designs x 18 variables x 41 drops, ~10 min on 2 cores)
+bench-smoothness: $(STAMP)
+	$(BIN)/python benchmarks/bench_smoothness.py
 
 # the paper's four optimization tasks (≤ 3 min each on 2 cores)
 paper-tasks: $(STAMP)

@@ -389,13 +389,14 @@ class MemberDiscretization:
 
 
 def element_edges(member: TubeMember, element_length: float, *, refine_factor: int = 2,
-                  grade_features: bool = False) -> FloatArray:
+                  grade_features: bool = False, grade_start: bool = False) -> FloatArray:
     """Element boundaries along the member [m].
 
     Sleeve ends (steps of section) and the member's ``features`` (its point loads:
     attachments, damper points, saddles, supports) are always edges, and the elements next
     to them are ``refine_factor`` times shorter (:func:`graded_sizes`; next to features
-    only with ``grade_features``, as on the gear's cross members): the moment peaks there, and the
+    only with ``grade_features``, as on the gear's cross members; next to the member's
+    start with ``grade_start``, where a member rig clamps it): the moment peaks there, and the
     plastic zone and the recovered edge strain (:func:`mjgear.metrics.edge_strains`) need
     short elements. Two hard edges closer than MIN_EDGE_GAP are one (no sliver element).
     Taper knots and bend ends are edges unless they fall within 0.4 element lengths of
@@ -407,7 +408,8 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
     snap = 0.4 * element_length
     steps = member.section_steps
     features = member.inner_features
-    graded = sorted(set(steps) | (set(features) if grade_features else set()))
+    graded = sorted(set(steps) | (set(features) if grade_features else set())
+                    | ({0.0} if grade_start else set()))
     hard: list[float] = []
     for x in sorted(set(steps) | set(features)):
         if not hard or x - hard[-1] >= MIN_EDGE_GAP:
@@ -465,18 +467,19 @@ def graded_sizes(length: float, element_length: float, smallest: float, at_start
 
 def discretize(
     member: TubeMember, settings: ModelSettings | None = None, *, element_length: float | None = None,
-    grade_features: bool = False,
+    grade_features: bool = False, grade_start: bool = False,
 ) -> MemberDiscretization:
     """Cut a member into elements, hinges and bodies (see :class:`MemberDiscretization`).
 
     ``element_length`` [m] overrides ``settings.element_length`` (used for skids).
     ``grade_features``: short elements next to the member's point loads as next to sleeve
     ends (:func:`element_edges`; the gear's cross members; the member rigs of
-    :mod:`mjgear.static` grade sleeve ends only).
+    :mod:`mjgear.static` also next to their start, ``grade_start``).
     """
     settings = settings or ModelSettings()
     target = settings.element_length if element_length is None else element_length
-    edges = element_edges(member, target, refine_factor=settings.refine_factor, grade_features=grade_features)
+    edges = element_edges(member, target, refine_factor=settings.refine_factor, grade_features=grade_features,
+                          grade_start=grade_start)
     if settings.subdivision > 1:  # each element split in equal parts: the coarser mesh nested in this one
         parts = np.linspace(0.0, 1.0, settings.subdivision + 1)[:-1]
         edges = np.append((edges[:-1, None] + np.diff(edges)[:, None] * parts[None, :]).ravel(), edges[-1])

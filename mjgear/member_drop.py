@@ -36,6 +36,7 @@ from mjgear.geometry import ModelSettings, TubeMember
 from mjgear.history import RECORD_INTERVAL
 from mjgear.metrics import cfc_filter
 from mjgear.mjcf import member_support_model
+from mjgear.strain_reading import hinge_moments, strain_reader
 from mjgear.supports import Support
 from mjgear.units import STANDARD_GRAVITY
 
@@ -86,7 +87,8 @@ class MemberDropResult:
         Whether the member settled within UNLOAD_MAX_HOLD (else the residual is the last
         deflection, still moving).
     max_strain : float
-        Largest hinge strain over the impact [-].
+        Largest strain over the impact, of every hinge and element edge (edges recovered from
+        the moment, each read on its own section, as in a drop) [-].
     energy_error : float
         Largest |input − sum| over the largest input [-].
     wall_time : float
@@ -177,6 +179,9 @@ def member_drop(
     start = time.perf_counter()
     with control_callback(run.controller):
         run.impact()
+        # the edges too (a clamp, the mass's point), each on its own section, at the impact's peak
+        edges = strain_reader(generated, run.controller).edges(np.array(run.moments))
+        run.max_strain = max(run.max_strain, float(edges.strain.max()) if edges.strain.size else 0.0)
         residual, settled = run.unload()
     if not settled:
         warnings.warn(f"member drop: the member had not settled {UNLOAD_MAX_HOLD:g} s after its load came off; its "
@@ -233,7 +238,8 @@ class _MemberDropRun:
         self.potential0 = self.potential()
         self.works = {"damping": 0.0, "contact": 0.0, "lift": 0.0}
         self.rows: list[tuple[float, ...]] = []
-        self.max_strain = 0.0
+        self.max_strain = 0.0  # the hinges'; with the edges' once the run is over (impact_max_strain)
+        self.moments: list[FloatArray] = []
         self.n_steps = 0
         self._v_before = np.empty(model.nv)
         self._frame_force = np.zeros(6)
@@ -290,6 +296,7 @@ class _MemberDropRun:
     def record(self) -> None:
         e_in, e_kin, e_el, e_pl = self.energies()
         self.max_strain = max(self.max_strain, float(self.controller.outer_strain(self.data).max()))
+        self.moments.append(hinge_moments(self.controller, self.data))
         self.rows.append((float(self.data.time), self.deflection(), self.ground_force(), e_in, e_kin, e_el, e_pl,
                           self.works["damping"], self.works["contact"]))
 

@@ -590,3 +590,85 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         failure=failure,
         failure_time=failure_time,
     )
+
+
+@dataclass(frozen=True, eq=False)
+class _Snapshot:
+    """What :func:`edge_strains` reads of a history, for one state of a model (a pushover's
+    record, a member drop's step)."""
+
+    moment: FloatArray
+    phase: npt.NDArray[np.int8]
+    hinge_member: npt.NDArray[np.str_]
+    hinge_arc_length: FloatArray
+    hinge_length: FloatArray
+    section_step_member: npt.NDArray[np.str_]
+    section_step_arc_length: FloatArray
+    load_point_member: npt.NDArray[np.str_]
+    load_point_arc_length: FloatArray
+    backbone_moment: FloatArray
+    backbone_strain: FloatArray
+    edge_member: npt.NDArray[np.str_]
+    edge_arc_length: FloatArray
+    edge_backbone_moment: FloatArray
+    edge_backbone_strain: FloatArray
+
+
+class StrainReader:
+    """The largest strain of a model's state, every hinge and every element edge, each edge
+    read on its own section as in a drop (:func:`edge_strains`): what pushovers, member drops
+    and ``stop_strain`` judge, so that a clamp or a load point is not under-read by the mean
+    curvature of the element beside it.
+
+    Parameters
+    ----------
+    hinge_member, hinge_arc_length, hinge_length : arrays, shape (n_hinges,)
+    steps, loads : sequence of (member, arc length [m])
+        Steps of section and point loads (connected member ends included).
+    backbone_moment, backbone_strain : ndarray, shape (n_hinges, n_points)
+        The hinges' backbones (as ``DropHistory``'s).
+    edges : EdgeBackbones
+        The edges' own sections.
+    yield_strain, failure_strain : ndarray, shape (n_hinges,)
+        Each hinge's material limits [-]; an edge takes its member's (the hinge beside it).
+    """
+
+    def __init__(self, *, hinge_member, hinge_arc_length, hinge_length, steps, loads, backbone_moment, backbone_strain,
+                 edges, yield_strain, failure_strain) -> None:
+        steps, loads = list(steps), list(loads)
+        self._snapshot = dict(
+            phase=np.zeros(1, dtype=np.int8), hinge_member=np.asarray(hinge_member, dtype=str),
+            hinge_arc_length=np.asarray(hinge_arc_length, dtype=float), hinge_length=np.asarray(hinge_length, dtype=float),
+            section_step_member=np.array([m for m, _ in steps], dtype=str),
+            section_step_arc_length=np.array([x for _, x in steps], dtype=float),
+            load_point_member=np.array([m for m, _ in loads], dtype=str),
+            load_point_arc_length=np.array([x for _, x in loads], dtype=float),
+            backbone_moment=backbone_moment, backbone_strain=backbone_strain, edge_member=edges.member,
+            edge_arc_length=edges.arc_length, edge_backbone_moment=edges.moment, edge_backbone_strain=edges.strain)
+        self.yield_strain = np.asarray(yield_strain, dtype=float)
+        self.failure_strain = np.asarray(failure_strain, dtype=float)
+
+    def edges(self, moment: FloatArray) -> EdgeStrains:
+        """The edge strains of states whose hinges carry ``moment`` [N·m] (magnitudes), shape
+        (n_hinges,) for one state or (n, n_hinges) for the peak over n states."""
+        moment = np.atleast_2d(np.asarray(moment, dtype=float))
+        snapshot = dict(self._snapshot, phase=np.zeros(moment.shape[0], dtype=np.int8))
+        return edge_strains(_Snapshot(moment=moment, **snapshot))
+
+    def read(self, moment: FloatArray, hinge_strain: FloatArray) -> tuple[float, float, float]:
+        """(largest strain [-], its ratio to the yield strain, to the failure strain) over the
+        hinges (``hinge_strain``) and the edges."""
+        hinge_strain = np.asarray(hinge_strain, dtype=float)
+        largest = float(hinge_strain.max())
+        to_yield = float((hinge_strain / self.yield_strain).max())
+        to_failure = float((hinge_strain / self.failure_strain).max())
+        edges = self.edges(moment)
+        for k in range(2):
+            side = edges.hinges[:, k]
+            known = (side >= 0) & np.isfinite(edges.side_strain[:, k])
+            if known.any():
+                strain = edges.side_strain[known, k]
+                largest = max(largest, float(strain.max()))
+                to_yield = max(to_yield, float((strain / self.yield_strain[side[known]]).max()))
+                to_failure = max(to_failure, float((strain / self.failure_strain[side[known]]).max()))
+        return largest, to_yield, to_failure

@@ -956,7 +956,9 @@ def member_pushover_model(
     if load not in ("dead", "ground"):
         raise ValueError(f"load must be one of 'dead', 'ground'; got {load!r}.")
     settings = settings or ModelSettings()
-    disc = discretize(member, settings)
+    if load_arc_length is not None and 0.0 < float(load_arc_length) < member.length:  # the load on an edge
+        member = dataclasses.replace(member, features=tuple(sorted(set(member.features) | {float(load_arc_length)})))
+    disc = discretize(member, settings, grade_features=True, grade_start=True)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
@@ -1055,6 +1057,8 @@ def member_pushover_model(
         drive=drive,
         ground_friction=float(friction) if load == "ground" else 0.0,
         friction_model=settings.friction_model,
+        edge_backbones=edge_backbones({member.name: disc}, method=settings.moment_curvature_method,
+                                      n_points=settings.n_curve_points),
     )
 
 
@@ -1144,7 +1148,7 @@ def member_support_model(
         horizontal = -horizontal  # x points from the start towards the end
     supports = _with_axial_compliance(member, supports, horizontal)
     at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
-    disc = discretize(member, settings)
+    disc = discretize(member, settings, grade_features=True, grade_start=True)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
     jointed = [s for s in supports if s not in at_drive and (set(("x", "z")) - set(s.dofs) or s.stiffness)]
     welded = [s for s in supports if s not in at_drive]
@@ -1248,4 +1252,6 @@ def member_support_model(
                             moment_sign=np.where(np.arange(disc.n_hinges) < root, -1.0, 1.0)),
         ground_friction=float(friction),
         friction_model=settings.friction_model,
+        edge_backbones=edge_backbones({member.name: disc}, method=settings.moment_curvature_method,
+                                      n_points=settings.n_curve_points),
     )

@@ -25,6 +25,7 @@ from mjgear.mjcf import GeneratedModel, first_mode_frequency, gear_model, member
 from mjgear.supports import Support
 from mjgear.controller import PlasticHingeController, control_callback
 from mjgear.errors import SimulationError, mujoco_diverged
+from mjgear.strain_reading import hinge_moments, strain_reader
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -53,13 +54,14 @@ class StaticCurve:
     horizontal_displacement : ndarray, shape (n,)
         Outward travel of the skid end (across the load for a dead load) [m].
     max_strain : ndarray, shape (n,)
-        Largest hinge outer-fibre strain [-].
+        Largest outer-fibre strain of every hinge and element edge [-] (edges recovered from
+        the moment and read on their own sections, :class:`mjgear.metrics.StrainReader`).
     loading : ndarray of bool, shape (n,)
         True on the loading branch.
     yield_deflection : float
-        δ_Y: first hinge at the yield strain [m] (nan if never).
+        δ_Y: first hinge or edge at the yield strain [m] (nan if never).
     failure_deflection : float
-        δ_U: first hinge at the failure strain [m] (nan if not reached).
+        δ_U: first hinge or edge at the failure strain [m] (nan if not reached).
     residual_deflection : float
         δ_res: deflection left at zero load [m].
     max_force : float
@@ -239,7 +241,7 @@ def pushover(
         Standalone member under a dead load: load this point [m along the axis]
         instead of the end.
     stop_at_failure : bool
-        End the loading once a hinge reaches its material's failure strain (δ_U found),
+        End the loading once a hinge or an edge reaches its material's failure strain (δ_U found),
         checked at every record; ``max_displacement`` then bounds the stroke.
     supports : sequence of Support, optional
         A standalone member on supports of its own (:mod:`mjgear.supports`): each holds
@@ -251,8 +253,8 @@ def pushover(
     drive_arc_length : float, optional
         With ``supports``: the driven point [m along the axis] (required).
     stop_strain : float, optional
-        End the loading when the largest hinge strain reaches it [-], checked at every
-        record; ``max_displacement`` then bounds the stroke.
+        End the loading when the largest strain (hinges and element edges, ``max_strain``)
+        reaches it [-], checked at every record; ``max_displacement`` then bounds the stroke.
     """
     import time
 
@@ -358,9 +360,10 @@ def _run_pushover(
         return delta if drive.kind == "joint" else drive.rest_length - delta
 
     rows: list[tuple[float, float, float, float, float, float, bool]] = []
-    # each hinge against its own material's limits (skids may be of another material)
-    yield_strains = np.array([float(c.outer_strain(c.yield_curvature)) for c in generated.hinges.curves])
-    failure_strains = np.array([float(c.outer_strain(c.failure_curvature)) for c in generated.hinges.curves])
+    # every hinge and element edge, each against its own material's limits (skids may be of
+    # another material): the strain at a clamp or a load point is the edge's, not the mean of
+    # the element beside it
+    reader = strain_reader(generated, controller)
 
     def target_at(t: float) -> float:
         # constant speed with a quadratic blend at the start (no velocity jump)
@@ -403,10 +406,10 @@ def _run_pushover(
         return float(velocity @ drive.plane_normal)
 
     def record(loading: bool) -> None:
-        strains = controller.outer_strain(data)
+        largest, to_yield, to_failure = reader.read(hinge_moments(controller, data), controller.outer_strain(data))
         lateral = float((data.site_xpos[lateral_site] - lateral0) @ drive.lateral_direction)
-        rows.append((deflection(), sign * float(data.actuator_force[actuator]), lateral, float(strains.max()),
-                     float((strains / yield_strains).max()), float((strains / failure_strains).max()), loading))
+        rows.append((deflection(), sign * float(data.actuator_force[actuator]), lateral, largest, to_yield, to_failure,
+                     loading))
         if supported:
             travel = float((data.site_xpos[drive_site] - drive0) @ drive.lateral_direction)
             extras.append((horizontal_reaction(), travel, end_rotation(), drive.moment_sign * controller.bending_moment(data)))

@@ -96,10 +96,11 @@ def test_drop_command_writes_the_report(tmp_path):
     text = out.getvalue()
     assert "load factor n_LG" in text and "clearance" in text and ">= 370" in text
     assert "note:" not in text  # a level drop: the paper's limits apply, with a verdict
-    # the margin of safety from the gear's pushover to failure (δ_U 345 mm, δ0 144 mm: 1.40;
-    # 357 mm before issue #25 graded the attachments, where the strain peaks)
+    # the margin of safety from the gear's pushover to failure (δ_U 294 mm, δ0 144 mm: 1.04; the
+    # same δ_U within 1.2 mm on meshes 2 and 4 times finer. It read 357 mm before issue #25,
+    # when the pushover judged its hinges' strains only, and the attachment's ran 60 mm late)
     margin = next(line for line in text.splitlines() if line.startswith("margin of safety"))
-    assert "δ_U 345 mm (pushover)" in margin and float(margin.split()[6]) == pytest.approx(1.40, abs=0.02)
+    assert "δ_U 294 mm (pushover)" in margin and float(margin.split()[6]) == pytest.approx(1.04, abs=0.02)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["metrics"]["load_factor"] > 1.0 and metrics["design"]["name"] == "prototype-2700kg"
     history = np.load(tmp_path / "history.npz")

@@ -222,7 +222,7 @@ def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raise
     """The half member on a symmetry-plane support (its z joint welded to the member), driven
     at its attachment, at 5 cm elements: with the step rule for jointed supports
     (SUPPORT_STEP_ELEMENT_LENGTH) it runs and matches the run at 8 cm within 1 % (the O(l²)
-    lumping; measured 0.1 %); without it, it diverges, MuJoCo resets the state, and the
+    lumping; measured 0.1 %). Where MuJoCo reports a divergence it resets the state, and the
     pushover must say so rather than return the forces recorded after."""
     import mjgear.mjcf
     from mjgear.errors import SimulationError
@@ -234,7 +234,12 @@ def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raise
     fine = pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.05), **kwargs)
     coarse = pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.08), **kwargs)
     assert fine.force.max() == pytest.approx(coarse.force.max(), rel=0.01)
-    monkeypatch.setattr(mjgear.mjcf, "SUPPORT_STEP_ELEMENT_LENGTH", 0.01)
+    # MuJoCo reporting a divergence midway (it did without the step rule before issue #25's
+    # armature floor, which now keeps even that run stable): the pushover raises instead of
+    # returning the reset state's forces
+    import mjgear.static
+
+    monkeypatch.setattr(mjgear.static, "mujoco_diverged", lambda data: "QACC" if data.time > 0.01 else "")
     with pytest.raises(SimulationError, match="pushover diverged at t = .* MuJoCo reports non-finite or huge values"):
         pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.05), **kwargs)
 
