@@ -62,6 +62,16 @@ def _rows(name: str, study) -> list[str]:
         lines.append(f"| {metric} [{unit}] | {' | '.join(values)} | {order} | {format(scale * m.extrapolated, fmt)} | "
                      f"{error_text} | {100 * m.relative_gci:.2f} % | {shown_bar} | "
                      f"{'—' if ok is None else ('yes' if ok else '**no**')} |")
+    limits = (("clearance", ">=", 0.370, 1e3, "mm"), ("delta_deflection", "<=", 0.025, 1e3, "mm"),
+              ("max_strain", "<=", 0.022, 1e6, "µε"))
+    checks = []
+    for metric, sense, limit, scale, unit in limits:
+        values = study.metrics[metric].values
+        held = [(v >= limit) if sense == ">=" else (v <= limit) for v in values]
+        margin = [(v - limit if sense == ">=" else limit - v) * scale for v in values]
+        checks.append(f"{metric} {sense} {scale * limit:g} {unit}: margin " +
+                      " / ".join(f"{m:+.1f}" for m in margin) + f" {unit} ({'holds' if all(held) else '**broken**'})")
+    lines += ["", "The paper's limits on the three meshes (default / h/2 / h/4): " + "; ".join(checks) + "."]
     times = " / ".join(f"{t:.1f}" for t in study.wall_times)
     lines += ["", f"Wall times (default, h/2, h/4, default at half the step): {times} s; steps "
               f"{' / '.join(f'{d.history.timestep * 1e6:.1f}' for d in study.drops)} µs; energy errors "
@@ -69,10 +79,37 @@ def _rows(name: str, study) -> list[str]:
     return lines
 
 
+def _cost(repeats: int) -> list[str]:
+    """The reference drop's wall time on the default mesh and on meshes 2 and 4 times finer
+    (issue #25's bars: ≤ 3× and ≤ 10× the default's, energy error ≤ 0.1 %), medians of
+    ``repeats`` runs interleaved so that the machine's load falls on all alike."""
+    import statistics
+
+    from mjgear.geometry import ModelSettings
+
+    design = mjgear.GearDesign.reference()
+    times: dict[int, list[float]] = {1: [], 2: [], 4: []}
+    errors: dict[int, float] = {}
+    for _ in range(repeats):
+        for k in times:
+            result = mjgear.drop(design, settings=ModelSettings(subdivision=k))
+            times[k].append(result.history.wall_time)
+            errors[k] = result.metrics.energy_error
+    base = statistics.median(times[1])
+    lines = ["## Cost of refinement", "",
+             f"The reference drop (2700 kg, 2 m/s, L = 2/3), medians of {repeats} interleaved runs on this machine.", "",
+             "| mesh | wall (median) | ratio to the default | bar | energy error |", "| --- | --- | --- | --- | --- |"]
+    for k, bar in ((1, "—"), (2, "≤ 3×"), (4, "≤ 10×")):
+        median = statistics.median(times[k])
+        lines.append(f"| h/{k} ({120 / k:g} mm) | {median:.2f} s | {median / base:.2f} | {bar} | {100 * errors[k]:.3f} % |")
+    return lines + [""]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("designs", nargs="*", help="more design or deck files")
     parser.add_argument("--docs", default=str(ROOT / "docs"))
+    parser.add_argument("--repeats", type=int, default=5, help="runs of each mesh for the cost table (medians)")
     args = parser.parse_args()
     designs = [("prototype-2700kg", mjgear.GearDesign.reference()),
                ("attachment-at-bend-2025kg", _load(str(ROOT / "tests" / "designs" / "attachment-at-bend-2025kg.toml")))]
@@ -94,6 +131,7 @@ def main() -> int:
         lines += _rows(name, study)
         plot_convergence(study, docs / f"mesh-convergence-{name}.png", title=f"mesh convergence: {name}")
         print(f"{name}: {time.perf_counter() - start:.0f} s", file=sys.stderr)
+    lines += _cost(args.repeats)
     with atomic_open(docs / "mesh-convergence.md", "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
     print(f"wrote {docs / 'mesh-convergence.md'}", file=sys.stderr)

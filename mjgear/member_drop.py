@@ -182,8 +182,13 @@ def member_drop(
         # the edges too (a clamp, the mass's point), each on its own section, at the impact's peak
         edges = strain_reader(generated, run.controller).edges(np.array(run.moments))
         run.max_strain = max(run.max_strain, float(edges.strain.max()) if edges.strain.size else 0.0)
-        residual, settled = run.unload()
-    if not settled:
+        try:
+            residual, settled = run.unload()
+        except SimulationError as error:  # the impact is a result of its own: keep it
+            warnings.warn(f"member drop: the unloading failed ({error}); the impact's results are kept and the "
+                          "residual deflection is NaN.", RuntimeWarning, stacklevel=2)
+            residual, settled = float("nan"), False
+    if not settled and residual == residual:  # (NaN: the unloading failed, said above)
         warnings.warn(f"member drop: the member had not settled {UNLOAD_MAX_HOLD:g} s after its load came off; its "
                       "residual deflection is the last one, still moving (result.settled is False).", stacklevel=2)
     wall = time.perf_counter() - start

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.signal import filtfilt
 
-from mjgear.history import CORNERS, DropHistory, ENERGY_TERMS
+from mjgear.history import CORNERS, DropHistory
 from mjgear.history import energy_error as history_energy_error
 
 FloatArray = npt.NDArray[np.float64]

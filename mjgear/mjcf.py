@@ -1071,18 +1071,6 @@ least MuJoCo keeps stable) it sinks 10⁴ times less, and the ground is a rigid 
 SUPPORT_MASS = 0.2
 """Mass of a support's body [kg]: the joints of its free or elastic dofs need one (the
 pushover is quasi-static; it adds to the member point's inertia only)."""
-WELDED_SUPPORT_STEP_ELEMENT_LENGTH = 0.05
-"""Any support welded or connected to the member (not at the drive point): at elements
-shorter than this [m] the step is cut by (element_length / this)². At 2.5 cm elements and the
-1e-4 s step a simply supported beam read 2.8 % soft and a fixed–fixed one 2.9 %; at 5e-5 s
-both are within 0.002 % of their 5 cm values' convergence (the soft constraints of light
-segments; the step does not change the 5 cm results: 0.211 % at 1e-4, 5e-5 and 2.5e-5 s)."""
-SUPPORT_STEP_ELEMENT_LENGTH = 0.08
-"""A support body with joints (free or elastic dofs) welded to the member: at elements
-shorter than this [m] the step is cut by (element_length / this)². Measured on the reference
-forward half member on a symmetry-plane support, driven at its attachment: at 1e-4 s it
-diverges at 6 cm elements and finer; it runs at 7e-5 s (6 cm), 5e-5 s (5 cm) and 2e-5 s
-(3 cm), each above the step this rule gives (5.6e-5, 3.9e-5, 1.4e-5 s)."""
 
 
 def member_support_model(
@@ -1150,12 +1138,10 @@ def member_support_model(
     at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
     disc = discretize(member, settings, grade_features=True, grade_start=True)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
-    jointed = [s for s in supports if s not in at_drive and (set(("x", "z")) - set(s.dofs) or s.stiffness)]
-    welded = [s for s in supports if s not in at_drive]
-    if jointed and settings.element_length < SUPPORT_STEP_ELEMENT_LENGTH:
-        max_timestep *= (settings.element_length / SUPPORT_STEP_ELEMENT_LENGTH) ** 2
-    elif welded and settings.element_length < WELDED_SUPPORT_STEP_ELEMENT_LENGTH:
-        max_timestep *= (settings.element_length / WELDED_SUPPORT_STEP_ELEMENT_LENGTH) ** 2
+    # (short elements no longer shorten the step: with the armature floor, ARMATURE_FLOOR_LENGTH,
+    # a support's weld to a light segment is stable and accurate at the default step; before it,
+    # the step was cut by (l / 8 cm)² with a jointed support and (l / 5 cm)² with a welded one:
+    # 233 s for the arched half member at 2 cm elements, now 15 s, its curve within 0.13 %)
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
 

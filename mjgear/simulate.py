@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import replace
 
 import mujoco
@@ -68,6 +69,10 @@ WELD_PUMPING_LIMIT = 0.05
 the input in failed numerically (WeldInstabilityError), not physically."""
 WELD_RETRY_FACTORS = (1.0, 0.5, 0.25)
 """Steps (fractions of the default) at which a drop whose welds went unstable is run again."""
+class UnloadingFailedWarning(RuntimeWarning):
+    """A drop's unloading (for the residual deflections) failed; its impact was kept."""
+
+
 ACCEPTED_ENERGY_ERROR = 0.005
 """A finished drop whose energy error (:func:`mjgear.history.energy_error`) is beyond this
 fraction of the input is refused as numerically corrupted and run again at a smaller step
@@ -613,13 +618,22 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
     touchdown = data.qpos[run.sensors.fuselage_qpos].copy()
     settled = np.full(4, np.nan)
     _impact(run, case, weight)
-    if case.unload and case.unloading == "dynamic":
-        model_weight = float(model.body_mass[run.sensors.fuselage]) * STANDARD_GRAVITY
-        settled = _unload_dynamic(run, case.lift_ratio * model_weight, model_weight)
     if run.recorder.n:
-        run.check()  # the last samples too: a run may end between two checks
-    if case.unload and case.unloading == "static":
-        settled = settled_corner_height(model, data, controller, run.sensors, touchdown)
+        run.check()  # the impact's last samples too: it may end between two checks
+    impact_samples = run.recorder.n
+    try:
+        if case.unload and case.unloading == "dynamic":
+            model_weight = float(model.body_mass[run.sensors.fuselage]) * STANDARD_GRAVITY
+            settled = _unload_dynamic(run, case.lift_ratio * model_weight, model_weight)
+            run.check()
+        if case.unload and case.unloading == "static":
+            settled = settled_corner_height(model, data, controller, run.sensors, touchdown)
+    except (SimulationError, np.linalg.LinAlgError, FloatingPointError) as error:
+        # the impact is a result of its own: keep it, without residual deflections
+        run.recorder.n = impact_samples
+        settled = np.full(4, np.nan)
+        warnings.warn(f"drop: the unloading failed ({error}); the impact's results are kept and the residual "
+                      "deflections are NaN.", UnloadingFailedWarning, stacklevel=3)
     history = run.recorder.history(generated, model, weight=weight, case=case, settled=settled, n_steps=run.step,
                                    wall_start=wall_start)
     error = energy_error(history)

@@ -65,7 +65,7 @@ class StaticCurve:
     residual_deflection : float
         δ_res: deflection left at zero load [m].
     max_force : float
-        Largest load [N].
+        Largest load of the loading branch [N] (not the servo's overshoot at the reversal).
     efficiency : float
         η = ∫F dδ / (F_max δ_max) on the loading branch (paper Eq. 3) [-].
     wall_time : float
@@ -74,7 +74,7 @@ class StaticCurve:
         MuJoCo steps taken.
     horizontal_reaction : ndarray, shape (n,)
         Horizontal ground reaction at the far end along the member plane's x [N] (a member
-        on the ground; zeros otherwise).
+        on the ground, on its own supports or not; zeros for a dead load).
     drive_horizontal_displacement : ndarray, shape (n,)
         The driven point's travel along x [m] (a member on supports; zeros otherwise).
     end_rotation : ndarray, shape (n,)
@@ -154,11 +154,20 @@ the damping and the driver's inertia change the load there, so the tangent is fi
 beyond it."""
 
 
+ELASTIC_FIT_FRACTION = 0.75
+"""The tangent fit of :func:`initial_stiffness` stops at this fraction of the first-yield
+deflection: "yield" is the 0.2 % offset point, and a Ramberg–Osgood tube (n ≈ 30) already
+bends away from its elastic line below it (at 0.9 Fty its plastic strain is 1.3 % of the
+elastic one, at 0.75 Fty 0.02 %). On the exact elastic–plastic elastica of the clamped
+7075-T6 cantilever pushed to 0.12 m the fit to the yield point read the tangent 4.4 % high;
+to 0.75 of it, within 0.1 %."""
+
+
 def initial_stiffness(displacement: FloatArray, force: FloatArray, *, elastic_limit: float | None = None) -> float:
     """Tangent stiffness at zero load [N/m] of a pushover's loading branch: the slope at the
     origin of a least-squares quadratic F = F0 + k δ + c δ², fitted beyond the start-up
-    (RAMP_FRACTION of the stroke, 1.2 ×) and up to ``elastic_limit`` [m] (the first
-    yield) or half the stroke. The quadratic takes a softening curve's curvature out (a
+    (RAMP_FRACTION of the stroke, 1.2 ×) and up to ELASTIC_FIT_FRACTION of ``elastic_limit``
+    [m] (the first yield) or half the stroke. The quadratic takes a softening curve's curvature out (a
     secant over the first quarter of the load read 3.4 % below the tangent on an arch;
     exact for a quadratic curve), and F0 the damping force of the loading speed, which a
     line through the origin reads as stiffness."""
@@ -166,7 +175,7 @@ def initial_stiffness(displacement: FloatArray, force: FloatArray, *, elastic_li
     force = np.asarray(force, dtype=float)
     stroke = float(displacement.max())
     top = 0.5 * stroke if elastic_limit is None or not math.isfinite(elastic_limit) else \
-        min(0.5 * stroke, float(elastic_limit))
+        min(0.5 * stroke, ELASTIC_FIT_FRACTION * float(elastic_limit))
     keep = (displacement >= 1.2 * RAMP_FRACTION * stroke) & (displacement <= top)
     if keep.sum() < 5:
         keep = (displacement > 0) & (displacement <= max(top, 0.3 * stroke))
@@ -376,7 +385,7 @@ def _run_pushover(
     drive0 = data.site_xpos[drive_site].copy() if supported else np.zeros(3)
     end_body = int(model.site_bodyid[lateral_site])
     end_quat0 = data.xquat[end_body].copy()
-    shoe = model.geom("shoe").id if ground.size and _has_geom(model, "shoe") else -1
+    shoe = model.geom("shoe").id if _has_geom(model, "shoe") else -1  # a member rig's far end on the ground
     extras: list[tuple[float, float, float, FloatArray]] = []
 
     def horizontal_reaction() -> float:
@@ -473,7 +482,9 @@ def _run_pushover(
                 w = f_un[i - 1] / (f_un[i - 1] - f_un[i])
                 residual = float(d_un[i - 1] + w * (d_un[i] - d_un[i - 1]))
     energy = float(np.trapezoid(f_load, d_load))
-    f_max = float(force.max())
+    # the loading branch's: at the reversal the servo's force overshoots for a moment (+1.2 to
+    # +2.4 % on a member on friction), which the structure never carried quasi-statically
+    f_max = float(f_load.max())
     efficiency = energy / (f_max * float(d_load.max())) if f_max > 0 else math.nan
     horizontal_reactions = np.array([e[0] for e in extras])
     moments = np.array([e[3] for e in extras]) if supported else np.zeros((0, 0))

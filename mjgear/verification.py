@@ -150,9 +150,17 @@ def reference_arch(material: Material | None = None) -> TubeMember:
 
 
 def frame_end_flexibility(
-    member: TubeMember, *, bend_flexibility: bool = True, contact_offset: float = 0.0, n: int = 20001
+    member: TubeMember, *, bend_flexibility: bool = True, contact_offset: float = 0.0, n: int = 20001,
+    drive_arc_length: float | None = None,
 ) -> FloatArray:
     """Linear flexibility of a planar curved member clamped at s = 0, at its end [m/N].
+
+    With ``drive_arc_length`` s_d [m]: the member on a symmetry-plane support at s = 0 (x and
+    rotation held, z free) driven down at s_d (z held there), as ``pushover(member,
+    supports=[Support(0, fixed="x rot")], drive_arc_length=s_d)`` runs it; the vertical entry is
+    then of the end's displacement relative to the drive point (the pushover's deflection). The
+    drive's reaction takes the end's vertical force, so between s = 0 and s_d the unit vertical
+    end force's moment is u(L) − u(s_d), constant (no shear there).
 
     Unit-load method on bending (axial and shear strains neglected, slender tube):
     f_ij = ∫ m_i m_j / (EI/k) ds, with m_i the moment of a unit end force along
@@ -177,6 +185,9 @@ def frame_end_flexibility(
             k[inside] = bend_flexibility_factor(member.section_at(0.5 * (a + b)), radius)
     m_u = -(v[-1] - contact_offset - v)  # unit horizontal force at the contact point
     m_v = u[-1] - u  # unit vertical force at the end
+    if drive_arc_length is not None:  # ... reacted at the drive point, not at s = 0
+        u_drive = float(np.interp(drive_arc_length, s, u))
+        m_v = np.where(s < drive_arc_length, u[-1] - u_drive, m_v)
     w = k / ei
     f = np.array([[np.trapezoid(m_u * m_u * w, s), np.trapezoid(m_u * m_v * w, s)],
                   [np.trapezoid(m_v * m_u * w, s), np.trapezoid(m_v * m_v * w, s)]])

@@ -13,7 +13,7 @@ from scipy.optimize import brentq
 
 import mjgear
 from mjgear.mesh_study import SAFETY_FACTOR_NO_ORDER, SAFETY_FACTOR_THREE_GRIDS, grid_convergence
-from mjgear.geometry import MIN_EDGE_GAP, ModelSettings, TubeMember, discretize, element_edges
+from mjgear.geometry import ModelSettings, TubeMember, discretize, element_edges
 from mjgear.library import get_material
 from mjgear.metrics import edge_strains
 from mjgear.section import fiber_moment
@@ -223,3 +223,85 @@ def test_a_pushover_reads_the_clamps_strain_from_the_moment(clamp_reference, ele
                 for d, t in zip(deflections, targets)]
     bars = {0.06: (0.015, 0.031), 0.12: (0.027, 0.056), 0.24: (0.050, 0.113)}[element_length]
     assert 0.0 < measured[0] <= bars[0] and 0.0 < measured[1] <= bars[1], measured
+
+
+# --------------------------------------------------------------------------- friction under refinement
+def _half_member() -> TubeMember:
+    from tests.test_supports import _reference_half_axis
+
+    path = _reference_half_axis()
+    return TubeMember.from_points(path.points, 0.0762, 0.0635, AL7075, features=(0.4,), bends=path.bends)
+
+
+@pytest.mark.slow
+def test_friction_on_supports_stays_coulomb_under_refinement():
+    """The prototype's forward half member on a symmetry-plane support, driven at its attachment,
+    its leg end on ground with μ = 0.35 (the Support API). Issue #25 measured it +2.5 % at 0.08 m
+    and −18 % / −17 % at 0.04 / 0.02 m (the horizontal reaction 0.05–0.22 of the vertical). Bars
+    (issue #25): the curves at 0.08, 0.04 and 0.02 m within 1 % of each other past start-up, the
+    horizontal reaction μ times the vertical while sliding (1 %), and the elastic stiffness within
+    1 % of an independent solution: the linear frame (unit-load integrals along the axis, the
+    friction at the shoe's bottom, the drive reacting the end's vertical force;
+    ``frame_end_flexibility(drive_arc_length=0.4)``). Measured: the elastic stiffness +0.01 /
+    −0.08 % (0.08 / 0.04 m), the plastic curves within 0.13 %, H/V = 0.3499."""
+    from mjgear.static import pushover
+    from mjgear.supports import Support
+    from mjgear.verification import frame_end_flexibility, frame_ground_stiffness
+
+    member = _half_member()
+    kwargs = dict(friction=0.35, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4)
+    exact = frame_ground_stiffness(frame_end_flexibility(member, contact_offset=0.0381, drive_arc_length=0.4), 0.35)
+    for h in (0.08, 0.04):
+        elastic = pushover(member, 0.01, plastic=False, unload=False, settings=ModelSettings(element_length=h), **kwargs)
+        assert elastic.initial_stiffness == pytest.approx(exact, rel=0.01), h
+    curves = {h: pushover(member, 0.08, unload=False, settings=ModelSettings(element_length=h), **kwargs)
+              for h in (0.08, 0.04, 0.02)}
+    grid = np.linspace(0.2, 1.0, 40) * 0.08
+    forces = {h: np.interp(grid, c.displacement[c.loading], c.force[c.loading]) for h, c in curves.items()}
+    for h in (0.04, 0.02):
+        np.testing.assert_allclose(forces[h], forces[0.08], rtol=0.01)
+    for h, c in curves.items():
+        sliding = c.loading & (c.displacement > 0.2 * 0.08)
+        ratio = -c.horizontal_reaction[sliding] / c.force[sliding]  # inward on the end sliding outward
+        np.testing.assert_allclose(ratio, 0.35, rtol=0.01, err_msg=str(h))
+
+
+# --------------------------------------------------------------------------- estimators
+def test_initial_stiffness_is_the_exact_tangent_of_the_elastic_plastic_elastica():
+    """The exact load–deflection curve of the clamped 7075-T6 cantilever (the elastica with the
+    fibre backbone), elastic then plastic, to 0.04–0.12 m: the tangent at zero load is 3EI/L³.
+    Bar (issue #25): 1 %; measured ≤ 0.27 % (the fit to the 0.2 % offset yield point read +4.4 %
+    at 0.12 m, before ELASTIC_FIT_FRACTION)."""
+    from mjgear import _elastica
+    from mjgear.section import TubeSection, moment_curvature
+    from mjgear.static import initial_stiffness
+
+    curve = moment_curvature(TubeSection(0.0762, 0.0635), AL7075, "fiber")
+    tangent = 3.0 * curve.bending_stiffness / 0.8**3
+    first_yield = curve.yield_moment / (tangent * 0.8)  # the clamp at the yield moment [m]
+    for stroke in (0.04, 0.08, 0.12):
+        d = np.linspace(1e-5, stroke, 200)
+        f = _elastica.cantilever_load_deflection(curve, 0.8, d)
+        assert initial_stiffness(d, f, elastic_limit=first_yield) == pytest.approx(tangent, rel=0.01), stroke
+
+
+# --------------------------------------------------------------------------- a failed unloading
+@pytest.mark.slow
+def test_a_drop_whose_unloading_fails_keeps_its_impact(monkeypatch):
+    """Only the residual deflections need the unloading: when it fails, the impact's metrics are
+    kept (equal to a run that unloads), the residuals are NaN, and a warning says why."""
+    from mjgear import simulate
+    from mjgear.errors import NumericalInstabilityError
+
+    design = mjgear.GearDesign.reference()
+    case = mjgear.DropCase(unloading="dynamic")
+    sound = mjgear.drop(design, case).metrics
+
+    def fails(*args, **kwargs):
+        raise NumericalInstabilityError("unloading made to diverge")
+
+    monkeypatch.setattr(simulate, "_unload_dynamic", fails)
+    with pytest.warns(simulate.UnloadingFailedWarning, match="made to diverge.*impact's results are kept"):
+        kept = mjgear.drop(design, case).metrics
+    assert kept.load_factor == sound.load_factor and kept.max_strain == sound.max_strain
+    assert math.isnan(kept.residual_deflection_fwd) and math.isnan(kept.residual_deflection_rear)

@@ -109,10 +109,11 @@ def test_a_simply_supported_beam_matches_beam_theory():
 @pytest.mark.slow
 def test_at_short_elements_a_welded_support_converges_to_beam_theory():
     """At 2.5 cm elements the simply supported beam is within 0.2 % of 48 EI/L³ (measured
-    +0.06 %, the O(l²) lumping error a quarter of 5 cm's): its step is cut for the support's
-    connect to the light end segment (WELDED_SUPPORT_STEP_ELEMENT_LENGTH); at the 1e-4 s step
-    it read 6.8 % soft at this speed, 0.005 m/s (at 0.01 m/s it did not show: the error comes
-    and goes with the loading's pace, so the test loads as slowly as a default pushover)."""
+    +0.06 %, the O(l²) lumping error a quarter of 5 cm's), at the default step: before issue
+    #25's armature floor the support's connect to the light end segment read 6.8 % soft at the
+    1e-4 s step at this speed, 0.005 m/s, and the step was cut for it (at 0.01 m/s it did not
+    show: the error comes and goes with the loading's pace, so the test loads as slowly as a
+    default pushover)."""
     settings = ModelSettings(bend_flexibility=False, element_length=0.025)
     curve = pushover(BEAM, 0.002, friction=0.0, supports=[Support(0.0, "x z")], drive_arc_length=0.5, plastic=False,
                      settings=settings, unload=False, speed=0.005)
@@ -220,8 +221,9 @@ def test_the_folded_zigzag_workaround_and_the_half_model_with_a_roller_agree():
 @pytest.mark.slow
 def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raises(monkeypatch):
     """The half member on a symmetry-plane support (its z joint welded to the member), driven
-    at its attachment, at 5 cm elements: with the step rule for jointed supports
-    (SUPPORT_STEP_ELEMENT_LENGTH) it runs and matches the run at 8 cm within 1 % (the O(l²)
+    at its attachment, at 5 cm elements: at the default step (with the armature floor; before
+    it, a jointed support diverged at 1e-4 s below 6 cm elements) it runs and matches the run
+    at 8 cm within 1 % (the O(l²)
     lumping; measured 0.1 %). Where MuJoCo reports a divergence it resets the state, and the
     pushover must say so rather than return the forces recorded after."""
     import mjgear.mjcf
