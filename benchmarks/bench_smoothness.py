@@ -6,7 +6,10 @@ swept to one side), all else fixed, at task 1's drop case. For each sweep the la
 between neighbours of the load factor and of the max strain is reported, relative, and where
 the governing point (member and arc length of the max strain) switches between two
 neighbours the step is named as a switch: there the max strain is the upper envelope of two
-smooth curves and its slope may jump, not its value. Designs: the prototype (at 2025 kg, the
+smooth curves and its slope may jump, not its value. The largest second difference (relative
+to the mean) tells a jump (one step unlike its neighbours) from a steep smooth response (steps
+alike: on the 7075 plateau ε ∝ M^10–16, so a smooth 0.1 % change of a diameter can move ε_max
+by more than 1 % a step). Designs: the prototype (at 2025 kg, the
 task's mass) and ``tests/designs/attachment-at-bend-2025kg.toml``. Writes
 ``docs/smoothness.md`` (the table) and ``docs/smoothness.png`` (the worst sweeps). Bars: no
 step above 0.5 % in the load factor or the max strain except at a switch.
@@ -58,10 +61,15 @@ def sweep(design, name: str, low: float, high: float, case, settings, pool) -> d
     de = np.abs(np.diff(eps)) / eps[:-1]
     switch = np.array([where[k] != where[k + 1] for k in range(N_STEPS - 1)])
     plain = ~switch
+    # a jump shows as a step unlike its neighbours; a steep smooth response (a design on the
+    # 7075 plateau, where ε ∝ M^10–16) as steps alike: the second difference tells them apart
+    rough_n = float(np.abs(np.diff(n, 2)).max() / n.mean())
+    both = plain[:-1] & plain[1:]
+    rough_eps = float(np.abs(np.diff(eps, 2))[both].max() / eps.mean()) if both.any() else 0.0
     return {"name": name, "values": values, "n": n, "eps": eps, "where": where,
             "max_step_n": float(dn.max()), "max_step_eps": float(de[plain].max()) if plain.any() else 0.0,
             "max_step_eps_at_switch": float(de[switch].max()) if switch.any() else 0.0,
-            "switches": int(switch.sum()),
+            "switches": int(switch.sum()), "rough_n": rough_n, "rough_eps": rough_eps,
             "switch_points": sorted({f"{where[k][0]} {1e3 * where[k][1]:.0f} mm → {where[k + 1][0]} "
                                      f"{1e3 * where[k + 1][1]:.0f} mm" for k in np.flatnonzero(switch)})}
 
@@ -80,14 +88,16 @@ def main() -> int:
              f"Each of task 1's {problem.dimension} variables swept over ±{100 * HALF_SPAN:g} % of its task range in "
              f"{N_STEPS} steps (one-sided on a bound), task 1's drop case. Largest step between neighbours, "
              f"relative; a *switch* is a step where the max strain's governing point changes. Bar: "
-             f"{100 * BAR:g} % except at a switch.", "",
+             f"{100 * BAR:g} % except at a switch (issue #25's); the second difference tells a jump from a "
+             "steep slope.", "",
              "Environment: " + ", ".join(f"{k} {v}" for k, v in environment().items()), ""]
     worst = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         for title, design in designs:
             lines += [f"## {title}", "",
                       "| variable | swept [SI] | load factor: largest step | max strain: largest step | at a switch | "
-                      "switches | within |", "| --- | --- | --- | --- | --- | --- | --- |"]
+                      "switches | second difference n / ε_max | step bar |",
+                      "| --- | --- | --- | --- | --- | --- | --- | --- |"]
             for name, low, high in zip(problem.variables, problem.lower, problem.upper):
                 result = sweep(design, name, float(low), float(high), case, problem.settings, pool)
                 ok = result["max_step_n"] <= BAR and result["max_step_eps"] <= BAR
@@ -96,6 +106,7 @@ def main() -> int:
                     f"{100 * result['max_step_n']:.3f} % | {100 * result['max_step_eps']:.3f} % | "
                     f"{100 * result['max_step_eps_at_switch']:.3f} % | {result['switches']}"
                     f"{' (' + '; '.join(result['switch_points']) + ')' if result['switches'] else ''} | "
+                    f"{100 * result['rough_n']:.3f} / {100 * result['rough_eps']:.3f} % | "
                     f"{'yes' if ok else '**no**'} |")
                 worst.append((max(result["max_step_n"], result["max_step_eps"]), title, result))
                 print(f"{title}: {name} done", file=sys.stderr, flush=True)

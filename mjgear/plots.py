@@ -580,7 +580,7 @@ def plot_convergence(result, path: str | os.PathLike[str], *, title: str = "") -
             ax.plot([h[0]], [scale * m.half_step_value], "s", color="C2", mfc="none", label="half step")
         if np.isfinite(m.extrapolated):
             ext = scale * m.extrapolated
-            ax.axhline(ext, color="C1", lw=0.9, ls="--", label="extrapolated" if m.behaviour == "monotone" else "finest")
+            ax.axhline(ext, color="C1", lw=0.9, ls="--", label="converged (extrapolated, or the finest)")
             band = scale * m.gci
             ax.fill_between([0.0, 1.05 * h[0]], ext - band, ext + band, color="C1", alpha=0.12, lw=0,
                             label="GCI of the coarse mesh")

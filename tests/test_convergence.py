@@ -158,9 +158,11 @@ def test_drop_check_mesh_reports_each_metrics_discretization_error(tmp_path):
     the bend starts: task 1's optimum before issue #25, whose max strain read 21,918 µε at the
     default mesh against ≈ 27,000 µε converged). Issue #25's bars for the default mesh against
     the mesh-converged value: n 0.5 %, deflections 1 %, clearance 1 mm, ε_max 2 %, f_Δε 3 %,
-    residual set 2 %. The order is not observed on this design (the three meshes oscillate), so
-    the converged value is the finest mesh's (h/4 = 30 mm). Measured: n 0.06 %, deflections
-    0.02 / 0.17 %, clearance 0.02 mm, ε_max 0.26 %, f_Δε 0.78 %, set 1.0 / 0.1 %."""
+    residual set 2 %. The order is observed for some metrics only (the load factor and the
+    clearance oscillate), so each is checked against the finest mesh's value (h/4 = 30 mm) and
+    against the study's own converged value. Measured against the finest (the nested meshes,
+    ModelSettings.subdivision): n 0.08 %, deflections 0.16 / 0.27 %, clearance 0.3 mm, ε_max 0.91 %,
+    f_Δε 0.83 %, set 0.78 / 0.41 %."""
     from mjgear.cli import main
     from mjgear.io import read_json
 
