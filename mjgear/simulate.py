@@ -69,10 +69,6 @@ WELD_PUMPING_LIMIT = 0.05
 the input in failed numerically (WeldInstabilityError), not physically."""
 WELD_RETRY_FACTORS = (1.0, 0.5, 0.25)
 """Steps (fractions of the default) at which a drop whose welds went unstable is run again."""
-class UnloadingFailedWarning(RuntimeWarning):
-    """A drop's unloading (for the residual deflections) failed; its impact was kept."""
-
-
 ACCEPTED_ENERGY_ERROR = 0.005
 """A finished drop whose energy error (:func:`mjgear.history.energy_error`) is beyond this
 fraction of the input is refused as numerically corrupted and run again at a smaller step
@@ -80,6 +76,12 @@ fraction of the input is refused as numerically corrupted and run again at a sma
 elements) a drop whose first try diverged ran to the end at half the step with a 9 % error and
 241,000 µε (its hinges driven past their tables' end), and the same drop at a quarter of the
 step balances within 0.013 % with 13,041 µε."""
+
+
+class UnloadingFailedWarning(RuntimeWarning):
+    """A drop's unloading (for the residual deflections) failed; its impact was kept."""
+
+
 CHECK_INTERVAL = 5.0e-3
 """The run is checked for divergence (finite state, MuJoCo's warnings, energy balance)
 this often [s]."""
