@@ -74,14 +74,16 @@ def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, metho
             continue
         member = disc.member
         length = member.length
+        steps = member.section_steps
         for s in disc.element_edges:
             rows_m, rows_e = [], []
+            step = any(abs(float(s) - x) < SIDE_OFFSET for x in steps)  # two sections only at a step
             for at, inside in ((float(s) - SIDE_OFFSET, s > 0.0), (float(s) + SIDE_OFFSET, s < length)):
                 if not inside:
                     rows_m.append(None)
                     rows_e.append(None)
                     continue
-                section = member.section_at(min(max(at, 0.0), length))
+                section = member.section_at(min(max(at, 0.0), length) if step else float(s))
                 curve = _curve(section, member.material, method, n_points, cache)
                 rows_m.append(curve.moment)
                 rows_e.append(curve.curvature * curve.outer_radius)
