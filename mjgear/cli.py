@@ -378,13 +378,13 @@ MESH_STUDY_UNITS = {"load_factor": (1.0, "g", ".4f"), "max_strain": (1e6, "µε"
                     "strain_variation": (1e6, "µε", ",.0f")}
 
 
-def _check_mesh(design, case, result, out: TextIO):
-    """``drop --check-mesh``: the mesh study of the drop just run, as a table."""
+def _check_mesh(design, case, result, out: TextIO, *, settings=None):
+    """``--check-mesh``: the mesh study of the drop just run (``result``), as a table."""
     from mjgear.mesh_study import convergence
 
-    _stage("drop", "mesh study: the drop on meshes 2 and 4 times finer, and at half the step ...")
-    study = convergence(design, case, coarse=result,
-                        progress=lambda done, total, what: _stage("drop", f"mesh study {done}/{total}: {what}")
+    _stage("mesh", "study: the drop on meshes 2 and 4 times finer, and at half the step ...")
+    study = convergence(design, case, coarse=result, settings=settings,
+                        progress=lambda done, total, what: _stage("mesh", f"study {done}/{total}: {what}")
                         if done < total else None)
     h = [f"{1e3 * x:.0f} mm" if x >= 0.01 else f"{1e3 * x:.1f} mm" for x in study.element_lengths]
     rows = [("metric", f"h = {h[0]}", h[1], h[2], "order p", "converged", "error at h", "GCI", "half step", "unit")]
@@ -574,8 +574,37 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
         return 0
     written = save_result(result, problem, run_dir)
     written += plots.plot_optimization(result, problem, run_dir)
+    if args.check_mesh:
+        written += _check_best_design_mesh(problem, run_dir, out)
     out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 0
+
+
+def _check_best_design_mesh(problem, run_dir: Path, out: TextIO) -> list[Path]:
+    """``optimize --check-mesh``: the mesh study of ``best_design.toml`` in each of the
+    problem's cases, and whether each metric constraint holds on all three meshes."""
+    from mjgear import io, plots
+    from mjgear.landing import drop
+
+    design = _load_design(str(run_dir / "best_design.toml"))
+    written, studies = [], []
+    for k, case in enumerate(problem.cases):
+        out.write(f"\nbest design, case {k + 1} of {len(problem.cases)}:")
+        study = _check_mesh(design, case, drop(design, case, settings=problem.settings), out,
+                            settings=problem.settings)
+        for constraint in problem.constraints:
+            if constraint.metric in study.metrics:
+                values = study.metrics[constraint.metric].values
+                held = [constraint.margin(v) >= 0.0 for v in values]
+                out.write(f"  {_constraint_label(constraint)}: {'holds' if all(held) else 'BROKEN'} on the three meshes "
+                          f"({', '.join('holds' if h else 'broken' for h in held)})\n")
+        studies.append(study.to_dict())
+        suffix = "" if len(problem.cases) == 1 else f"-case{k + 1}"
+        written.append(plots.plot_convergence(study, run_dir / f"convergence{suffix}.png",
+                                              title=f"mesh convergence: {design.name}"))
+    written.append(run_dir / "mesh_study.json")
+    io.write_json(written[-1], {"design": "best_design.toml", "cases": studies})
+    return written
 
 
 def _display(name: str, value: float) -> tuple[str, str]:
@@ -768,6 +797,9 @@ def build_parser() -> argparse.ArgumentParser:
                                "included), the other methods stop with the best so far")
     optimize.add_argument("--method", choices=METHODS, default=None,
                           help="the problem file's [optimizer] method for a new run (default trust-region)")
+    optimize.add_argument("--check-mesh", action="store_true",
+                          help="a mesh study of the best design (meshes 2 and 4 times finer, half the step): each "
+                               "metric's discretization error and whether each constraint holds on every mesh")
     optimize.set_defaults(handler=_cmd_optimize)
 
     verify = commands.add_parser("verify", help="run the verification suite")

@@ -307,3 +307,30 @@ def test_a_drop_whose_unloading_fails_keeps_its_impact(monkeypatch):
         kept = mjgear.drop(design, case).metrics
     assert kept.load_factor == sound.load_factor and kept.max_strain == sound.max_strain
     assert math.isnan(kept.residual_deflection_fwd) and math.isnan(kept.residual_deflection_rear)
+
+
+# --------------------------------------------------------------------------- optimize --check-mesh
+@pytest.mark.slow
+def test_optimize_check_mesh_studies_the_best_design(tmp_path):
+    """``mjgear optimize --check-mesh``: after the run, the best design's mesh study (its table, each
+    metric constraint's verdict on the three meshes, ``mesh_study.json``, ``convergence.png``). The
+    smoke problem at a budget of 3 drops (its best design is the start's, rounded)."""
+    from mjgear.cli import main
+    from mjgear.io import read_json, resource_path
+
+    text = tmp_path / "stdout.txt"
+    run_dir = tmp_path / "run"
+    with text.open("w") as handle:
+        assert main(["optimize", str(resource_path("data", "problems", "smoke-2025kg-n_min.toml")), "-o", str(run_dir),
+                     "--workers", "1", "--budget", "3", "--check-mesh"], out=handle) == 0
+    printed = text.read_text()
+    assert "best design, case 1 of 1" in printed and "mesh study (grid convergence index" in printed
+    # the smoke start (the prototype at 2025 kg) holds every limit with room on all three meshes
+    assert "max_strain ≤ 22,000 µε: holds on the three meshes (holds, holds, holds)" in printed
+    assert "clearance ≥ 370 mm: holds on the three meshes" in printed
+    study = read_json(run_dir / "mesh_study.json")
+    assert study["design"] == "best_design.toml" and len(study["cases"]) == 1
+    assert set(study["cases"][0]["metrics"]) >= {"load_factor", "max_strain", "clearance"}
+    assert (run_dir / "convergence.png").stat().st_size > 10_000
+    verdicts = [line for line in printed.splitlines() if "on the three meshes" in line]
+    assert len(verdicts) == 3  # clearance, Δδ, max strain (tread × height is geometry)
