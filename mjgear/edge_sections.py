@@ -74,16 +74,18 @@ def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, metho
             continue
         member = disc.member
         length = member.length
-        steps = member.section_steps
+        # the edge that stands for each step of section, and the step itself (a load within
+        # MIN_EDGE_GAP may have taken the edge's place)
+        steps = {disc.edge_at(x): x for x in member.section_steps}
         for s in disc.element_edges:
             rows_m, rows_e = [], []
-            step = any(abs(float(s) - x) < SIDE_OFFSET for x in steps)  # two sections only at a step
-            for at, inside in ((float(s) - SIDE_OFFSET, s > 0.0), (float(s) + SIDE_OFFSET, s < length)):
+            step = steps.get(float(s))  # two sections only at a step, taken either side of the step itself
+            for side, inside in ((-SIDE_OFFSET, s > 0.0), (SIDE_OFFSET, s < length)):
                 if not inside:
                     rows_m.append(None)
                     rows_e.append(None)
                     continue
-                section = member.section_at(min(max(at, 0.0), length) if step else float(s))
+                section = member.section_at(float(s) if step is None else min(max(step + side, 0.0), length))
                 curve = _curve(section, member.material, method, n_points, cache)
                 rows_m.append(curve.moment)
                 rows_e.append(curve.curvature * curve.outer_radius)

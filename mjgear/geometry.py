@@ -373,6 +373,12 @@ class MemberDiscretization:
         """Number of bodies N + 1."""
         return int(self.body_mass.size)
 
+    def edge_at(self, s: float) -> float:
+        """The element edge that stands for the point s [m]: the nearest edge, within MIN_EDGE_GAP
+        (hard edges closer than that were merged, :func:`element_edges`); s itself if none is."""
+        k = int(np.argmin(np.abs(self.element_edges - s)))
+        return float(self.element_edges[k]) if abs(float(self.element_edges[k]) - s) < MIN_EDGE_GAP else float(s)
+
     def body_index_at(self, s: float) -> int:
         """Index of the body that contains arc length s."""
         return int(np.clip(np.searchsorted(self.cuts, s, side="right") - 1, 0, self.n_bodies - 1))
@@ -414,6 +420,8 @@ def element_edges(member: TubeMember, element_length: float, *, refine_factor: i
     for x in sorted(set(steps) | set(features)):
         if not hard or x - hard[-1] >= MIN_EDGE_GAP:
             hard.append(x)
+        elif x in steps:  # a step of section and a load within the gap: the edge at the step (the load ≤ 1 mm off)
+            hard[-1] = x
     soft = [float(x) for a, b, _ in member.bends for x in (a, b)]
     if member.diameter_arc_length.size <= 8:  # explicit taper knots; a per-point polyline diameter adds none
         soft += [float(x) for x in member.diameter_arc_length]

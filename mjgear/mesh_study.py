@@ -12,7 +12,7 @@ Eng. 130, 078001, 2008, adopted by ASME V&V 20-2009):
 
 * with φ₁ (finest), φ₂, φ₃ (coarse) and a constant ratio r, ε₃₂ = φ₃ − φ₂, ε₂₁ = φ₂ − φ₁;
   the observed order is p = ln|ε₃₂/ε₂₁| / ln r;
-* monotone convergence (ε₃₂/ε₂₁ > 0) with p in [P_MIN, P_MAX]: φ_ext = φ₁ + ε₂₁/(r^p − 1),
+* monotone convergence (ε₃₂/ε₂₁ > 0) with p in [P_MIN, P_MAX]: φ_ext = φ₁ − ε₂₁/(r^p − 1),
   the coarse mesh's estimated error φ₃ − φ_ext, and its GCI = F_s |φ₃ − φ_ext| with the safety
   factor F_s = 1.25 of a three-grid study;
 * otherwise (oscillating, or an order outside that range, or differences at round-off): no

@@ -1099,7 +1099,7 @@ def member_support_model(
     held. The drive point is a driver body welded to the member, on a vertical slide under a
     stiff position servo, free in ``x`` and ``rot`` unless a support at the same point holds
     them. The far end stands on the ground through a short shoe with ``friction``. Support and
-    drive points become element edges.
+    drive points become element edges (sharing one with a sleeve end within MIN_EDGE_GAP).
 
     Raises
     ------

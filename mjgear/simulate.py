@@ -383,10 +383,11 @@ class Recorder:
                "belly": belly.copy(), "lift": col["lift"], "penetration": col["penetration"].copy(),
                "momentum": col["momentum"]}
         members = generated.discretizations.items()
-        steps = [(name, x) for name, disc in members for x in disc.member.section_steps]
-        # features are element edges by construction; cross members are connected at both
-        # ends (centre joint or pin, saddle), the skids' ends are free
-        loads = [(name, x) for name, disc in members
+        # each at the element edge that stands for it (hard points closer than MIN_EDGE_GAP share
+        # one); cross members are connected at both ends (centre joint or pin, saddle), the
+        # skids' ends are free
+        steps = [(name, disc.edge_at(x)) for name, disc in members for x in disc.member.section_steps]
+        loads = [(name, disc.edge_at(x)) for name, disc in members
                  for x in ([] if name.startswith("skid") else [0.0, disc.member.length]) + disc.member.inner_features]
         return DropHistory(
             time=arr["time"], phase=arr["phase"].astype(np.int8), ground_force=fz_left + fz_right,
@@ -602,13 +603,30 @@ def run_drop(design, case: DropCase, generated: GeneratedModel) -> DropHistory:
     wall_start = time.perf_counter()
     step = case.timestep if case.timestep is not None else generated.timestep
     failure: NumericalInstabilityError | None = None
+    impact_only: DropHistory | None = None  # the first sound impact whose unloading diverged
     for factor in WELD_RETRY_FACTORS:
         try:
             return _run_drop_once(design, replace(case, timestep=step * factor), generated, wall_start)
+        except _UnloadingDiverged as error:  # a smaller step may unload it; if none does, the impact stands
+            failure = error
+            impact_only = impact_only or error.history
         except NumericalInstabilityError as error:
             failure = error
+    if impact_only is not None:
+        warnings.warn(f"drop: the unloading diverged at {', '.join(f'{f:g}' for f in WELD_RETRY_FACTORS)} times the "
+                      f"step ({failure}); the impact's results are kept and the residual deflections are NaN.",
+                      UnloadingFailedWarning, stacklevel=3)
+        return impact_only
     raise SimulationError(f"{failure} It did so at {', '.join(f'{f:g}' for f in WELD_RETRY_FACTORS)} times the step "
                           f"of {step:.3g} s.") from failure
+
+
+class _UnloadingDiverged(NumericalInstabilityError):
+    """The impact ran sound (``history``, without residuals) and the unloading diverged."""
+
+    def __init__(self, message: str, history: DropHistory) -> None:
+        super().__init__(message)
+        self.history = history
 
 
 def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start: float) -> DropHistory:
@@ -622,7 +640,8 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
     _impact(run, case, weight)
     if run.recorder.n:
         run.check()  # the impact's last samples too: it may end between two checks
-    impact_samples = run.recorder.n
+    impact_samples, impact_steps = run.recorder.n, run.step
+    failed: Exception | None = None
     try:
         if case.unload and case.unloading == "dynamic":
             model_weight = float(model.body_mass[run.sensors.fuselage]) * STANDARD_GRAVITY
@@ -632,15 +651,19 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
             settled = settled_corner_height(model, data, controller, run.sensors, touchdown)
     except (SimulationError, np.linalg.LinAlgError, FloatingPointError) as error:
         # the impact is a result of its own: keep it, without residual deflections
+        failed = error
         run.recorder.n = impact_samples
         settled = np.full(4, np.nan)
-        warnings.warn(f"drop: the unloading failed ({error}); the impact's results are kept and the residual "
-                      "deflections are NaN.", UnloadingFailedWarning, stacklevel=3)
-    history = run.recorder.history(generated, model, weight=weight, case=case, settled=settled, n_steps=run.step,
-                                   wall_start=wall_start)
+    history = run.recorder.history(generated, model, weight=weight, case=case, settled=settled,
+                                   n_steps=run.step if failed is None else impact_steps, wall_start=wall_start)
     error = energy_error(history)
     if not error <= ACCEPTED_ENERGY_ERROR:
         raise NumericalInstabilityError(
             f"drop at a step of {model.opt.timestep:.3g} s ran with an energy error of {error:.2%} of the input, "
             f"beyond the {ACCEPTED_ENERGY_ERROR:.1%} a sound run keeps: its result is numerically corrupted.")
+    if isinstance(failed, NumericalInstabilityError):  # run_drop tries a smaller step, or keeps this impact
+        raise _UnloadingDiverged(str(failed), history)
+    if failed is not None:
+        warnings.warn(f"drop: the unloading failed ({failed}); the impact's results are kept and the residual "
+                      "deflections are NaN.", UnloadingFailedWarning, stacklevel=3)
     return history

@@ -20,8 +20,9 @@ def strain_reader(generated: GeneratedModel, controller: PlasticHingeController)
     (the gear's cross members at the centre and the saddle, a member rig at its supports,
     drive and ground shoe)."""
     hinges = generated.hinges
-    steps = [(name, x) for name, disc in generated.discretizations.items() for x in disc.member.section_steps]
-    loads = [(name, x) for name, disc in generated.discretizations.items()
+    members = generated.discretizations.items()
+    steps = [(name, disc.edge_at(x)) for name, disc in members for x in disc.member.section_steps]
+    loads = [(name, disc.edge_at(x)) for name, disc in members
              for x in ([] if name.startswith("skid") else [0.0, disc.member.length]) + disc.member.inner_features]
     law = controller.law
     return StrainReader(

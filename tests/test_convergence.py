@@ -90,22 +90,30 @@ def test_hard_edges_closer_than_the_gap_are_one_and_features_are_graded():
 
 
 def test_a_bend_end_is_a_soft_edge_and_the_flexibility_moves_continuously_with_it():
-    """A bend whose start moves across a hinge's midpoint: the element's flexibility factor is
-    its average over the element, so it changes in proportion (before, it jumped from 1 to k
-    where the midpoint entered the bend)."""
+    """A bend whose start lies 20 mm before a load point (a hard edge): the bend start is dropped
+    as an edge (within 0.4 elements of the load), so an element straddles it, and its flexibility
+    factor is its average over the part in the bend: strictly between 1 and the bend's k (the
+    midpoint rule gives one or the other), and moving the bend start by 1e-6 m moves it in
+    proportion (the midpoint rule jumped from 1 to k where the midpoint entered the bend)."""
     from mjgear.axis import planar_path
+    from mjgear.section import bend_flexibility_factor, TubeSection
 
     def member(start: float) -> TubeMember:
         path = planar_path((0.0, 0.0), 0.0, [("straight", start, 0.0), ("arc", 0.15, -math.pi / 2),
                                              ("straight", 0.5, 0.0)])
         points = np.column_stack([path.points[:, 0], np.zeros(len(path.points)), path.points[:, 1]])
-        return TubeMember.from_points(points, 0.0762, 0.0635, AL7075, bends=path.bends)
+        return TubeMember.from_points(points, 0.0762, 0.0635, AL7075, bends=path.bends, features=(0.32,))
 
     settings = ModelSettings(element_length=0.12)
     a, b = (discretize(member(x), settings) for x in (0.30, 0.30 + 1e-6))
-    assert a.n_hinges == b.n_hinges
-    assert np.abs(a.flexibility_factor - b.flexibility_factor).max() < 1e-3
-    assert a.flexibility_factor.max() > 1.5  # the bend is flexible (k ≈ 2 for this tube)
+    assert a.n_hinges == b.n_hinges and not np.isclose(a.element_edges, 0.30, atol=1e-4).any()
+    k_bend = bend_flexibility_factor(TubeSection(0.0762, 0.0635), 0.15)
+    straddling = int(np.flatnonzero((a.element_edges[:-1] < 0.30) & (a.element_edges[1:] > 0.30))[0])
+    inside = (a.element_edges[straddling + 1] - 0.30) / a.element_length[straddling]
+    assert a.flexibility_factor[straddling] == pytest.approx(1.0 + inside * (k_bend - 1.0), rel=1e-9)
+    assert 1.0 < a.flexibility_factor[straddling] < k_bend
+    step = a.flexibility_factor[straddling] - b.flexibility_factor[straddling]  # the bend shrank by 1e-6 m
+    assert step == pytest.approx(1e-6 / a.element_length[straddling] * (k_bend - 1.0), rel=1e-3)
 
 
 # --------------------------------------------------------------------------- the edge's own section
@@ -143,6 +151,19 @@ def test_edge_strains_are_read_on_the_edges_own_section(at_bend_drop):
         assert np.nanmax(edges.side_strain[k]) == pytest.approx(exact, abs=1.5e-4, rel=0.01), (name, s)
         checked += 1
     assert checked >= 20
+    # a step of section (the prototype's rear sleeve end): each side on its own section, the
+    # thin side the larger
+    proto = mjgear.drop(mjgear.GearDesign.reference())
+    steps = edge_strains(proto.history)
+    rear = gear_geometry(proto.design).members["rear_L"]
+    end = float(rear.section_steps[0])
+    k = int(np.flatnonzero((steps.member == "rear_L") & np.isclose(steps.arc_length, end, atol=1e-9))[0])
+    below, above = rear.section_at(end - 1e-6), rear.section_at(end + 1e-6)
+    assert below.sleeve_thickness > 0.0 and above.sleeve_thickness == 0.0
+    for side, section in ((0, below), (1, above)):
+        exact = _exact_strain(section, float(steps.peak_moment[k]))
+        assert steps.side_strain[k, side] == pytest.approx(exact, abs=1.5e-4, rel=0.01), side
+    assert steps.side_strain[k, 1] > steps.side_strain[k, 0]
     # the premise: read the old way (each side's hinge, interpolated on tapers), some edge of
     # this tapered design differs by more than that tolerance
     old = edge_strains(dataclasses.replace(h, edge_member=np.zeros(0, dtype=str), edge_arc_length=np.zeros(0),
@@ -303,10 +324,34 @@ def test_a_drop_whose_unloading_fails_keeps_its_impact(monkeypatch):
         raise NumericalInstabilityError("unloading made to diverge")
 
     monkeypatch.setattr(simulate, "_unload_dynamic", fails)
-    with pytest.warns(simulate.UnloadingFailedWarning, match="made to diverge.*impact's results are kept"):
-        kept = mjgear.drop(design, case).metrics
+    # a numerical divergence is tried again at the smaller steps first; none unloads, the first
+    # impact stands
+    with pytest.warns(simulate.UnloadingFailedWarning, match="diverged at 1, 0.5, 0.25 times the step.*made to "
+                                                             "diverge.*impact's results are kept"):
+        result = mjgear.drop(design, case)
+    kept = result.metrics
     assert kept.load_factor == sound.load_factor and kept.max_strain == sound.max_strain
     assert math.isnan(kept.residual_deflection_fwd) and math.isnan(kept.residual_deflection_rear)
+    assert (result.history.phase == 0).all()  # the impact's samples only
+
+    def unloads_at_a_smaller_step(run, *args):  # diverges at the default step only
+        if run.model.opt.timestep > 0.75 * step:
+            raise NumericalInstabilityError("unloading made to diverge")
+        return real(run, *args)
+
+    monkeypatch.undo()
+    real = simulate._unload_dynamic
+    step = mjgear.drop(design, case).history.timestep
+    monkeypatch.setattr(simulate, "_unload_dynamic", unloads_at_a_smaller_step)
+    retried = mjgear.drop(design, case)
+    assert retried.history.timestep == pytest.approx(0.5 * step) and np.isfinite(retried.metrics.residual_deflection_fwd)
+
+    def not_numerical(*args, **kwargs):
+        raise mjgear.SimulationError("unloading made to fail")
+
+    monkeypatch.setattr(simulate, "_unload_dynamic", not_numerical)  # not numerical: no retry, the impact kept
+    with pytest.warns(simulate.UnloadingFailedWarning, match="made to fail"):
+        assert math.isnan(mjgear.drop(design, case).metrics.residual_deflection_fwd)
 
 
 # --------------------------------------------------------------------------- optimize --check-mesh
@@ -334,3 +379,22 @@ def test_optimize_check_mesh_studies_the_best_design(tmp_path):
     assert (run_dir / "convergence.png").stat().st_size > 10_000
     verdicts = [line for line in printed.splitlines() if "on the three meshes" in line]
     assert len(verdicts) == 3  # clearance, Δδ, max strain (tread × height is geometry)
+
+
+def test_a_load_within_the_gap_of_a_sleeve_end_shares_its_edge_and_both_sides_stay():
+    """A sleeve end at 0.3 m and a load point 0.5 mm beyond it: one edge, at the step (the load
+    ≤ MIN_EDGE_GAP off), which stands for both (``edge_at``); the edge keeps the sleeved section
+    below and the bare tube above (a review found both sides read sleeved when the load took the
+    edge's place, and the load no longer recognised at it)."""
+    from mjgear.edge_sections import edge_backbones
+
+    member = dataclasses.replace(TubeMember.straight(1.0, 0.08, 0.0635, AL7075), sleeves=((0.0, 0.3, 0.003),),
+                                 features=(0.3005,))
+    disc = discretize(member, ModelSettings(element_length=0.1), grade_features=True)
+    assert np.isclose(disc.element_edges, 0.3, atol=1e-12).sum() == 1
+    assert not np.isclose(disc.element_edges, 0.3005, atol=1e-6).any()
+    assert disc.edge_at(0.3005) == pytest.approx(0.3, abs=1e-12) and disc.edge_at(0.5) == 0.5
+    tables = edge_backbones({"member": disc}, method="fiber", n_points=201)
+    k = int(np.flatnonzero(np.isclose(tables.arc_length, 0.3, atol=1e-12))[0])
+    sleeved, bare = tables.moment[k, 0, -1], tables.moment[k, 1, -1]  # the ultimate moments
+    assert sleeved > 1.3 * bare
