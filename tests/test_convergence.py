@@ -266,7 +266,8 @@ def test_friction_on_supports_stays_coulomb_under_refinement():
     1 % of an independent solution: the linear frame (unit-load integrals along the axis, the
     friction at the shoe's bottom, the drive reacting the end's vertical force;
     ``frame_end_flexibility(drive_arc_length=0.4)``). Measured: the elastic stiffness +0.01 /
-    −0.08 % (0.08 / 0.04 m), the plastic curves within 0.13 %, H/V = 0.3499."""
+    −0.08 % (0.08 / 0.04 m); pushed 0.15 m (first yield at 0.122 m, 1.18 % strain at the end) the
+    curves within 0.08 / 0.13 % of the 0.08 m one, H/V = 0.3498–0.3500 while sliding."""
     from mjgear.static import pushover
     from mjgear.supports import Support
     from mjgear.verification import frame_end_flexibility, frame_ground_stiffness
@@ -277,14 +278,16 @@ def test_friction_on_supports_stays_coulomb_under_refinement():
     for h in (0.08, 0.04):
         elastic = pushover(member, 0.01, plastic=False, unload=False, settings=ModelSettings(element_length=h), **kwargs)
         assert elastic.initial_stiffness == pytest.approx(exact, rel=0.01), h
-    curves = {h: pushover(member, 0.08, unload=False, settings=ModelSettings(element_length=h), **kwargs)
+    stroke = 0.15  # past first yield (at 0.122 m; 1.2 % strain at the end)
+    curves = {h: pushover(member, stroke, unload=False, settings=ModelSettings(element_length=h), **kwargs)
               for h in (0.08, 0.04, 0.02)}
-    grid = np.linspace(0.2, 1.0, 40) * 0.08
+    grid = np.linspace(0.2, 1.0, 40) * stroke
     forces = {h: np.interp(grid, c.displacement[c.loading], c.force[c.loading]) for h, c in curves.items()}
     for h in (0.04, 0.02):
         np.testing.assert_allclose(forces[h], forces[0.08], rtol=0.01)
     for h, c in curves.items():
-        sliding = c.loading & (c.displacement > 0.2 * 0.08)
+        assert c.max_strain.max() > AL7075.yield_strain, h  # plastic at the end
+        sliding = c.loading & (c.displacement > 0.2 * stroke)
         ratio = -c.horizontal_reaction[sliding] / c.force[sliding]  # inward on the end sliding outward
         np.testing.assert_allclose(ratio, 0.35, rtol=0.01, err_msg=str(h))
 
