@@ -59,6 +59,20 @@ class EdgeBackbones:
         return cls(np.zeros(0, dtype=str), np.zeros(0), np.zeros((0, 2, 2)), np.zeros((0, 2, 2)))
 
 
+def steps_and_loads(discretizations: Mapping[str, MemberDiscretization]) -> tuple[list, list]:
+    """(steps of section, point loads) of a model's members as (member, arc length [m]), each at
+    the element edge that stands for it (hard points closer than MIN_EDGE_GAP share one). Cross
+    members and member rigs are connected at both ends (a centre joint or pin, a saddle, a
+    support, a drive or a ground shoe); the skids' ends are free. What
+    :func:`mjgear.metrics.edge_strains` reads as ``section_step_*`` and ``load_point_*``."""
+    steps, loads = [], []
+    for name, disc in discretizations.items():
+        steps += [(name, disc.edge_at(x)) for x in disc.member.section_steps]
+        ends = [] if name.startswith("skid") else [0.0, disc.member.length]
+        loads += [(name, disc.edge_at(x)) for x in ends + disc.member.inner_features]
+    return steps, loads
+
+
 def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, method: str, n_points: int,
                    cache: dict | None = None) -> EdgeBackbones:
     """:class:`EdgeBackbones` of every discretized member but the skids (their ends are

@@ -21,6 +21,7 @@ import numpy.typing as npt
 from mjgear import _loop, _native
 from mjgear.cases import DropCase
 from mjgear.controller import DropController, control_callback, hinge_strain
+from mjgear.edge_sections import steps_and_loads
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError, mujoco_diverged
 from mjgear.friction import NO_FLOATS, NO_INDEX, contact_capacity
 from mjgear.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, energy_error, unloading_window
@@ -382,13 +383,7 @@ class Recorder:
                "pitch": pitch, "roll": roll, "attach": attach.copy(), "attach_skid": self.attachments_above_skids(),
                "belly": belly.copy(), "lift": col["lift"], "penetration": col["penetration"].copy(),
                "momentum": col["momentum"]}
-        members = generated.discretizations.items()
-        # each at the element edge that stands for it (hard points closer than MIN_EDGE_GAP share
-        # one); cross members are connected at both ends (centre joint or pin, saddle), the
-        # skids' ends are free
-        steps = [(name, disc.edge_at(x)) for name, disc in members for x in disc.member.section_steps]
-        loads = [(name, disc.edge_at(x)) for name, disc in members
-                 for x in ([] if name.startswith("skid") else [0.0, disc.member.length]) + disc.member.inner_features]
+        steps, loads = steps_and_loads(generated.discretizations)
         return DropHistory(
             time=arr["time"], phase=arr["phase"].astype(np.int8), ground_force=fz_left + fz_right,
             ground_force_left=fz_left, ground_force_right=fz_right, cg_height=arr["cg_z"], cg_velocity=arr["cg_vz"],

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear.controller import PlasticHingeController
+from mjgear.edge_sections import steps_and_loads
 from mjgear.metrics import StrainReader
 from mjgear.mjcf import GeneratedModel
 
@@ -20,10 +21,7 @@ def strain_reader(generated: GeneratedModel, controller: PlasticHingeController)
     (the gear's cross members at the centre and the saddle, a member rig at its supports,
     drive and ground shoe)."""
     hinges = generated.hinges
-    members = generated.discretizations.items()
-    steps = [(name, disc.edge_at(x)) for name, disc in members for x in disc.member.section_steps]
-    loads = [(name, disc.edge_at(x)) for name, disc in members
-             for x in ([] if name.startswith("skid") else [0.0, disc.member.length]) + disc.member.inner_features]
+    steps, loads = steps_and_loads(generated.discretizations)
     law = controller.law
     return StrainReader(
         hinge_member=np.array(hinges.member), hinge_arc_length=hinges.arc_length, hinge_length=hinges.element_length,
