@@ -83,6 +83,15 @@ class ModelSettings:
     cone : {"pyramidal", "elliptic"} or None
         MuJoCo's friction cone of drop models (None: ``mjgear.mjcf.DROP_CONE``); it
         matters for MuJoCo's friction only, but sets the solver's problem either way.
+    solver : {"auto", "Newton", "PGS"}
+        MuJoCo's constraint solver of drop models: ``auto`` takes Newton up to
+        ``mjgear.mjcf.NEWTON_MAX_DOFS`` degrees of freedom and PGS above (refined meshes;
+        :func:`mjgear.mjcf.constraint_solver`). Pushover models always run Newton (PGS
+        loses their elliptic-cone friction).
+    plastic_zone : {"simpson", "midpoint"}
+        How a hinge lumps its element's plastic rotation: Simpson's rule over the element's
+        end and midpoint sections with the moment gradient (:mod:`mjgear.plastic_zone`),
+        or the midpoint section alone.
     """
 
     element_length: float = DEFAULT_ELEMENT_LENGTH
@@ -94,6 +103,8 @@ class ModelSettings:
     subdivision: int = 1
     friction_model: str = "bristle"
     cone: str | None = None
+    solver: str = "auto"
+    plastic_zone: str = "simpson"
 
     def __post_init__(self) -> None:
         check_range(element_length=self.element_length, low=0.002, high=1.0, unit="m")
@@ -104,6 +115,8 @@ class ModelSettings:
         check_choice(("bristle", "mujoco"), friction_model=self.friction_model)
         if self.cone is not None:
             check_choice(("pyramidal", "elliptic"), cone=self.cone)
+        check_choice(("auto", "Newton", "PGS"), solver=self.solver)
+        check_choice(("simpson", "midpoint"), plastic_zone=self.plastic_zone)
         if self.moment_curvature_method not in ("fiber", "cozzone"):
             raise ValueError(
                 f"moment_curvature_method must be one of 'fiber', 'cozzone'; got {self.moment_curvature_method!r}."

@@ -97,6 +97,21 @@ DROP_CONE = "pyramidal"
 its effect on the reference drop is measured in README.md, Performance)."""
 WELD_TIMECONST_STEPS = 2.0
 """Weld solref time constant in time steps (MuJoCo's safe minimum)."""
+NEWTON_MAX_DOFS = 150
+"""Models with more degrees of freedom than this run MuJoCo's PGS solver, the rest Newton.
+
+The loop-closing welds couple every dof of the loop (fuselage, members, skid), so the
+Newton Hessian M + JᵀDJ is dense and its factorization grows as nv³: on the reference
+drop's half model the constraint phase takes 0.11 ms a step at 122 dofs and 2.5 ms at
+464 (a quarter element). PGS works on the dual, whose size is the number of constraint
+rows (20–50 here); its cost is the projection J M⁻¹ Jᵀ on the tree's sparse factor.
+Measured a step (docs/mesh-convergence.md, *Cost of refinement*): equal at 122 dofs,
+PGS 15 % faster at 239 (the full model), 1.5× at 464. At PGS_ITERATIONS the two agree to
+the printed digits of every metric (tests/test_convergence.py)."""
+PGS_ITERATIONS = 200
+"""Iteration cap of the PGS solver (it stops at the tolerance, 1e-10, after 60–130 here;
+at 50 the quarter-element drop's load factor was 0.3 % low)."""
+NEWTON_ITERATIONS = 50
 DRIVER_MASS = 20.0  # pushover driver body [kg]
 DRIVER_STIFFNESS = 2.0e7  # pushover position servo [N/m]
 ANCHOR_DISTANCE = 50.0  # dead-load tendon anchor distance [m]
@@ -242,8 +257,29 @@ def template_text(scene: str) -> str:
     return resource_path("templates", f"{scene}.xml").read_text(encoding="utf-8")
 
 
-def _fill(scene: str, fields: dict[str, str]) -> str:
-    return string.Template(template_text(scene)).substitute(fields)
+def constraint_solver(n_dofs: int, choice: str = "auto", scene: str = "drop") -> tuple[str, int]:
+    """(MuJoCo solver, iteration cap) for a model of ``n_dofs`` degrees of freedom:
+    ``choice`` (``ModelSettings.solver``), where ``auto`` takes Newton up to
+    NEWTON_MAX_DOFS and PGS above. A pushover scene runs Newton whatever the choice: its
+    friction is MuJoCo's elliptic cone with noslip, which PGS does not hold (the arched
+    member on μ = 0.35 ground at 0.02 m elements pushed 22 % low)."""
+    if scene == "pushover" or choice == "Newton" or (choice == "auto" and n_dofs <= NEWTON_MAX_DOFS):
+        return "Newton", NEWTON_ITERATIONS
+    return "PGS", PGS_ITERATIONS
+
+
+def _count_dofs(worldbody: str) -> int:
+    """Degrees of freedom of the generated bodies: each ``<joint>`` of ours has one
+    (hinge or slide), a ``<freejoint>`` six."""
+    return worldbody.count("<joint ") + 6 * worldbody.count("<freejoint")
+
+
+def _fill(scene: str, fields: dict[str, str], solver_choice: str = "auto") -> str:
+    """The template of ``scene`` with ``fields``, and the constraint solver chosen for
+    the model's size (:func:`constraint_solver`)."""
+    text = string.Template(template_text(scene)).substitute(fields, solver="${solver}", iterations="${iterations}")
+    solver, iterations = constraint_solver(_count_dofs(text[text.index("<worldbody>"):]), solver_choice, scene)
+    return text.replace("${solver}", solver).replace("${iterations}", str(iterations))
 
 
 # --------------------------------------------------------------------------- damping, step
@@ -789,7 +825,7 @@ def gear_model(
             tendon="",
             actuator=f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>',
         )
-    xml = _fill(scene, fields)
+    xml = _fill(scene, fields, settings.solver)
     drive = None
     if scene == "pushover":
         ends = tuple(f"{p}_{side}_end" for p in members for side in ("L", "R"))

@@ -137,23 +137,16 @@ def _newton(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.int
     The first GAUSS_NEWTON_ITERATIONS take the joints' stiffness K for the Hessian; if they
     have not converged, the rest take the full tangent (:func:`_tangent`)."""
     step = np.zeros(model.nv)
-    n = free.size
     multipliers = None
     for iteration in range(1, MAX_NEWTON_ITERATIONS + 1):
         if iteration > GAUSS_NEWTON_ITERATIONS and multipliers is not None:
             hessian = _tangent(model, data, free, torque, multipliers)
         else:
-            hessian = np.diag(stiffness)
+            hessian = stiffness  # diagonal
         force, jac, violation = _equilibrium(model, data, free, torque)
-        ne = violation.size
-        kkt = np.zeros((n + ne, n + ne))
-        kkt[:n, :n] = hessian
-        kkt[:n, n:] = jac.T
-        kkt[n:, :n] = jac
-        solution = np.linalg.solve(kkt, np.concatenate([force, -violation]))
-        multipliers = solution[n:]
+        update, multipliers = _kkt_solve(hessian, jac, force, violation)
         step[:] = 0.0
-        step[free] = solution[:n]
+        step[free] = update
         mujoco.mj_integratePos(model, data.qpos, step, 1.0)
         if np.abs(step).max() < NEWTON_TOLERANCE and np.abs(violation).max(initial=0.0) < NEWTON_TOLERANCE:
             mujoco.mj_forward(model, data)
@@ -163,6 +156,28 @@ def _newton(model: mujoco.MjModel, data: mujoco.MjData, free: npt.NDArray[np.int
         return MAX_NEWTON_ITERATIONS
     raise UnloadingError(f"the static solve of the unloaded gear did not converge in {MAX_NEWTON_ITERATIONS} "
                          f"Newton iterations (last update {np.abs(step).max():.3g}).")
+
+
+def _kkt_solve(hessian: FloatArray, jac: FloatArray, force: FloatArray,
+               violation: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(x, λ) of [H Jᵀ; J 0] [x; λ] = [f; −v]. A diagonal H (given as its diagonal, a 1-d
+    array) is solved through the Schur complement S = J H⁻¹ Jᵀ of the few weld rows
+    (O(n ne²); the dense system is O(n³): 45 ms a solve at 464 dofs); a full H densely."""
+    if hessian.ndim == 1:
+        scaled = jac / hessian  # J H⁻¹
+        try:
+            multipliers = np.linalg.solve(scaled @ jac.T, scaled @ force + violation)
+        except np.linalg.LinAlgError:
+            hessian = np.diag(hessian)
+        else:
+            return (force - jac.T @ multipliers) / hessian, multipliers
+    n, ne = force.size, violation.size
+    kkt = np.zeros((n + ne, n + ne))
+    kkt[:n, :n] = hessian
+    kkt[:n, n:] = jac.T
+    kkt[n:, :n] = jac
+    solution = np.linalg.solve(kkt, np.concatenate([force, -violation]))
+    return solution[:n], solution[n:]
 
 
 def settled_corner_height(model: mujoco.MjModel, data: mujoco.MjData, controller, sensors,

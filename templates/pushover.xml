@@ -4,7 +4,7 @@
 <mujoco model="${model_name}">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
   <option timestep="${timestep}" integrator="implicitfast" gravity="0 0 0"
-          cone="${cone}" impratio="${impratio}" solver="Newton" iterations="50" tolerance="1e-10" noslip_iterations="${noslip_iterations}">
+          cone="${cone}" impratio="${impratio}" solver="${solver}" iterations="${iterations}" tolerance="1e-10" noslip_iterations="${noslip_iterations}">
     <flag energy="enable"/>
   </option>
   <size memory="64M"/>

@@ -56,10 +56,16 @@ def reference_drop():
 
 @pytest.fixture(scope="session")
 def reference_drop_full():
-    """The reference drop on the full model (``symmetry="full"``), for the symmetry checks."""
+    """The reference drop on the full model (``symmetry="full"``), for the symmetry checks: with
+    MuJoCo's Newton solver, whose answer does not depend on the order of the constraint rows
+    (the ``auto`` choice for the full model's 239 dofs is PGS, whose Gauss–Seidel sweep does:
+    there the two sides differ by 4e-6 in deflection, which the skids' stick–slip grows to
+    0.7 % in the sampled ground forces)."""
     import mjgear
+    from mjgear.geometry import ModelSettings
 
-    return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(symmetry="full"))
+    return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(symmetry="full"),
+                       settings=ModelSettings(solver="Newton"))
 
 
 @pytest.fixture

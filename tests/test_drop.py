@@ -13,6 +13,7 @@ import mjgear
 from mjgear.metrics import filtered_ground_force
 from mjgear.cases import DropCase
 from mjgear.errors import SimulationError
+from mjgear.geometry import ModelSettings
 from mjgear.history import ENERGY_TERMS
 from mjgear.units import INCH, STANDARD_GRAVITY
 
@@ -473,8 +474,9 @@ def test_roll_drops_mirror_each_other():
     the runs: measured 1e-12 relative; 1e-6 leaves room for round-off growth through the
     skids' stick–slip. Also: the drop is really asymmetric (the left skid carries more)."""
     design = mjgear.GearDesign.reference()
-    left_down = mjgear.drop(design, DropCase(roll=math.radians(5)))
-    right_down = mjgear.drop(design, DropCase(roll=math.radians(-5)))
+    newton = ModelSettings(solver="Newton")  # row-order independent (conftest.reference_drop_full)
+    left_down = mjgear.drop(design, DropCase(roll=math.radians(5)), settings=newton)
+    right_down = mjgear.drop(design, DropCase(roll=math.radians(-5)), settings=newton)
     a, b = left_down.history, right_down.history
     assert a.time.size == b.time.size
     for name in ("ground_force_left", "ground_force_right", "roll", "pitch", "cg_height", "attachment_height",
