@@ -23,16 +23,25 @@ def hinge_update(
     plastic_rotation: np.ndarray,
     accumulated_plastic_rotation: np.ndarray,
     equivalent_rotation: np.ndarray,
+    moment_gradient: np.ndarray,
+    plastic_work: np.ndarray,
     inverse_rotation_step: np.ndarray,
     failure_rotation: np.ndarray,
-    plastic_table: np.ndarray,
+    gradient_table: np.ndarray,
+    gradient_pairs: np.ndarray,
+    gradient_scale: np.ndarray,
+    gradient_mapping: np.ndarray,
     bending_stiffness: np.ndarray,
     moment: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """Radial-return update of every hinge, in place (see :mod:`mjgear.hinge`)."""
+    """Radial-return update of every hinge, in place (see :mod:`mjgear.hinge`): α read
+    from ``gradient_table`` at θ* and the element's moment gradient r of the last update
+    (:mod:`mjgear.plastic_zone`), the plastic work added (trapezoid in the yield moment),
+    then r from the new moments."""
     n_hinges = bending_rotation.shape[1]
-    last_node = plastic_table.shape[1] - 1.0
-    last_segment = plastic_table.shape[1] - 2
+    n_gradients = gradient_table.shape[1]
+    last_node = gradient_table.shape[2] - 1.0
+    last_segment = gradient_table.shape[2] - 2
     for i in range(n_hinges):
         d0 = bending_rotation[0, i] - plastic_rotation[0, i]
         d1 = bending_rotation[1, i] - plastic_rotation[1, i]
@@ -49,14 +58,49 @@ def hinge_update(
             if j > last_segment:
                 j = last_segment
             f = u - j
-            alpha = plastic_table[i, j] + f * (plastic_table[i, j + 1] - plastic_table[i, j]) + excess
-            scale = (alpha - accumulated_plastic_rotation[i]) / r
-            plastic_rotation[0, i] += scale * d0
-            plastic_rotation[1, i] += scale * d1
-            accumulated_plastic_rotation[i] = alpha
+            g = 0
+            w = 0.0
+            if n_gradients > 1:
+                # the table's node coordinate u = asinh(r / r₀) / asinh(1 / r₀): mapping = (1/r₀, 1/asinh(1/r₀))
+                v = (math.asinh(moment_gradient[i] * gradient_mapping[0]) * gradient_mapping[1] + 1.0) * 0.5 * (n_gradients - 1)
+                if v < 0.0:
+                    v = 0.0
+                g = int(v)
+                if g > n_gradients - 2:
+                    g = n_gradients - 2
+                w = v - g
+            alpha = gradient_table[i, g, j] + f * (gradient_table[i, g, j + 1] - gradient_table[i, g, j])
+            if n_gradients > 1:
+                upper = gradient_table[i, g + 1, j] + f * (gradient_table[i, g + 1, j + 1] - gradient_table[i, g + 1, j])
+                alpha += w * (upper - alpha)
+            alpha += excess
+            old = accumulated_plastic_rotation[i]
+            if alpha > old:
+                k = bending_stiffness[i]
+                plastic_work[i] += 0.5 * (k * (equivalent_rotation[i] - old) + k * (theta_star - alpha)) * (alpha - old)
+                scale = (alpha - old) / r
+                plastic_rotation[0, i] += scale * d0
+                plastic_rotation[1, i] += scale * d1
+                accumulated_plastic_rotation[i] = alpha
             equivalent_rotation[i] = theta_star
         moment[0, i] = bending_stiffness[i] * (bending_rotation[0, i] - plastic_rotation[0, i])
         moment[1, i] = bending_stiffness[i] * (bending_rotation[1, i] - plastic_rotation[1, i])
+    if n_gradients > 1:
+        for i in range(n_hinges):
+            a = gradient_pairs[i, 0]
+            b = gradient_pairs[i, 1]
+            m_i = math.sqrt(moment[0, i] * moment[0, i] + moment[1, i] * moment[1, i])
+            if a < 0 or m_i <= 1e-6:
+                moment_gradient[i] = 0.0
+                continue
+            m_a = math.sqrt(moment[0, a] * moment[0, a] + moment[1, a] * moment[1, a])
+            m_b = math.sqrt(moment[0, b] * moment[0, b] + moment[1, b] * moment[1, b])
+            value = gradient_scale[i] * (m_b - m_a) / m_i
+            if value > 1.0:
+                value = 1.0
+            elif value < -1.0:
+                value = -1.0
+            moment_gradient[i] = value
 
 
 @numba.njit(cache=True, nogil=True)
@@ -71,9 +115,14 @@ def plastic_hinge_step(
     plastic_rotation: np.ndarray,
     accumulated_plastic_rotation: np.ndarray,
     equivalent_rotation: np.ndarray,
+    moment_gradient: np.ndarray,
+    plastic_work: np.ndarray,
     inverse_rotation_step: np.ndarray,
     failure_rotation: np.ndarray,
-    plastic_table: np.ndarray,
+    gradient_table: np.ndarray,
+    gradient_pairs: np.ndarray,
+    gradient_scale: np.ndarray,
+    gradient_mapping: np.ndarray,
     bending_stiffness: np.ndarray,
     moment: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
@@ -84,8 +133,9 @@ def plastic_hinge_step(
     for i in range(n_hinges):
         bending_rotation[0, i] = qpos[qadr_in[i]]
         bending_rotation[1, i] = qpos[qadr_out[i]]
-    hinge_update(bending_rotation, plastic_rotation, accumulated_plastic_rotation, equivalent_rotation,
-                 inverse_rotation_step, failure_rotation, plastic_table, bending_stiffness, moment)
+    hinge_update(bending_rotation, plastic_rotation, accumulated_plastic_rotation, equivalent_rotation, moment_gradient,
+                 plastic_work, inverse_rotation_step, failure_rotation, gradient_table, gradient_pairs, gradient_scale,
+                 gradient_mapping, bending_stiffness, moment)
     for i in range(n_hinges):
         qfrc_applied[dof_in[i]] = bending_stiffness[i] * plastic_rotation[0, i]
         qfrc_applied[dof_out[i]] = bending_stiffness[i] * plastic_rotation[1, i]
@@ -129,8 +179,9 @@ def step_work(qvel_before: np.ndarray, qvel: np.ndarray, damping: np.ndarray, qf
 @numba.njit(cache=True, nogil=True)
 def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_xmat, cdof, subtree_com,
                   plastic, qadr_in, qadr_out, dof_in, dof_out, bending_rotation, plastic_rotation,
-                  accumulated_plastic_rotation, equivalent_rotation, inverse_rotation_step, failure_rotation,
-                  plastic_table, bending_stiffness, moment,
+                  accumulated_plastic_rotation, equivalent_rotation, moment_gradient, plastic_work,
+                  inverse_rotation_step, failure_rotation, gradient_table, gradient_pairs, gradient_scale,
+                  gradient_mapping, bending_stiffness, moment,
                   damper_tendons, rate, cutoff, damper_force, damper_actuators,
                   with_friction, geom_pairs, contact_pos, ground, geom_body, body_root,
                   dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding, slots,
@@ -142,8 +193,9 @@ def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_
         qfrc_applied[:] = 0.0  # rebuilt every step: plastic torques, then friction
     if plastic:
         plastic_hinge_step(qpos, qfrc_applied, qadr_in, qadr_out, dof_in, dof_out, bending_rotation, plastic_rotation,
-                           accumulated_plastic_rotation, equivalent_rotation, inverse_rotation_step, failure_rotation,
-                           plastic_table, bending_stiffness, moment)
+                           accumulated_plastic_rotation, equivalent_rotation, moment_gradient, plastic_work,
+                           inverse_rotation_step, failure_rotation, gradient_table, gradient_pairs, gradient_scale,
+                           gradient_mapping, bending_stiffness, moment)
     if with_friction:
         friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, cdof, subtree_com, body_root,
                         qvel, dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding,
@@ -190,10 +242,11 @@ def after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, 
 
 
 @numba.njit(cache=True, nogil=True)
-def record_sample(row, scalars, sites, dampers, qpos_out, plastic_out, equivalent_out, time, phase, left, right,
+def record_sample(row, scalars, sites, dampers, qpos_out, plastic_out, equivalent_out, work_out, time, phase, left, right,
                   penetration, fuselage, vz_dof, qpos, qvel, xipos, xquat, xfrc_applied, roots, root_mass,
                   subtree_linvel, body_mass, gravity, kinetic0, potential0, kinetic, ledger, site_ids, site_xpos,
-                  damper_force, damper_tendons, ten_velocity, plastic_rotation, equivalent_rotation):  # pragma: no cover - compiled
+                  damper_force, damper_tendons, ten_velocity, plastic_rotation, equivalent_rotation,
+                  plastic_work):  # pragma: no cover - compiled
     """One sample of :class:`mjgear.simulate.Recorder` into row ``row`` of its arrays
     (columns: Recorder.SCALARS; ``ledger`` = damper, structural, contact, constraint, lift
     work so far)."""
@@ -228,3 +281,4 @@ def record_sample(row, scalars, sites, dampers, qpos_out, plastic_out, equivalen
     qpos_out[row] = qpos
     plastic_out[row] = plastic_rotation
     equivalent_out[row] = equivalent_rotation
+    work_out[row] = plastic_work

@@ -170,10 +170,10 @@ def drop_steps(max_steps, t_end, phase, addresses, layout, contact_layout, count
     pairs, positions, frames, dist, efc_address, force = contacts
     qvel_before, qpos_before, damping, v_mid, works, h, fuselage, vz_dof, sparse, nv, qfrc_friction, slots, \
         normal = ledger
-    record_every, scalars, sites, damper_out, qpos_out, plastic_out, equivalent_out, side_of_geom, half, \
+    record_every, scalars, sites, damper_out, qpos_out, plastic_out, equivalent_out, work_out, side_of_geom, half, \
         frictionless, roots, root_mass, body_mass, gravity, kinetic0, potential0, site_ids, mirror = recorder
     watch_state, weight, early, limits = watch
-    plastic_rotation, equivalent_rotation, accumulated = hinges[6], hinges[8], hinges[7]
+    plastic_rotation, equivalent_rotation, accumulated, plastic_work = hinges[6], hinges[8], hinges[7], hinges[10]
     damper_force, damper_tendons = dampers[3], dampers[0]
     for _ in range(max_steps):
         if read_double(data + layout[4]) >= t_end:
@@ -191,7 +191,8 @@ def drop_steps(max_steps, t_end, phase, addresses, layout, contact_layout, count
             return TOO_MANY_CONTACTS
         drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_xmat, cdof, subtree_com,
                       hinges[0], hinges[1], hinges[2], hinges[3], hinges[4], hinges[5], hinges[6], hinges[7],
-                      hinges[8], hinges[9], hinges[10], hinges[11], hinges[12], hinges[13],
+                      hinges[8], hinges[9], hinges[10], hinges[11], hinges[12], hinges[13], hinges[14], hinges[15],
+                      hinges[16], hinges[17], hinges[18],
                       dampers[0], dampers[1], dampers[2], dampers[3], dampers[4],
                       with_friction, pairs[:n], positions[:n], friction[0], friction[1], friction[2], friction[3],
                       friction[4], friction[5], friction[6], friction[7], friction[8], friction[9], friction[10],
@@ -209,11 +210,12 @@ def drop_steps(max_steps, t_end, phase, addresses, layout, contact_layout, count
             left, right, penetration = ground_forces(addresses, n, pairs, frames, dist, efc_address, efc_force,
                                                      side_of_geom, half, frictionless, force)
             call_model_data(addresses[4], model, data)  # mj_subtreeVel: from cvel, still that of state n
-            record_sample(counters[1], scalars, sites, damper_out, qpos_out, plastic_out, equivalent_out,
+            record_sample(counters[1], scalars, sites, damper_out, qpos_out, plastic_out, equivalent_out, work_out,
                           read_double(data + layout[4]) - h, phase, left, right, penetration, fuselage, vz_dof,
                           qpos_before, qvel_before, xipos, xquat, xfrc_applied, roots, root_mass, subtree_linvel,
                           body_mass, gravity, kinetic0, potential0, energy[1], works, site_ids, site_xpos,
-                          damper_force, damper_tendons, ten_velocity, plastic_rotation, equivalent_rotation)
+                          damper_force, damper_tendons, ten_velocity, plastic_rotation, equivalent_rotation,
+                          plastic_work)
             counters[1] += 1
         after_drop_step(qvel_before, qvel, damping, qfrc_constraint, qfrc_actuator, qfrc_friction, v_mid, works, h,
                         xfrc_applied, fuselage, vz_dof, read_int(data + layout[1]), efc_force,

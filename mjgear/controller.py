@@ -26,9 +26,11 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear import _kernels
+from mjgear.edge_sections import steps_and_loads
 from mjgear.friction import NO_FRICTION_KERNEL_STATE, NO_PAIRS, NO_POSITIONS, GroundFriction
 from mjgear.hinge import HingeLaw, HingeState, material_rotation
 from mjgear.mjcf import GeneratedModel
+from mjgear.plastic_zone import gradient_stencil
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -85,7 +87,7 @@ class PlasticHingeController:
     def __init__(self, model: mujoco.MjModel, generated: GeneratedModel, *, plastic: bool = True) -> None:
         table = generated.hinges
         self.addresses = HingeAddresses.resolve(model, generated)
-        self.law = HingeLaw.from_curves(table.curves, table.element_length, torsional_rigidity=table.torsional_rigidity)
+        self.law = hinge_law(generated)
         native = model.jnt_stiffness[[model.joint(t[0]).id for t in table.joint_names]]
         if not np.allclose(native, self.law.bending_stiffness, rtol=1e-6):
             raise ValueError("the model's joint stiffness differs from the hinge law's EI/(k l): regenerate the model.")
@@ -133,7 +135,7 @@ class PlasticHingeController:
             _kernels.plastic_hinge_step(
                 data.qpos, data.qfrc_applied, self._qadr_in, self._qadr_out, self._dof_in, self._dof_out,
                 self._theta, state.plastic_rotation, state.accumulated_plastic_rotation, state.equivalent_rotation,
-                *self._tables, self._k, self._moment,
+                state.moment_gradient, state.plastic_work, *self._tables, self._k, self._moment,
             )
         if self.friction is not None:
             self.friction.apply(model, data)
@@ -141,6 +143,37 @@ class PlasticHingeController:
     def outer_strain(self, data: mujoco.MjData) -> FloatArray:
         """Outer-fibre bending strain of every hinge [-], shape (n_hinges,)."""
         return hinge_strain(self.law, self.flexibility, self.bending_rotation(data), self.state.plastic_rotation)
+
+
+def hinge_law(generated: GeneratedModel) -> HingeLaw:
+    """The hinge laws of a generated model: each element's plastic rotation by Simpson's rule
+    over its end and midpoint sections under its moment gradient (``plastic_zone ==
+    "gradient"``, :mod:`mjgear.plastic_zone`), or by its midpoint section alone.
+
+    The end sections are the element edges' own (``generated.edge_backbones``); a member
+    without them (the skids) takes its hinge's section at both ends. The gradient stencil
+    is one-sided next to point loads and member ends (where the moment has a kink).
+    """
+    table = generated.hinges
+    kwargs: dict = {}
+    if table.plastic_zone == "gradient":
+        edges = generated.edge_backbones
+        ends = []
+        for name, s, length, curve in zip(table.member, table.arc_length, table.element_length, table.curves):
+            own = (curve.moment, curve.curvature - (curve.flexibility_factor - 1.0) * curve.moment
+                   / (curve.flexibility_factor * curve.bending_stiffness))  # the straight tube's curvature
+            lower = edges.curves(name, round(float(s - 0.5 * length), 9))
+            higher = edges.curves(name, round(float(s + 0.5 * length), 9))
+            ends.append(((lower[1] if lower and lower[1] is not None else own),
+                         (higher[0] if higher and higher[0] is not None else own)))
+        _, loads = steps_and_loads(generated.discretizations)
+        kinks = {(m, round(float(x), 9)) for m, x in loads}
+        for name, disc in generated.discretizations.items():  # free ends too: the moment stops there
+            kinks |= {(name, 0.0), (name, round(float(disc.member.length), 9))}
+        pairs, scale = gradient_stencil(table.member, table.arc_length, table.element_length, kinks)
+        kwargs = dict(end_curves=ends, gradient_pairs=pairs, gradient_scale=scale)
+    return HingeLaw.from_curves(table.curves, table.element_length, torsional_rigidity=table.torsional_rigidity,
+                                **kwargs)
 
 
 def hinge_strain(law: HingeLaw, flexibility: FloatArray, theta: FloatArray, plastic_rotation: FloatArray) -> FloatArray:
@@ -189,8 +222,8 @@ class DropController(PlasticHingeController):
         state = self.state
         self._hinge_arguments = (
             self.plastic, self._qadr_in, self._qadr_out, self._dof_in, self._dof_out, self._theta,
-            state.plastic_rotation, state.accumulated_plastic_rotation, state.equivalent_rotation, *self._tables,
-            self._k, self._moment,
+            state.plastic_rotation, state.accumulated_plastic_rotation, state.equivalent_rotation,
+            state.moment_gradient, state.plastic_work, *self._tables, self._k, self._moment,
         )
         self._damper_arguments = (self.damper_tendons, float(self.rate), float(self.cutoff), self.damper_force,
                                   self.damper_actuators)

@@ -46,17 +46,32 @@ class EdgeBackbones:
     strain : ndarray, shape (n_edges, 2, n_points)
         The outer-fibre strain at those moments [-] (material strain: a bend's elastic
         ovalization flexibility is not in it, as in the hinges' own backbones).
+    outer_radius : ndarray, shape (n_edges, 2)
+        Outer fibre distance of those sections [m] (curvature = strain / outer radius);
+        NaN beyond a member end.
     """
 
     member: npt.NDArray[np.str_] = field(repr=False)
     arc_length: FloatArray = field(repr=False)
     moment: FloatArray = field(repr=False)
     strain: FloatArray = field(repr=False)
+    outer_radius: FloatArray = field(default=None, repr=False)
 
     @classmethod
     def empty(cls) -> EdgeBackbones:
         """No edges (a history that predates edge backbones reads its hinges' instead)."""
-        return cls(np.zeros(0, dtype=str), np.zeros(0), np.zeros((0, 2, 2)), np.zeros((0, 2, 2)))
+        return cls(np.zeros(0, dtype=str), np.zeros(0), np.zeros((0, 2, 2)), np.zeros((0, 2, 2)), np.zeros((0, 2)))
+
+    def curves(self, member: str, arc_length: float) -> tuple | None:
+        """((moment [N·m], curvature [1/m]) below, the same above) of the edge of ``member``
+        at ``arc_length`` [m] (within 1e-9 m), None on a side beyond the member's end; None
+        if there is no such edge."""
+        hits = np.flatnonzero((self.member == member) & (np.abs(self.arc_length - arc_length) <= 1e-9))
+        if hits.size == 0:
+            return None
+        k = int(hits[0])
+        return tuple(None if not np.isfinite(self.outer_radius[k, side])
+                     else (self.moment[k, side], self.strain[k, side] / self.outer_radius[k, side]) for side in (0, 1))
 
 
 def steps_and_loads(discretizations: Mapping[str, MemberDiscretization]) -> tuple[list, list]:
@@ -82,7 +97,7 @@ def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, metho
     between edges of an untapered member and between the two sides of an edge).
     """
     cache = {} if cache is None else cache
-    members, positions, moments, strains = [], [], [], []
+    members, positions, moments, strains, radii = [], [], [], [], []
     for name, disc in discretizations.items():
         if name.startswith("skid"):
             continue
@@ -92,20 +107,23 @@ def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, metho
         # MIN_EDGE_GAP may have taken the edge's place)
         steps = {disc.edge_at(x): x for x in member.section_steps}
         for s in disc.element_edges:
-            rows_m, rows_e = [], []
+            rows_m, rows_e, rows_r = [], [], []
             step = steps.get(float(s))  # two sections only at a step, taken either side of the step itself
             for side, inside in ((-SIDE_OFFSET, s > 0.0), (SIDE_OFFSET, s < length)):
                 if not inside:
                     rows_m.append(None)
                     rows_e.append(None)
+                    rows_r.append(np.nan)
                     continue
                 section = member.section_at(float(s) if step is None else min(max(step + side, 0.0), length))
                 curve = _curve(section, member.material, method, n_points, cache)
                 rows_m.append(curve.moment)
                 rows_e.append(curve.curvature * curve.outer_radius)
+                rows_r.append(curve.outer_radius)
             template = next(r for r in rows_m if r is not None)
             moments.append([np.full_like(template, np.nan) if r is None else r for r in rows_m])
             strains.append([np.full_like(template, np.nan) if r is None else r for r in rows_e])
+            radii.append(rows_r)
             members.append(name)
             positions.append(float(s))
     if not members:
@@ -115,6 +133,7 @@ def edge_backbones(discretizations: Mapping[str, MemberDiscretization], *, metho
         arc_length=np.array(positions, dtype=float),
         moment=np.array(moments, dtype=float),
         strain=np.array(strains, dtype=float),
+        outer_radius=np.array(radii, dtype=float),
     )
 
 

@@ -88,7 +88,7 @@ class ModelSettings:
         ``mjgear.mjcf.NEWTON_MAX_DOFS`` degrees of freedom and PGS above (refined meshes;
         :func:`mjgear.mjcf.constraint_solver`). Pushover models always run Newton (PGS
         loses their elliptic-cone friction).
-    plastic_zone : {"simpson", "midpoint"}
+    plastic_zone : {"gradient", "midpoint"}
         How a hinge lumps its element's plastic rotation: Simpson's rule over the element's
         end and midpoint sections with the moment gradient (:mod:`mjgear.plastic_zone`),
         or the midpoint section alone.
@@ -104,7 +104,7 @@ class ModelSettings:
     friction_model: str = "bristle"
     cone: str | None = None
     solver: str = "auto"
-    plastic_zone: str = "simpson"
+    plastic_zone: str = "gradient"
 
     def __post_init__(self) -> None:
         check_range(element_length=self.element_length, low=0.002, high=1.0, unit="m")
@@ -116,7 +116,7 @@ class ModelSettings:
         if self.cone is not None:
             check_choice(("pyramidal", "elliptic"), cone=self.cone)
         check_choice(("auto", "Newton", "PGS"), solver=self.solver)
-        check_choice(("simpson", "midpoint"), plastic_zone=self.plastic_zone)
+        check_choice(("gradient", "midpoint"), plastic_zone=self.plastic_zone)
         if self.moment_curvature_method not in ("fiber", "cozzone"):
             raise ValueError(
                 f"moment_curvature_method must be one of 'fiber', 'cozzone'; got {self.moment_curvature_method!r}."

@@ -41,11 +41,26 @@ import numpy.typing as npt
 
 from mjgear import _kernels
 from mjgear._validation import check_array
+from mjgear.plastic_zone import gradient_coordinate, gradient_mapping, plastic_zone_tables, section_plastic_curvature
 from mjgear.section import MomentCurvature
 
 FloatArray = npt.NDArray[np.float64]
 
 _TINY_ROTATION = 1e-300
+_SMALL_MOMENT = 1e-6
+"""Below this hinge moment [N·m] the element's moment gradient is taken as 0."""
+
+
+def moment_gradient(moment: FloatArray, pairs: npt.NDArray[np.intp], scale: FloatArray) -> FloatArray:
+    """Each element's relative moment gradient r = scale (|M_b| − |M_a|) / |M_i| from hinge
+    moments ``moment`` (shape (2, n_hinges)) [N·m], clipped to [−1, 1]; 0 where the stencil
+    has no pair or the hinge carries no moment (:func:`mjgear.plastic_zone.gradient_stencil`)."""
+    magnitude = np.hypot(moment[0], moment[1])
+    a, b = pairs[:, 0], pairs[:, 1]
+    valid = (a >= 0) & (magnitude > _SMALL_MOMENT)
+    r = np.zeros(magnitude.size)
+    r[valid] = scale[valid] * (magnitude[b[valid]] - magnitude[a[valid]]) / magnitude[valid]
+    return np.clip(r, -1.0, 1.0)
 
 
 def material_rotation(rotation: FloatArray, plastic_rotation: FloatArray, flexibility: npt.ArrayLike) -> FloatArray:
@@ -69,16 +84,24 @@ class HingeState:
     equivalent_rotation : ndarray, shape (n_hinges,)
         Largest θ* = |θ − θ_p| + α reached [rad]; the backbone rotation at which
         monotonic loading would have produced α.
+    moment_gradient : ndarray, shape (n_hinges,)
+        The element's relative moment gradient r in [−1, 1] at the last update (read from
+        the hinge moments then; :mod:`mjgear.plastic_zone`) [-].
+    plastic_work : ndarray, shape (n_hinges,)
+        Plastic work dissipated so far, ∫ H dα [J].
     """
 
     plastic_rotation: FloatArray
     accumulated_plastic_rotation: FloatArray
     equivalent_rotation: FloatArray
+    moment_gradient: FloatArray
+    plastic_work: FloatArray
 
     @classmethod
     def zeros(cls, n_hinges: int) -> HingeState:
         """The virgin state of ``n_hinges`` hinges."""
-        return cls(np.zeros((2, n_hinges)), np.zeros(n_hinges), np.zeros(n_hinges))
+        return cls(np.zeros((2, n_hinges)), np.zeros(n_hinges), np.zeros(n_hinges), np.zeros(n_hinges),
+                   np.zeros(n_hinges))
 
     def copy(self) -> HingeState:
         """An independent copy."""
@@ -86,6 +109,8 @@ class HingeState:
             self.plastic_rotation.copy(),
             self.accumulated_plastic_rotation.copy(),
             self.equivalent_rotation.copy(),
+            self.moment_gradient.copy(),
+            self.plastic_work.copy(),
         )
 
     def reset(self) -> None:
@@ -93,6 +118,8 @@ class HingeState:
         self.plastic_rotation.fill(0.0)
         self.accumulated_plastic_rotation.fill(0.0)
         self.equivalent_rotation.fill(0.0)
+        self.moment_gradient.fill(0.0)
+        self.plastic_work.fill(0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,6 +163,15 @@ class HingeLaw:
         dissipated work W_j = ∫_0^{α_j} H dα [J] at rotations θ_j = j·rotation_step.
     outer_radius : ndarray
         Outer fibre distance [m] (for strains ε = κ d).
+    gradient_table : ndarray, shape (n_hinges, n_gradients, n_points)
+        The plastic rotation the kernel reads, α(θ_j, r_g) at r_g uniform on [−1, 1]
+        (Simpson's rule, :mod:`mjgear.plastic_zone`); one r (the midpoint section's
+        ``plastic_table``) with ``n_gradients == 1``.
+    gradient_pairs : ndarray of int, shape (n_hinges, 2)
+        The hinges whose moments give each element's gradient (−1: none;
+        :func:`mjgear.plastic_zone.gradient_stencil`).
+    gradient_scale : ndarray, shape (n_hinges,)
+        (l/2) / (s_b − s_a) of that stencil [-].
     """
 
     lengths: FloatArray = field(repr=False)
@@ -146,6 +182,9 @@ class HingeLaw:
     plastic_table: FloatArray = field(repr=False)
     work_table: FloatArray = field(repr=False)
     outer_radius: FloatArray = field(repr=False)
+    gradient_table: FloatArray = field(default=None, repr=False)
+    gradient_pairs: npt.NDArray[np.intp] = field(default=None, repr=False)
+    gradient_scale: FloatArray = field(default=None, repr=False)
     _scratch: dict[str, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ build
@@ -156,6 +195,9 @@ class HingeLaw:
         lengths: npt.ArrayLike,
         *,
         torsional_rigidity: npt.ArrayLike | None = None,
+        end_curves: Sequence[tuple[tuple[FloatArray, FloatArray], tuple[FloatArray, FloatArray]]] | None = None,
+        gradient_pairs: npt.ArrayLike | None = None,
+        gradient_scale: npt.ArrayLike | None = None,
     ) -> HingeLaw:
         """Hinge laws from one moment–curvature curve per hinge.
 
@@ -168,6 +210,14 @@ class HingeLaw:
             Segment length l of each hinge [m].
         torsional_rigidity : array_like, shape (n_hinges,), optional
             GJ of each hinge's section [N·m²]; default 0 (no torsion law).
+        end_curves : sequence of ((moment, curvature), (moment, curvature)), optional
+            The straight-tube backbones (moment [N·m], material curvature [1/m], from zero)
+            of the sections at each element's lower and higher arc-length ends: with them
+            the plastic rotation is Simpson's rule over the element under its moment
+            gradient (:mod:`mjgear.plastic_zone`); without, the midpoint section's alone.
+        gradient_pairs, gradient_scale : array_like, optional
+            The gradient stencil (:func:`mjgear.plastic_zone.gradient_stencil`), with
+            ``end_curves``.
         """
         n_hinges = len(curves)
         if n_hinges == 0:
@@ -205,15 +255,30 @@ class HingeLaw:
         plastic = np.maximum.accumulate(np.maximum(plastic, 0.0), axis=1)
         work = np.zeros_like(moment)
         work[:, 1:] = np.cumsum(0.5 * (moment[:, 1:] + moment[:, :-1]) * np.diff(plastic, axis=1), axis=1)
+        rotation_step = rotation[:, 1] - rotation[:, 0]
+        if end_curves is None:
+            gradient_table = plastic[:, None, :].copy()
+            pairs, scale = np.full((n_hinges, 2), -1, dtype=np.intp), np.zeros(n_hinges)
+        else:
+            if len(end_curves) != n_hinges or gradient_pairs is None or gradient_scale is None:
+                raise ValueError(f"end_curves needs one pair per curve ({n_hinges}) and the gradient stencil.")
+            mid = [section_plastic_curvature(c.moment, c.curvature) for c in curves]
+            ends = [tuple(section_plastic_curvature(m, k) for m, k in pair) for pair in end_curves]
+            gradient_table = plastic_zone_tables(rotation_step, n_points, lengths_array, k_e, mid, ends)
+            pairs = np.ascontiguousarray(gradient_pairs, dtype=np.intp).reshape(n_hinges, 2)
+            scale = np.asarray(gradient_scale, dtype=float).reshape(n_hinges)
         return cls(
             lengths=lengths_array,
             bending_stiffness=k_e,
             torsional_stiffness=gj / lengths_array,
-            rotation_step=rotation[:, 1] - rotation[:, 0],
+            rotation_step=rotation_step,
             moment_table=moment,
             plastic_table=plastic,
             work_table=work,
             outer_radius=np.array([c.outer_radius for c in curves]),
+            gradient_table=np.ascontiguousarray(gradient_table),
+            gradient_pairs=pairs,
+            gradient_scale=scale,
         )
 
     # ------------------------------------------------------------------ sizes
@@ -251,25 +316,22 @@ class HingeLaw:
     # ------------------------------------------------------------------ hot path
     def _buffers(self) -> dict[str, np.ndarray]:
         if not self._scratch:
-            n = self.n_hinges
             s = self._scratch
-            s["d"] = np.empty((2, n))
-            s["moment"] = np.empty((2, n))
-            for name in ("r", "theta", "u", "frac", "alpha", "a1", "excess"):
-                s[name] = np.empty(n)
-            s["index"] = np.empty(n, dtype=np.intp)
-            s["row_offset"] = np.arange(n, dtype=np.intp) * self.n_points
+            s["moment"] = np.empty((2, self.n_hinges))
             s["inv_step"] = 1.0 / self.rotation_step
-            s["plastic_table"] = np.ascontiguousarray(self.plastic_table)
-            s["flat_plastic"] = s["plastic_table"].ravel()
             s["theta_fail"] = self.failure_rotation.copy()
+            s["gradient_mapping"] = gradient_mapping()
         return self._scratch
 
-    def kernel_tables(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """1/Δθ of every hinge's table [1/rad], its failure rotation [rad] and the C-contiguous
-        plastic table [rad]: what the compiled update (:mod:`mjgear._kernels`) reads."""
+    def kernel_tables(self) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.intp], FloatArray, FloatArray]:
+        """1/Δθ of every hinge's table [1/rad], its failure rotation [rad], the C-contiguous
+        plastic table α(θ, r) [rad], the gradient stencil (pairs, scale) and the gradient nodes'
+        mapping (:func:`mjgear.plastic_zone.gradient_mapping`): what the compiled update
+        (:mod:`mjgear._kernels`) reads (arguments, not compiled-in constants, so that numba's
+        cache cannot keep an old node layout)."""
         s = self._scratch or self._buffers()
-        return s["inv_step"], s["theta_fail"], s["plastic_table"]
+        return (s["inv_step"], s["theta_fail"], self.gradient_table, self.gradient_pairs, self.gradient_scale,
+                s["gradient_mapping"])
 
     def update(self, bending_rotation: FloatArray, state: HingeState) -> FloatArray:
         """Bending moments for the current rotations; advances ``state`` in place.
@@ -295,9 +357,9 @@ class HingeLaw:
             state.plastic_rotation,
             state.accumulated_plastic_rotation,
             state.equivalent_rotation,
-            s["inv_step"],
-            s["theta_fail"],
-            s["plastic_table"],
+            state.moment_gradient,
+            state.plastic_work,
+            *self.kernel_tables(),
             self.bending_stiffness,
             moment,
         )
@@ -319,46 +381,45 @@ class HingeLaw:
             Bending moments M = k_e (θ − θ_p) [N·m]. The array is a buffer owned by
             the law and overwritten by the next call: copy it to keep it.
         """
-        s = self._scratch or self._buffers()
-        d, r, theta, u, frac, alpha, a1, excess, index = (
-            s["d"], s["r"], s["theta"], s["u"], s["frac"], s["alpha"], s["a1"], s["excess"], s["index"],
-        )
         theta_p = state.plastic_rotation
-        np.subtract(bending_rotation, theta_p, out=d)
-        np.hypot(d[0], d[1], out=r)
-        np.add(r, state.accumulated_plastic_rotation, out=theta)
-        np.maximum(theta, state.equivalent_rotation, out=theta)  # θ* never decreases
-        # Table position: clamp to the last segment; beyond failure M stays at M_u,
-        # so α grows one-for-one with θ* (the excess).
-        np.subtract(theta, s["theta_fail"], out=excess)
-        np.maximum(excess, 0.0, out=excess)
-        np.subtract(theta, excess, out=u)
-        np.multiply(u, s["inv_step"], out=u)
-        np.minimum(u, self.n_points - 1.0, out=u)
-        np.floor(u, out=frac)
-        np.minimum(frac, self.n_points - 2.0, out=frac)  # stay in the last segment
-        index[:] = frac
-        np.subtract(u, frac, out=frac)
-        index += s["row_offset"]
-        flat = s["flat_plastic"]
-        np.take(flat, index, out=alpha)
-        index += 1
-        np.take(flat, index, out=a1)
-        np.subtract(a1, alpha, out=a1)
-        np.multiply(a1, frac, out=a1)
-        np.add(alpha, a1, out=alpha)
-        np.add(alpha, excess, out=alpha)
+        k_e = self.bending_stiffness
+        d = bending_rotation - theta_p
+        r = np.hypot(d[0], d[1])
+        theta = np.maximum(r + state.accumulated_plastic_rotation, state.equivalent_rotation)  # θ* never decreases
+        loading = theta > state.equivalent_rotation
+        # Table position: clamp to the last segment; beyond failure M stays at its last
+        # value, so α grows one-for-one with θ* (the excess).
+        excess = np.maximum(theta - self.failure_rotation, 0.0)
+        u = np.minimum((theta - excess) / self.rotation_step, self.n_points - 1.0)
+        j = np.minimum(np.floor(u), self.n_points - 2.0).astype(np.intp)
+        f = u - j
+        table = self.gradient_table
+        n_gradients = table.shape[1]
+        rows = np.arange(self.n_hinges)
+        if n_gradients > 1:  # and linear in the element's moment gradient r
+            v = np.maximum((gradient_coordinate(state.moment_gradient) + 1.0) * 0.5 * (n_gradients - 1), 0.0)
+            g = np.minimum(np.floor(v), n_gradients - 2.0).astype(np.intp)
+            w = v - g
+        else:
+            g, w = np.zeros(self.n_hinges, dtype=np.intp), np.zeros(self.n_hinges)
+        low = table[rows, g, j] + f * (table[rows, g, j + 1] - table[rows, g, j])
+        gh = np.minimum(g + 1, n_gradients - 1)
+        high = table[rows, gh, j] + f * (table[rows, gh, j + 1] - table[rows, gh, j])
+        alpha = low + w * (high - low) + excess
+        flowing = loading & (alpha > state.accumulated_plastic_rotation)
+        old_alpha = state.accumulated_plastic_rotation
+        yield_before = k_e * (state.equivalent_rotation - old_alpha)
+        yield_after = k_e * (theta - alpha)
+        state.plastic_work[:] += np.where(flowing, 0.5 * (yield_before + yield_after) * (alpha - old_alpha), 0.0)
         # Δα along the current direction d/|d| (radial return); Δα = 0 where elastic.
-        np.subtract(alpha, state.accumulated_plastic_rotation, out=a1)
-        np.maximum(r, _TINY_ROTATION, out=r)
-        np.divide(a1, r, out=a1)
-        d *= a1
-        theta_p += d
-        state.accumulated_plastic_rotation[:] = alpha
+        scale = np.where(flowing, (alpha - old_alpha) / np.maximum(r, _TINY_ROTATION), 0.0)
+        theta_p += d * scale
+        state.accumulated_plastic_rotation[:] = np.where(flowing, alpha, old_alpha)
         state.equivalent_rotation[:] = theta
-        moment = s["moment"]
+        moment = (self._scratch or self._buffers())["moment"]
         np.subtract(bending_rotation, theta_p, out=moment)
-        moment *= self.bending_stiffness
+        moment *= k_e
+        state.moment_gradient[:] = moment_gradient(moment, self.gradient_pairs, self.gradient_scale)
         return moment
 
     def torsion_moment(self, torsion_rotation: FloatArray) -> FloatArray:

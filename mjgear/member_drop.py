@@ -275,7 +275,7 @@ class _MemberDropRun:
         if self.other_springs.size:
             q = data.qpos[model.jnt_qposadr[self.other_springs]]
             elastic += 0.5 * float(model.jnt_stiffness[self.other_springs] @ (q * q))
-        plastic_work = float(np.sum(c.law.plastic_work(c.state.equivalent_rotation)))
+        plastic_work = float(np.sum(c.state.plastic_work))
         energy_in = self.kinetic0 + self.potential0 - self.potential() + self.works["lift"]
         return energy_in, float(data.energy[1]), elastic, plastic_work
 

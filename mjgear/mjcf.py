@@ -138,6 +138,8 @@ class HingeTable:
         Backbone of each hinge (bend flexibility included).
     torsional_rigidity : ndarray
         GJ [N·m²].
+    plastic_zone : {"gradient", "midpoint"}
+        How each hinge lumps its element's plastic rotation (``ModelSettings.plastic_zone``).
     """
 
     joint_names: list[tuple[str, str, str]] = field(repr=False)
@@ -146,6 +148,7 @@ class HingeTable:
     element_length: FloatArray = field(repr=False)
     curves: list[MomentCurvature] = field(repr=False)
     torsional_rigidity: FloatArray = field(repr=False)
+    plastic_zone: str = "gradient"
 
     @property
     def n_hinges(self) -> int:
@@ -483,7 +486,7 @@ def _merged_block(a: MemberDiscretization, b: MemberDiscretization | None, origi
     )
 
 
-def _hinge_table(emitter: _Emitter) -> HingeTable:
+def _hinge_table(emitter: _Emitter, plastic_zone: str) -> HingeTable:
     """The hinges member by member (in order of appearance), each in arc-length order
     (the chains are written inward first, so the emitter's order is not)."""
     first = {m: i for i, m in reversed(list(enumerate(emitter.member)))}
@@ -495,6 +498,7 @@ def _hinge_table(emitter: _Emitter) -> HingeTable:
         element_length=np.array(emitter.element_length)[order],
         curves=[emitter.curves[i] for i in order],
         torsional_rigidity=np.array(emitter.torsion)[order],
+        plastic_zone=plastic_zone,
     )
 
 
@@ -836,7 +840,7 @@ def gear_model(
     return GeneratedModel(
         xml=xml,
         scene=scene,
-        hinges=_hinge_table(emitter),
+        hinges=_hinge_table(emitter, settings.plastic_zone),
         timestep=dt,
         damping_coefficient=beta,
         discretizations=discs,
@@ -1086,7 +1090,7 @@ def member_pushover_model(
     return GeneratedModel(
         xml=xml,
         scene="pushover",
-        hinges=_hinge_table(emitter),
+        hinges=_hinge_table(emitter, settings.plastic_zone),
         timestep=dt,
         damping_coefficient=beta,
         discretizations={member.name: disc},
@@ -1265,7 +1269,7 @@ def member_support_model(
     return GeneratedModel(
         xml=_fill("pushover", fields),
         scene="pushover",
-        hinges=_hinge_table(emitter),
+        hinges=_hinge_table(emitter, settings.plastic_zone),
         timestep=dt,
         damping_coefficient=beta,
         discretizations={member.name: disc},

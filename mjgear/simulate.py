@@ -312,7 +312,8 @@ class Recorder:
         n_hinges = controller.law.n_hinges
         n_dampers = controller.damper_tendons.size
         self._shapes = {"scalars": (len(self.SCALARS),), "sites": (self._sites.size,), "dampers": (2, n_dampers),
-                        "qpos": (model.nq,), "plastic_rotation": (2, n_hinges), "equivalent_rotation": (n_hinges,)}
+                        "qpos": (model.nq,), "plastic_rotation": (2, n_hinges), "equivalent_rotation": (n_hinges,),
+                        "plastic_work": (n_hinges,)}
         self.arrays = {name: np.empty((256, *shape)) for name, shape in self._shapes.items()}
 
     def reserve(self, samples: int) -> None:
@@ -325,7 +326,7 @@ class Recorder:
         """The ``recorder`` tuple of :func:`mjgear._loop.drop_steps` (rebuilt after :meth:`reserve`)."""
         s, a = self.sensors, self.arrays
         return (record_every, a["scalars"], a["sites"], a["dampers"], a["qpos"], a["plastic_rotation"],
-                a["equivalent_rotation"], s.side_of_geom, s.half, s.frictionless_contacts, s.roots, s.root_mass,
+                a["equivalent_rotation"], a["plastic_work"], s.side_of_geom, s.half, s.frictionless_contacts, s.roots, s.root_mass,
                 ledger.body_mass, STANDARD_GRAVITY, ledger.kinetic0, ledger.potential0, self._sites, s.mirror)
 
     def attachments_above_skids(self) -> FloatArray:
@@ -342,15 +343,16 @@ class Recorder:
         """All samples of a scalar so far (a view)."""
         return self.arrays["scalars"][: self.n, self._COLUMN[name]]
 
-    def hinge_energies(self, qpos: FloatArray, plastic_rotation: FloatArray, equivalent_rotation: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Elastic (hinges and other springs) and plastic energy of samples [J] (of the model, not mirrored)."""
+    def hinge_energies(self, qpos: FloatArray, plastic_rotation: FloatArray, plastic_work: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Elastic (hinges and other springs) and plastic energy (the hinges' work, recorded
+        per hinge) of samples [J] (of the model, not mirrored)."""
         c, s = self.controller, self.sensors
         law = c.law
         theta = np.stack([qpos[..., c._qadr_in], qpos[..., c._qadr_out]], axis=-2)
         bending = 0.5 * np.sum(law.bending_stiffness * np.sum((theta - plastic_rotation) ** 2, axis=-2), axis=-1)
         twist = 0.5 * np.sum(law.torsional_stiffness * qpos[..., s.twist_qpos] ** 2, axis=-1)
         springs = 0.5 * np.sum(s.spring_stiffness * qpos[..., s.spring_qpos] ** 2, axis=-1)
-        plastic = np.sum(law.plastic_work(equivalent_rotation), axis=-1)
+        plastic = np.sum(plastic_work, axis=-1)
         return bending + twist + springs, plastic
 
     def history(self, generated: GeneratedModel, model: mujoco.MjModel, *, weight: float, case: DropCase,
@@ -361,7 +363,7 @@ class Recorder:
         col = {name: a["scalars"][:, i] for i, name in enumerate(self.SCALARS)}
         qpos, theta_p = a["qpos"], a["plastic_rotation"]
         theta = np.stack([qpos[:, c._qadr_in], qpos[:, c._qadr_out]], axis=1)  # (n, 2, n_hinges)
-        elastic, plastic = self.hinge_energies(qpos, theta_p, a["equivalent_rotation"])
+        elastic, plastic = self.hinge_energies(qpos, theta_p, a["plastic_work"])
         strain = hinge_strain(c.law, c.flexibility, theta.transpose(1, 0, 2), theta_p.transpose(1, 0, 2))
         moment = c.law.bending_stiffness * np.hypot(*(theta - theta_p).transpose(1, 0, 2))
         k = s.mirror
@@ -482,7 +484,7 @@ class DropRun:
             raise SimulationError(f"drop diverged at t = {data.time:.6g} s (step {self.step}): non-finite state.")
         i = recorder.n - 1
         a = recorder.arrays
-        elastic, plastic = recorder.hinge_energies(a["qpos"][i], a["plastic_rotation"][i], a["equivalent_rotation"][i])
+        elastic, plastic = recorder.hinge_energies(a["qpos"][i], a["plastic_rotation"][i], a["plastic_work"][i])
         e_in = recorder.last("e_input")
         scale = float(recorder.column("e_input").max())  # the largest input so far (see DropMetrics.energy_error)
         e_out = float(elastic + plastic) + sum(recorder.last(f"e_{t}") for t in ENERGY_TERMS if t not in ("elastic", "plastic"))

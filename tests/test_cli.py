@@ -96,11 +96,12 @@ def test_drop_command_writes_the_report(tmp_path):
     text = out.getvalue()
     assert "load factor n_LG" in text and "clearance" in text and ">= 370" in text
     assert "note:" not in text  # a level drop: the paper's limits apply, with a verdict
-    # the margin of safety from the gear's pushover to failure (δ_U 294 mm, δ0 144 mm: 1.04; the
-    # same δ_U within 1.2 mm on meshes 2 and 4 times finer. It read 357 mm before issue #25,
-    # when the pushover judged its hinges' strains only, and the attachment's ran 60 mm late)
+    # the margin of safety from the gear's pushover to failure (δ_U 304 mm, δ0 144 mm: 1.12;
+    # 310 and 301 mm on meshes 2 and 4 times finer. It read 357 mm before issue #25, when the
+    # pushover judged its hinges' strains only, and 293 mm with the elements' plastic rotation
+    # lumped at their midpoint's section, 292.6–293.8 mm on the three meshes)
     margin = next(line for line in text.splitlines() if line.startswith("margin of safety"))
-    assert "δ_U 294 mm (pushover)" in margin and float(margin.split()[6]) == pytest.approx(1.04, abs=0.02)
+    assert "δ_U 304 mm (pushover)" in margin and float(margin.split()[6]) == pytest.approx(1.12, abs=0.02)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["metrics"]["load_factor"] > 1.0 and metrics["design"]["name"] == "prototype-2700kg"
     history = np.load(tmp_path / "history.npz")

@@ -15,6 +15,7 @@ import pytest
 from mjgear.design import GearDesign
 from mjgear.mjcf import gear_model
 from mjgear.controller import DropController, control_callback
+from mjgear.plastic_zone import gradient_nodes
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,13 @@ def test_plastic_torque_is_the_backbone_complement(compiled):
     rotation = np.vstack([magnitude * np.cos(direction), magnitude * np.sin(direction)])
     _bend_hinges(model, data, controller, rotation[0], rotation[1])
     controller(model, data)
-    backbone = law.backbone_moment(magnitude)
+    # the law's table at the virgin state's gradient (r = 0): for a hinge of one section the
+    # midpoint backbone; where the element's ends differ (tapers, sleeve ends) their sections'
+    # plastic curvature too (mjgear.plastic_zone)
+    middle = int(np.flatnonzero(gradient_nodes(law.gradient_table.shape[1]) == 0.0)[0])
+    grid = np.arange(law.n_points)[None, :] * law.rotation_step[:, None]
+    alpha = np.array([np.interp(m, g, t) for m, g, t in zip(magnitude, grid, law.gradient_table[:, middle])])
+    backbone = law.bending_stiffness * (magnitude - alpha)
     expected_moment = backbone * rotation / magnitude
     k = law.bending_stiffness
     applied = np.vstack([data.qfrc_applied[controller.addresses.dof[0]], data.qfrc_applied[controller.addresses.dof[1]]])

@@ -228,24 +228,32 @@ def clamp_reference():
 @pytest.mark.parametrize("element_length", [0.06, 0.12, 0.24])
 def test_a_pushover_reads_the_clamps_strain_from_the_moment(clamp_reference, element_length):
     """The pushover's max strain is the largest of its hinges and element edges, each edge
-    read on its own section (as a drop's): at the clamp the hinge beside it under-read the
-    elastica by 35–49 % at 0.06–0.12 m elements (3.6 % strain). Now it reads a little high:
-    the lumped plastic zone makes the cantilever stiff by its load error (+0.26 / +0.49 /
-    +0.89 % at 0.06 / 0.12 / 0.24 m, first order in the element), which the 7075 plateau
-    multiplies by d ln ε / d ln M ≈ 4–12. Measured strain errors at 1.4 % / 2.7 %: +1.0 / +2.6 %
-    (0.06 m), +2.2 / +5.1 % (0.12 m), +4.5 / +10.8 % (0.24 m). The bars asserted are those
-    figures plus 0.5 %; issue #25's (2 % and 3 % at all three lengths) are met at 0.06 m only
-    (an open point: the lumped plastic zone)."""
+    read on its own section (as a drop's). The hinge beside the clamp under-read the elastica
+    by 35–49 % (hinge strain); with the edge moment and the midpoint section's lumping it read
+    high, the lumped plastic zone making the cantilever stiff: +1.0 / +2.6 % (0.06 m), +2.2 /
+    +5.1 % (0.12 m), +4.5 / +10.8 % (0.24 m) at 1.4 % / 2.7 % strain. With the plastic rotation
+    integrated under the element's moment gradient (mjgear.plastic_zone): +0.39 / +0.81 %,
+    +1.25 / +1.99 %, +2.85 / +3.90 %. Issue #25's bars (2 % and 3 %) are asserted at 0.06 and
+    0.12 m; at 0.24 m they are missed (what is left is the lumping of the rotation at the hinge,
+    the elastic part's −1/(4n²) included), and the bar there is the measured figure + 0.5 %. The
+    midpoint lumping is checked to stay worse (so that the gain cannot vanish unnoticed)."""
     from mjgear.static import pushover
 
     targets, deflections = clamp_reference
     member = TubeMember.straight(0.8, 0.0762, 0.0635, AL7075, name="cantilever")
-    curve = pushover(member, 1.05 * deflections[-1], settings=ModelSettings(element_length=element_length),
-                     unload=False)
-    measured = [float(np.interp(d, curve.displacement, curve.max_strain)) / t - 1.0
+
+    def errors(rule):
+        curve = pushover(member, 1.05 * deflections[-1], unload=False,
+                         settings=ModelSettings(element_length=element_length, plastic_zone=rule))
+        return [float(np.interp(d, curve.displacement, curve.max_strain)) / t - 1.0
                 for d, t in zip(deflections, targets)]
-    bars = {0.06: (0.015, 0.031), 0.12: (0.027, 0.056), 0.24: (0.050, 0.113)}[element_length]
+
+    measured = errors("gradient")
+    bars = {0.06: (0.02, 0.03), 0.12: (0.02, 0.03), 0.24: (0.034, 0.044)}[element_length]
     assert 0.0 < measured[0] <= bars[0] and 0.0 < measured[1] <= bars[1], measured
+    if element_length == 0.24:
+        midpoint = errors("midpoint")
+        assert midpoint[0] > measured[0] + 0.01 and midpoint[1] > measured[1] + 0.03, (midpoint, measured)
 
 
 # --------------------------------------------------------------------------- friction under refinement

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from mjgear.hinge import HingeLaw, HingeState, material_rotation
+from mjgear.plastic_zone import gradient_coordinate
 from mjgear.section import MomentCurvature, TubeSection, moment_curvature
 
 
@@ -448,10 +449,14 @@ def test_the_curvature_grid_must_start_at_zero(curve):
 
 
 def test_kernel_tables_are_the_laws_own(law):
-    # what the compiled update reads (mjgear._kernels): 1/Δθ per hinge, the failure rotation
-    # and the plastic table, C-contiguous (the kernel indexes it row by row)
-    inverse_step, failure, table = law.kernel_tables()
+    # what the compiled update reads (mjgear._kernels): 1/Δθ per hinge, the failure rotation,
+    # the plastic table α(θ, r), C-contiguous (the kernel indexes it row by row), and the
+    # gradient stencil; a law built from curves alone has one r (the midpoint section's table)
+    inverse_step, failure, table, pairs, scale, mapping = law.kernel_tables()
     np.testing.assert_allclose(inverse_step * law.rotation_step, 1.0, rtol=1e-15)
     np.testing.assert_array_equal(failure, law.failure_rotation)
-    np.testing.assert_array_equal(table, law.plastic_table)
-    assert table.flags.c_contiguous and inverse_step.shape == failure.shape == (law.n_hinges,)
+    assert table.shape == (law.n_hinges, 1, law.n_points)
+    np.testing.assert_array_equal(table[:, 0], law.plastic_table)
+    np.testing.assert_array_equal(pairs, -1)
+    assert table.flags.c_contiguous and inverse_step.shape == failure.shape == scale.shape == (law.n_hinges,)
+    np.testing.assert_allclose(np.arcsinh(0.5 * mapping[0]) * mapping[1], gradient_coordinate(0.5))
