@@ -183,7 +183,7 @@ def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_
                   inverse_rotation_step, failure_rotation, gradient_table, gradient_pairs, gradient_scale,
                   gradient_mapping, bending_stiffness, moment,
                   damper_tendons, rate, cutoff, damper_force, damper_actuators,
-                  with_friction, geom_pairs, contact_pos, ground, geom_body, body_root,
+                  with_friction, geom_pairs, contact_pos, ground, geom_body, application_height, body_root,
                   dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding, slots,
                   qfrc_friction) -> None:  # pragma: no cover - compiled
     """The drop's control callback in one compiled call: plastic torques
@@ -197,7 +197,8 @@ def drop_callback(qpos, qvel, qfrc_applied, ten_velocity, ctrl, geom_xpos, geom_
                            inverse_rotation_step, failure_rotation, gradient_table, gradient_pairs, gradient_scale,
                            gradient_mapping, bending_stiffness, moment)
     if with_friction:
-        friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, cdof, subtree_com, body_root,
+        friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, application_height, cdof,
+                        subtree_com, body_root,
                         qvel, dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding,
                         slots, qfrc_friction, qfrc_applied)
     damper_step(ten_velocity, damper_tendons, rate, cutoff, damper_force, ctrl, damper_actuators)

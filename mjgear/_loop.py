@@ -196,7 +196,7 @@ def drop_steps(max_steps, t_end, phase, addresses, layout, contact_layout, count
                       dampers[0], dampers[1], dampers[2], dampers[3], dampers[4],
                       with_friction, pairs[:n], positions[:n], friction[0], friction[1], friction[2], friction[3],
                       friction[4], friction[5], friction[6], friction[7], friction[8], friction[9], friction[10],
-                      friction[11], friction[12], friction[13], friction[14])
+                      friction[11], friction[12], friction[13], friction[14], friction[15])
         call_model_data(addresses[3], model, data)  # mj_step2
         counters[0] += 1
         if _divergence_count(data, layout) != warnings:

@@ -103,7 +103,8 @@ class PlasticHingeController:
         self.flexibility = np.array([c.flexibility_factor for c in table.curves])
         self._tables = self.law.kernel_tables()
         bristles = generated.friction_model == "bristle" and generated.ground_friction > 0.0
-        self.friction = GroundFriction(model, generated.ground_friction) if bristles else None
+        self.friction = GroundFriction(model, generated.ground_friction,
+                                       at_axis=generated.friction_point == "axis") if bristles else None
 
     def reset(self) -> None:
         """Virgin plastic state (and friction state)."""

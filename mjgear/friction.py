@@ -76,6 +76,9 @@ class GroundFriction:
         geom is named ``ground``.
     friction : float
         Coulomb coefficient μ [-].
+    at_axis : bool
+        Apply each contact's friction force at the tube's axis (one radius above the contact
+        point, as simple beam models do) instead of where the tube touches the ground.
 
     Attributes
     ----------
@@ -84,9 +87,13 @@ class GroundFriction:
         ``qfrc_applied`` by :meth:`apply`).
     """
 
-    def __init__(self, model: mujoco.MjModel, friction: float) -> None:
+    def __init__(self, model: mujoco.MjModel, friction: float, *, at_axis: bool = False) -> None:
         self.friction = float(friction)
         self.ground = model.geom("ground").id
+        # how far above the contact point the force acts: the round geom's radius at the axis
+        round_geoms = np.isin(model.geom_type, [int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_SPHERE),
+                                                int(mujoco.mjtGeom.mjGEOM_CYLINDER)])
+        self.application_height = np.where(round_geoms, model.geom_size[:, 0], 0.0) if at_axis else np.zeros(model.ngeom)
         n_slots = 2 * model.ngeom  # two ends per capsule
         body = np.repeat(model.geom_bodyid, 2)
         # each of a segment's two ends carries half its mass: with both on the ground the
@@ -125,7 +132,8 @@ class GroundFriction:
         else:
             geom, pos = np.zeros((0, 2), dtype=np.int32), np.zeros((0, 3))
         friction_kernel(
-            geom, pos, self.ground, data.geom_xpos, data.geom_xmat, self.geom_body, data.cdof, data.subtree_com,
+            geom, pos, self.ground, data.geom_xpos, data.geom_xmat, self.geom_body, self.application_height, data.cdof,
+            data.subtree_com,
             self.body_root, data.qvel, self.dof_pointer, self.dof_index, self.stiffness, self.damping, self.friction,
             self.anchor, self.active, self.normal, self.force, self.sliding, self._slots, self.qfrc, data.qfrc_applied,
         )
@@ -148,7 +156,7 @@ class GroundFriction:
     def kernel_state(self) -> tuple:
         """The arguments of :func:`friction_kernel` after the contacts and the MuJoCo arrays
         (for the fused drop callback of :mod:`mjgear._kernels`)."""
-        return (self.ground, self.geom_body, self.body_root, self.dof_pointer, self.dof_index, self.stiffness,
+        return (self.ground, self.geom_body, self.application_height, self.body_root, self.dof_pointer, self.dof_index, self.stiffness,
                 self.damping, self.friction, self.anchor, self.active, self.normal, self.force, self.sliding,
                 self._slots, self.qfrc)
 
@@ -173,19 +181,21 @@ class GroundFriction:
         self.sliding[:] = False
 
 
-NO_FRICTION_KERNEL_STATE = (-1, NO_INDEX, NO_INDEX, NO_INDEX, NO_INDEX, NO_FLOATS, NO_FLOATS, 0.0, np.zeros((0, 2)),
+NO_FRICTION_KERNEL_STATE = (-1, NO_INDEX, NO_FLOATS, NO_INDEX, NO_INDEX, NO_INDEX, NO_FLOATS, NO_FLOATS, 0.0, np.zeros((0, 2)),
                             np.zeros(0, dtype=np.bool_), NO_FLOATS, np.zeros((0, 2)), np.zeros(0, dtype=np.bool_),
                             NO_INDEX, NO_FLOATS)
 """GroundFriction.kernel_state of a drop without the friction law (the kernel skips it)."""
 
 
 @numba.njit(cache=True, nogil=True)
-def friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, cdof, subtree_com, body_root,
+def friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_body, application_height, cdof,
+                    subtree_com, body_root,
                     qvel, dof_pointer, dof_index, stiffness, damping, mu, anchor, active, normal, force, sliding,
                     slots, qfrc, qfrc_applied):  # pragma: no cover - compiled
     """The bristle law of :mod:`mjgear.friction` for the current contacts (in place:
     anchors, activity, forces, the contacts' ``slots``; ``qfrc`` = Σ Jᵀ F, also added to
-    ``qfrc_applied``)."""
+    ``qfrc_applied``). The force acts ``application_height[g]`` above the contact point
+    (0: where the geom touches; its radius: at a tube's axis)."""
     qfrc[:] = 0.0
     n = geom_pairs.shape[0]
     present = np.zeros(active.shape[0], dtype=np.bool_)
@@ -219,7 +229,7 @@ def friction_kernel(geom_pairs, contact_pos, ground, geom_xpos, geom_xmat, geom_
                 anchor[s, 1] += force[sibling, 1] / stiffness[sibling]
         # the material point's velocity: Σ_d (v_d + ω_d × r) q̇_d, r from the root's subtree COM
         c = subtree_com[body_root[b]]
-        rx, ry, rz = contact_pos[i, 0] - c[0], contact_pos[i, 1] - c[1], contact_pos[i, 2] - c[2]
+        rx, ry, rz = contact_pos[i, 0] - c[0], contact_pos[i, 1] - c[1], contact_pos[i, 2] + application_height[g] - c[2]
         vx = 0.0
         vy = 0.0
         for k in range(dof_pointer[b], dof_pointer[b + 1]):

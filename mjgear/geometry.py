@@ -83,6 +83,10 @@ class ModelSettings:
     cone : {"pyramidal", "elliptic"} or None
         MuJoCo's friction cone of drop models (None: ``mjgear.mjcf.DROP_CONE``); it
         matters for MuJoCo's friction only, but sets the solver's problem either way.
+    friction_point : {"contact", "axis"}
+        Where the friction law's force acts: where the skid (or a rig's shoe) touches the
+        ground, one tube radius below its axis (default: the moment it puts on the tube is
+        the real one), or at the tube's axis, as simple beam models do.
     solver : {"auto", "Newton", "PGS"}
         MuJoCo's constraint solver of drop models: ``auto`` takes Newton up to
         ``mjgear.mjcf.NEWTON_MAX_DOFS`` degrees of freedom and PGS above (refined meshes;
@@ -103,6 +107,7 @@ class ModelSettings:
     subdivision: int = 1
     friction_model: str = "bristle"
     cone: str | None = None
+    friction_point: str = "contact"
     solver: str = "auto"
     plastic_zone: str = "gradient"
 
@@ -115,6 +120,7 @@ class ModelSettings:
         check_choice(("bristle", "mujoco"), friction_model=self.friction_model)
         if self.cone is not None:
             check_choice(("pyramidal", "elliptic"), cone=self.cone)
+        check_choice(("contact", "axis"), friction_point=self.friction_point)
         check_choice(("auto", "Newton", "PGS"), solver=self.solver)
         check_choice(("gradient", "midpoint"), plastic_zone=self.plastic_zone)
         if self.moment_curvature_method not in ("fiber", "cozzone"):

@@ -221,6 +221,8 @@ class GeneratedModel:
     friction_model : {"bristle", "mujoco"}
         Who applies it: the control callback's bristle law (:mod:`mjgear.friction`; the
         MuJoCo contacts are then frictionless) or MuJoCo's contacts.
+    friction_point : {"contact", "axis"}
+        Where the bristle law applies its force: where the tube touches, or at its axis.
     edge_backbones : EdgeBackbones
         The sections at the cross members' element edges and their backbones (for edge
         strains read on the edge's own section, :mod:`mjgear.edge_sections`).
@@ -237,6 +239,7 @@ class GeneratedModel:
     symmetric: bool = False
     ground_friction: float = 0.0
     friction_model: str = "mujoco"
+    friction_point: str = "contact"
     edge_backbones: EdgeBackbones = field(default_factory=EdgeBackbones.empty, repr=False)
 
     def compile(self):
@@ -849,6 +852,7 @@ def gear_model(
         symmetric=symmetric,
         ground_friction=float(friction),
         friction_model=settings.friction_model,
+        friction_point=settings.friction_point,
         edge_backbones=edge_backbones(discs, method=settings.moment_curvature_method,
                                       n_points=settings.n_curve_points),
     )
@@ -1097,6 +1101,7 @@ def member_pushover_model(
         drive=drive,
         ground_friction=float(friction) if load == "ground" else 0.0,
         friction_model=settings.friction_model,
+        friction_point=settings.friction_point,
         edge_backbones=edge_backbones({member.name: disc}, method=settings.moment_curvature_method,
                                       n_points=settings.n_curve_points),
     )
@@ -1278,6 +1283,7 @@ def member_support_model(
                             moment_sign=np.where(np.arange(disc.n_hinges) < root, -1.0, 1.0)),
         ground_friction=float(friction),
         friction_model=settings.friction_model,
+        friction_point=settings.friction_point,
         edge_backbones=edge_backbones({member.name: disc}, method=settings.moment_curvature_method,
                                       n_points=settings.n_curve_points),
     )

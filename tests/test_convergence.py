@@ -300,6 +300,30 @@ def test_friction_on_supports_stays_coulomb_under_refinement():
         np.testing.assert_allclose(ratio, 0.35, rtol=0.01, err_msg=str(h))
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("point, offset", [("contact", 0.0381), ("axis", 0.0)])
+def test_friction_acts_where_the_settings_say(point, offset):
+    """The friction force at the shoe's bottom (the default: the moment it puts on the leg is the
+    real one) or at the tube's axis (``friction_point="axis"``, as simple beam models do): the
+    supported half member's elastic stiffness on μ = 0.35 ground against the linear frame with
+    the friction at that height, at 0.08 and 0.04 m. The two frame solutions differ by 3.1 %;
+    measured: within 0.08 % of its own (bar 1 %, issue #25), 3.0–3.1 % from the other's."""
+    from mjgear.static import pushover
+    from mjgear.supports import Support
+    from mjgear.verification import frame_end_flexibility, frame_ground_stiffness
+
+    member = _half_member()
+    kwargs = dict(friction=0.35, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4)
+    own = frame_ground_stiffness(frame_end_flexibility(member, contact_offset=offset, drive_arc_length=0.4), 0.35)
+    other = frame_ground_stiffness(frame_end_flexibility(member, contact_offset=0.0381 - offset, drive_arc_length=0.4),
+                                   0.35)
+    for h in (0.08, 0.04):
+        elastic = pushover(member, 0.01, plastic=False, unload=False,
+                           settings=ModelSettings(element_length=h, friction_point=point), **kwargs)
+        assert elastic.initial_stiffness == pytest.approx(own, rel=0.01), h
+        assert abs(elastic.initial_stiffness / other - 1.0) > 0.02, h
+
+
 # --------------------------------------------------------------------------- estimators
 def test_initial_stiffness_is_the_exact_tangent_of_the_elastic_plastic_elastica():
     """The exact load–deflection curve of the clamped 7075-T6 cantilever (the elastica with the

@@ -184,7 +184,7 @@ def _another(name: str, value):
     special = {"duration": 0.5, "timestep": 5e-5, "moment_curvature_method": "cozzone", "attachment": "clamped",
                "material": "Al2024-T3", "skid_material": "Al2024-T3", "unloading": "dynamic", "symmetry": "full",
                "friction_model": "mujoco", "cone": "elliptic", "ground_under": "left", "solver": "PGS",
-               "plastic_zone": "midpoint"}
+               "plastic_zone": "midpoint", "friction_point": "axis"}
     if name in special:
         return special[name]
     if isinstance(value, bool):
