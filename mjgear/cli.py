@@ -460,8 +460,42 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
         out.write(f"governing {GOVERNING_TITLES.get(key, key)}: {outcome.spec.title}, {outcome.spec.mass:.0f} kg "
                   f"(FAR {outcome.spec.rule})\n")
     written = write_certification(certification, output)
+    if args.check_mesh:
+        written += _check_certification_mesh(certification, output, out)
     out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
     return 0 if certification.passed else 1
+
+
+def _check_certification_mesh(certification, output: Path, out: TextIO) -> list[Path]:
+    """``certify --check-mesh``: each governing case on three meshes, each limit's verdict on
+    each (:mod:`mjgear.certification_mesh`); ``mesh_study.json`` and a plot per case."""
+    from mjgear import io, plots
+    from mjgear.certification_mesh import certification_mesh_check, check_key, governing_cases
+
+    _stage("mesh", f"study: {len(governing_cases(certification))} governing cases on meshes 2 and 4 times finer "
+                   "and at half the step ...")
+    checks = certification_mesh_check(certification, progress=lambda what: _stage("mesh", what))
+    written = []
+    out.write("\nmesh check of the governing cases (default mesh / 2× / 4× finer):\n")
+    for c in checks:
+        spec = c.outcome.spec
+        out.write(f"  {spec.title}, {spec.mass:.0f} kg (governs {', '.join(c.governs)}):\n")
+        for check in c.outcome.checks:
+            key = check_key(check)
+            factor, unit = (MM_PER_M, "mm") if check.unit == "m" else (1.0, "")
+            shown = " / ".join("n/a" if not np.isfinite(v) else f"{factor * v:.3g}" for v in c.values[key])
+            verdict = "holds on all three" if all(c.verdicts[key]) else (
+                "BROKEN on " + ", ".join(m for m, ok in zip(("the default mesh", "2× finer", "4× finer"), c.verdicts[key])
+                                         if not ok))
+            out.write(f"    {key} {check.sense} {factor * check.limit:g}{(' ' + unit) if unit else ''}: {shown}"
+                      f"{(' ' + unit) if unit else ''} — {verdict}\n")
+        written.append(plots.plot_convergence(c.study, output / f"convergence-{spec.key}.png",
+                                              title=f"mesh convergence: {spec.title}, {spec.mass:.0f} kg"))
+    held = all(c.holds for c in checks)
+    out.write(f"  {'every governing verdict holds on all three meshes' if held else 'a verdict changes under refinement: it is not converged'}\n")
+    written.append(output / "mesh_study.json")
+    io.write_json(written[-1], {"cases": [c.to_dict() for c in checks], "holds_on_all_meshes": held})
+    return written
 
 
 def _add_drop_options(parser: argparse.ArgumentParser) -> None:
@@ -770,6 +804,9 @@ def build_parser() -> argparse.ArgumentParser:
                                 help="declared limit landing load factor (27.473) the limit cases must not exceed")
     certify_parser.add_argument("--paper-limits", action="store_true",
                                 help="also judge the level limit drop against the paper's design limits")
+    certify_parser.add_argument("--check-mesh", action="store_true",
+                                help="run each governing case again on meshes 2 and 4 times finer and at half the step, "
+                                     "and judge its limits on each (mesh_study.json)")
     certify_parser.set_defaults(handler=_cmd_certify)
 
     animate = commands.add_parser("animate", help="animation of a drop (front and side views, strain colours)")

@@ -172,14 +172,14 @@ class ConvergenceResult:
 
 
 def convergence(design, case=None, *, settings=None, refinement_ratio: float = 2.0, coarse=None,
-                progress: Callable[[int, int, str], None] | None = None):
+                progress: Callable[[int, int, str], None] | None = None, failure_deflection: float = math.nan):
     """Drop ``design`` on the model's mesh and two refinements (every element split in r and
     r² equal parts, cross members and skids together: ``ModelSettings.subdivision``, so that
     each mesh nests the coarser one), and once more on the model's mesh at half the time
     step; return the :class:`ConvergenceResult` of CONVERGENCE_METRICS. The ratio r is 2.
 
     ``coarse``, a drop of the same design, case and settings already run, saves its
-    run. ``progress(done, total, what)`` is told before each drop. Raises what
+    run. ``failure_deflection`` (δ_U [m]) is handed to every drop, for its margin of safety. ``progress(done, total, what)`` is told before each drop. Raises what
     :func:`mjgear.drop` raises (a refined run that diverges or loses its energy balance is
     an error, not a value).
     """
@@ -199,11 +199,13 @@ def convergence(design, case=None, *, settings=None, refinement_ratio: float = 2
     for k, mesh in enumerate(meshes):
         if progress is not None:
             progress(k, total, f"element length {1e3 * base.element_length / mesh.subdivision:.1f} mm")
-        drops.append(coarse if k == 0 and coarse is not None else drop(design, case, settings=mesh))
+        drops.append(coarse if k == 0 and coarse is not None
+                     else drop(design, case, settings=mesh, failure_deflection=failure_deflection))
     coarse = drops[0]
     if progress is not None:
         progress(3, total, f"element length {1e3 * base.element_length:.1f} mm at half the step")
-    drops.append(drop(design, dataclasses.replace(case, timestep=0.5 * coarse.history.timestep), settings=base))
+    drops.append(drop(design, dataclasses.replace(case, timestep=0.5 * coarse.history.timestep), settings=base,
+                      failure_deflection=failure_deflection))
     if progress is not None:
         progress(total, total, "done")
     metrics = {}

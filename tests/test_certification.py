@@ -326,3 +326,40 @@ def _fake_metrics():
                        strain_fwd_arc_length=empty, strain_rear_arc_length=empty, governing_member="fwd_L",
                        strain_distributions={})
 
+
+
+@pytest.mark.slow
+def test_the_mesh_check_judges_each_governing_case_on_three_meshes(tmp_path):
+    """``certify --check-mesh``'s core (mjgear.certification_mesh) on a one-case certification:
+    the level limit drop of the prototype at 2700 kg, which governs every limit of it. Each of its
+    limits is judged again on each mesh's own drop: the default mesh's verdicts and values are the
+    certification's own (the same drop), the refined meshes' come from their own drops (every
+    value differs between the meshes), each verdict is the limit applied to that mesh's value, and
+    the JSON and the plot are written."""
+    from mjgear.certification import Certification, CertificationSettings, _run, limit_cases
+    from mjgear.certification_mesh import certification_mesh_check, check_key
+    from mjgear.cli import _check_certification_mesh
+
+    design = mjgear.GearDesign.reference()
+    settings = CertificationSettings.for_design(design, weights=(2700.0, 2700.0), attitudes=((0.0, 0.0),))
+    spec = next(s for s in limit_cases(settings, 2700.0, design.cg_x, "maximum") if s.title == "limit drop, level")
+    outcome = _run(design, spec, 0.30, True, settings)
+    certification = Certification(design, settings, (outcome,), 0.30, {}, 0.0)
+    [check] = certification_mesh_check(certification)
+    assert set(check.governs) == {check_key(c) for c in outcome.checks}
+    for c in outcome.checks:
+        values, verdicts = check.values[check_key(c)], check.verdicts[check_key(c)]
+        assert values[0] == c.value and verdicts[0] == c.passed  # the default mesh is the certification's drop
+        assert all(np.isfinite(values)) and len(set(values)) > 1  # the refined meshes are their own drops
+        assert verdicts == tuple(_holds_at(c, v) for v in values)
+    assert check.holds == all(all(v) for v in check.verdicts.values())
+    out = io.StringIO()
+    written = _check_certification_mesh(certification, tmp_path, out)
+    data = json.loads((tmp_path / "mesh_study.json").read_text())
+    assert data["cases"][0]["key"] == spec.key and len(data["cases"][0]["checks"]) == len(outcome.checks)
+    assert all(p.exists() for p in written) and "mesh check of the governing cases" in out.getvalue()
+
+
+def _holds_at(check, value: float) -> bool:
+    """Check.passed of ``check`` at another value."""
+    return dataclasses.replace(check, value=value).passed
