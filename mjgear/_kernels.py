@@ -17,6 +17,31 @@ import numpy as np
 from mjgear.friction import friction_kernel
 
 
+SMALL_MOMENT = 1e-6
+"""Below this hinge moment [N·m] the element's moment gradient is taken as 0 (mjgear.hinge's too)."""
+
+
+@numba.njit(cache=True, nogil=True)
+def _table_alpha(table, i, g, w, theta, inverse_step, theta_fail, last_node, last_segment, n_gradients):  # pragma: no cover - compiled
+    """α of hinge i's table at rotation θ* and gradient node g + w (linear in both; beyond
+    the failure rotation one-for-one)."""
+    excess = theta - theta_fail
+    if excess < 0.0:
+        excess = 0.0
+    u = (theta - excess) * inverse_step
+    if u > last_node:
+        u = last_node
+    j = int(u)
+    if j > last_segment:
+        j = last_segment
+    f = u - j
+    alpha = table[i, g, j] + f * (table[i, g, j + 1] - table[i, g, j])
+    if n_gradients > 1:
+        upper = table[i, g + 1, j] + f * (table[i, g + 1, j + 1] - table[i, g + 1, j])
+        alpha += w * (upper - alpha)
+    return alpha + excess
+
+
 @numba.njit(cache=True, nogil=True)
 def hinge_update(
     bending_rotation: np.ndarray,
@@ -34,10 +59,11 @@ def hinge_update(
     bending_stiffness: np.ndarray,
     moment: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """Radial-return update of every hinge, in place (see :mod:`mjgear.hinge`): α read
-    from ``gradient_table`` at θ* and the element's moment gradient r of the last update
-    (:mod:`mjgear.plastic_zone`), the plastic work added (trapezoid in the yield moment),
-    then r from the new moments."""
+    """Radial-return update of every hinge, in place (see :mod:`mjgear.hinge`): with one
+    gradient node α is the table at θ*; with several, α grows by the table's increment from
+    the last θ* to this one at the element's moment gradient r of the last update
+    (:mod:`mjgear.plastic_zone`); the plastic work is added (trapezoid in the yield moment),
+    then r is read from the new moments."""
     n_hinges = bending_rotation.shape[1]
     n_gradients = gradient_table.shape[1]
     last_node = gradient_table.shape[2] - 1.0
@@ -48,33 +74,27 @@ def hinge_update(
         r = math.sqrt(d0 * d0 + d1 * d1)
         theta_star = r + accumulated_plastic_rotation[i]
         if theta_star > equivalent_rotation[i]:
-            excess = theta_star - failure_rotation[i]
-            if excess < 0.0:
-                excess = 0.0
-            u = (theta_star - excess) * inverse_rotation_step[i]
-            if u > last_node:
-                u = last_node
-            j = int(u)
-            if j > last_segment:
-                j = last_segment
-            f = u - j
             g = 0
             w = 0.0
             if n_gradients > 1:
                 # the table's node coordinate u = asinh(r / r₀) / asinh(1 / r₀): mapping = (1/r₀, 1/asinh(1/r₀))
                 v = (math.asinh(moment_gradient[i] * gradient_mapping[0]) * gradient_mapping[1] + 1.0) * 0.5 * (n_gradients - 1)
-                if v < 0.0:
+                if not v > 0.0:  # also a NaN gradient
                     v = 0.0
                 g = int(v)
                 if g > n_gradients - 2:
                     g = n_gradients - 2
                 w = v - g
-            alpha = gradient_table[i, g, j] + f * (gradient_table[i, g, j + 1] - gradient_table[i, g, j])
-            if n_gradients > 1:
-                upper = gradient_table[i, g + 1, j] + f * (gradient_table[i, g + 1, j + 1] - gradient_table[i, g + 1, j])
-                alpha += w * (upper - alpha)
-            alpha += excess
             old = accumulated_plastic_rotation[i]
+            alpha = _table_alpha(gradient_table, i, g, w, theta_star, inverse_rotation_step[i], failure_rotation[i],
+                                 last_node, last_segment, n_gradients)
+            if n_gradients > 1:
+                # the table's increment at this gradient from the last θ* to this one (the
+                # midpoint law reads α at θ* itself): α cannot climb to the envelope of the
+                # gradients a vibrating moment visits
+                alpha = old + alpha - _table_alpha(gradient_table, i, g, w, equivalent_rotation[i],
+                                                   inverse_rotation_step[i], failure_rotation[i], last_node,
+                                                   last_segment, n_gradients)
             if alpha > old:
                 k = bending_stiffness[i]
                 plastic_work[i] += 0.5 * (k * (equivalent_rotation[i] - old) + k * (theta_star - alpha)) * (alpha - old)
@@ -90,12 +110,14 @@ def hinge_update(
             a = gradient_pairs[i, 0]
             b = gradient_pairs[i, 1]
             m_i = math.sqrt(moment[0, i] * moment[0, i] + moment[1, i] * moment[1, i])
-            if a < 0 or m_i <= 1e-6:
+            if a < 0 or not m_i > SMALL_MOMENT:
                 moment_gradient[i] = 0.0
                 continue
             m_a = math.sqrt(moment[0, a] * moment[0, a] + moment[1, a] * moment[1, a])
             m_b = math.sqrt(moment[0, b] * moment[0, b] + moment[1, b] * moment[1, b])
             value = gradient_scale[i] * (m_b - m_a) / m_i
+            if not (value == value):  # NaN (a non-finite neighbour): no gradient
+                value = 0.0
             if value > 1.0:
                 value = 1.0
             elif value < -1.0:

@@ -7,6 +7,7 @@ results through :mod:`mjgear.io` and :mod:`mjgear.plots`.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -460,10 +461,12 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
         out.write(f"governing {GOVERNING_TITLES.get(key, key)}: {outcome.spec.title}, {outcome.spec.mass:.0f} kg "
                   f"(FAR {outcome.spec.rule})\n")
     written = write_certification(certification, output)
+    converged = True
     if args.check_mesh:
         written += _check_certification_mesh(certification, output, out)
+        converged = json.loads((output / "mesh_study.json").read_text(encoding="utf-8"))["holds_on_all_meshes"]
     out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
-    return 0 if certification.passed else 1
+    return 0 if certification.passed and converged else 1
 
 
 def _check_certification_mesh(certification, output: Path, out: TextIO) -> list[Path]:
@@ -806,7 +809,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 help="also judge the level limit drop against the paper's design limits")
     certify_parser.add_argument("--check-mesh", action="store_true",
                                 help="run each governing case again on meshes 2 and 4 times finer and at half the step, "
-                                     "and judge its limits on each (mesh_study.json)")
+                                     "and judge its limits on each (mesh_study.json; exit 1 if a verdict changes)")
     certify_parser.set_defaults(handler=_cmd_certify)
 
     animate = commands.add_parser("animate", help="animation of a drop (front and side views, strain colours)")

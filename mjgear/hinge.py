@@ -47,7 +47,7 @@ from mjgear.section import MomentCurvature
 FloatArray = npt.NDArray[np.float64]
 
 _TINY_ROTATION = 1e-300
-_SMALL_MOMENT = 1e-6
+_SMALL_MOMENT = _kernels.SMALL_MOMENT
 """Below this hinge moment [N·m] the element's moment gradient is taken as 0."""
 
 
@@ -60,7 +60,7 @@ def moment_gradient(moment: FloatArray, pairs: npt.NDArray[np.intp], scale: Floa
     valid = (a >= 0) & (magnitude > _SMALL_MOMENT)
     r = np.zeros(magnitude.size)
     r[valid] = scale[valid] * (magnitude[b[valid]] - magnitude[a[valid]]) / magnitude[valid]
-    return np.clip(r, -1.0, 1.0)
+    return np.clip(np.nan_to_num(r, nan=0.0), -1.0, 1.0)  # a non-finite neighbour: no gradient
 
 
 def material_rotation(rotation: FloatArray, plastic_rotation: FloatArray, flexibility: npt.ArrayLike) -> FloatArray:
@@ -387,25 +387,18 @@ class HingeLaw:
         r = np.hypot(d[0], d[1])
         theta = np.maximum(r + state.accumulated_plastic_rotation, state.equivalent_rotation)  # θ* never decreases
         loading = theta > state.equivalent_rotation
-        # Table position: clamp to the last segment; beyond failure M stays at its last
-        # value, so α grows one-for-one with θ* (the excess).
-        excess = np.maximum(theta - self.failure_rotation, 0.0)
-        u = np.minimum((theta - excess) / self.rotation_step, self.n_points - 1.0)
-        j = np.minimum(np.floor(u), self.n_points - 2.0).astype(np.intp)
-        f = u - j
         table = self.gradient_table
         n_gradients = table.shape[1]
-        rows = np.arange(self.n_hinges)
         if n_gradients > 1:  # and linear in the element's moment gradient r
-            v = np.maximum((gradient_coordinate(state.moment_gradient) + 1.0) * 0.5 * (n_gradients - 1), 0.0)
+            v = (gradient_coordinate(np.nan_to_num(state.moment_gradient)) + 1.0) * 0.5 * (n_gradients - 1)
+            v = np.maximum(v, 0.0)
             g = np.minimum(np.floor(v), n_gradients - 2.0).astype(np.intp)
             w = v - g
         else:
             g, w = np.zeros(self.n_hinges, dtype=np.intp), np.zeros(self.n_hinges)
-        low = table[rows, g, j] + f * (table[rows, g, j + 1] - table[rows, g, j])
-        gh = np.minimum(g + 1, n_gradients - 1)
-        high = table[rows, gh, j] + f * (table[rows, gh, j + 1] - table[rows, gh, j])
-        alpha = low + w * (high - low) + excess
+        alpha = self._table_alpha(theta, g, w)
+        if n_gradients > 1:  # the table's increment at this gradient (the kernel's rule)
+            alpha = state.accumulated_plastic_rotation + alpha - self._table_alpha(state.equivalent_rotation, g, w)
         flowing = loading & (alpha > state.accumulated_plastic_rotation)
         old_alpha = state.accumulated_plastic_rotation
         yield_before = k_e * (state.equivalent_rotation - old_alpha)
@@ -421,6 +414,19 @@ class HingeLaw:
         moment *= k_e
         state.moment_gradient[:] = moment_gradient(moment, self.gradient_pairs, self.gradient_scale)
         return moment
+
+    def _table_alpha(self, theta: FloatArray, g: npt.NDArray[np.intp], w: FloatArray) -> FloatArray:
+        """α of every hinge's table at rotations θ* and gradient nodes g + w (numpy)."""
+        table = self.gradient_table
+        excess = np.maximum(theta - self.failure_rotation, 0.0)
+        u = np.minimum((theta - excess) / self.rotation_step, self.n_points - 1.0)
+        j = np.minimum(np.floor(u), self.n_points - 2.0).astype(np.intp)
+        f = u - j
+        rows = np.arange(self.n_hinges)
+        low = table[rows, g, j] + f * (table[rows, g, j + 1] - table[rows, g, j])
+        gh = np.minimum(g + 1, table.shape[1] - 1)
+        high = table[rows, gh, j] + f * (table[rows, gh, j + 1] - table[rows, gh, j])
+        return low + w * (high - low) + excess
 
     def torsion_moment(self, torsion_rotation: FloatArray) -> FloatArray:
         """Elastic torsion moments GJ/l · φ [N·m] for rotations φ [rad], shape (n_hinges,)."""

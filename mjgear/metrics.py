@@ -475,10 +475,55 @@ def landing_failure(history: DropHistory, *, belly_ground: bool = True) -> tuple
         events.append((float(time[i]), (
             f"the {member_title(str(history.hinge_member[j]))} passes its failure strain {failure_strain[j]:.4g} "
             f"at arc length {history.hinge_arc_length[j]:.3f} m (strain {history.strain[i, j]:.4g}) at t = {time[i]:.4f} s")))
+    edge_event = _edge_failure(history, failure_strain)
+    if edge_event is not None:
+        events.append(edge_event)
     if not events:
         return "", math.nan
     when, why = min(events)
     return why, when
+
+
+def _edge_ratio(history: DropHistory, failure_strain: FloatArray, rows: npt.NDArray[np.bool_]) -> tuple[float, int]:
+    """The largest edge strain over its side's failure strain on ``rows``, and its edge."""
+    edges = edge_strains(history, rows)
+    best, where = -math.inf, -1
+    for k in range(2):
+        side = edges.hinges[:, k]
+        known = np.flatnonzero((side >= 0) & np.isfinite(edges.side_strain[:, k]))
+        if known.size:
+            ratios = edges.side_strain[known, k] / failure_strain[side[known]]
+            j = int(np.argmax(ratios))
+            if ratios[j] > best:
+                best, where = float(ratios[j]), int(known[j])
+    return best, where
+
+
+def _edge_failure(history: DropHistory, failure_strain: FloatArray) -> tuple[float, str] | None:
+    """(time, why) of the first element edge whose moment reaches its section's table end (its
+    failure strain; edge strains stop there), or None. With the plastic zone under the moment
+    gradient an element's edge can fail while its hinge's mean strain is still below the
+    material's failure strain. The first sample is found by bisection."""
+    n = history.time.size
+    if n == 0 or history.edge_member.size == 0:
+        return None
+    every = np.ones(n, dtype=bool)
+    ratio, _ = _edge_ratio(history, failure_strain, every)
+    if not ratio >= 1.0 - 1e-12:
+        return None
+    low, high = 0, n  # the first k with the ratio at 1 over samples [0, k)
+    while high - low > 1:
+        mid = (low + high) // 2
+        if _edge_ratio(history, failure_strain, np.arange(n) < mid)[0] >= 1.0 - 1e-12:
+            high = mid
+        else:
+            low = mid
+    rows = np.arange(n) < high
+    _, j = _edge_ratio(history, failure_strain, rows)
+    edges = edge_strains(history, rows)
+    i = high - 1
+    return (float(history.time[i]), f"the {member_title(str(edges.member[j]))} passes its failure strain at the "
+                                     f"element edge at arc length {edges.arc_length[j]:.3f} m at t = {history.time[i]:.4f} s")
 
 
 def _peak(strain: FloatArray) -> float:

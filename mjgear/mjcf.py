@@ -263,13 +263,16 @@ def template_text(scene: str) -> str:
     return resource_path("templates", f"{scene}.xml").read_text(encoding="utf-8")
 
 
-def constraint_solver(n_dofs: int, choice: str = "auto", scene: str = "drop") -> tuple[str, int]:
+def constraint_solver(n_dofs: int, choice: str = "auto", scene: str = "drop",
+                      elliptic_friction: bool = False) -> tuple[str, int]:
     """(MuJoCo solver, iteration cap) for a model of ``n_dofs`` degrees of freedom:
     ``choice`` (``ModelSettings.solver``), where ``auto`` takes Newton up to
-    NEWTON_MAX_DOFS and PGS above. A pushover scene runs Newton whatever the choice: its
-    friction is MuJoCo's elliptic cone with noslip, which PGS does not hold (the arched
-    member on μ = 0.35 ground at 0.02 m elements pushed 22 % low)."""
-    if scene == "pushover" or choice == "Newton" or (choice == "auto" and n_dofs <= NEWTON_MAX_DOFS):
+    NEWTON_MAX_DOFS and PGS above. A pushover scene, and any model whose friction is
+    MuJoCo's on an elliptic cone (``elliptic_friction``), runs Newton whatever the choice:
+    PGS does not hold that friction (the arched member on μ = 0.35 ground at 0.02 m elements
+    pushed 22 % low)."""
+    if (scene == "pushover" or elliptic_friction or choice == "Newton"
+            or (choice == "auto" and n_dofs <= NEWTON_MAX_DOFS)):
         return "Newton", NEWTON_ITERATIONS
     return "PGS", PGS_ITERATIONS
 
@@ -284,7 +287,8 @@ def _fill(scene: str, fields: dict[str, str], solver_choice: str = "auto") -> st
     """The template of ``scene`` with ``fields``, and the constraint solver chosen for
     the model's size (:func:`constraint_solver`)."""
     text = string.Template(template_text(scene)).substitute(fields, solver="${solver}", iterations="${iterations}")
-    solver, iterations = constraint_solver(_count_dofs(text[text.index("<worldbody>"):]), solver_choice, scene)
+    elliptic = fields.get("cone") == "elliptic" and fields.get("condim", "1") != "1"  # MuJoCo's friction, elliptic
+    solver, iterations = constraint_solver(_count_dofs(text[text.index("<worldbody>"):]), solver_choice, scene, elliptic)
     return text.replace("${solver}", solver).replace("${iterations}", str(iterations))
 
 

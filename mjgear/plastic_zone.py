@@ -48,8 +48,11 @@ much). Uniform nodes 0.05 apart read the clamp element's α 4 % high at r = −0
 
 
 def gradient_nodes(n_nodes: int | None = None) -> FloatArray:
-    """The tabulated values of r [-]."""
-    u = np.linspace(-1.0, 1.0, GRADIENT_NODES if n_nodes is None else n_nodes)
+    """The tabulated values of r [-] (an odd number of them: r = 0 is the middle one)."""
+    n = GRADIENT_NODES if n_nodes is None else n_nodes
+    if n < 3 or n % 2 == 0:
+        raise ValueError(f"n_nodes must be odd and at least 3 (r = 0 is the middle node); got {n}.")
+    u = np.linspace(-1.0, 1.0, n)
     nodes = GRADIENT_SCALE * np.sinh(u * np.arcsinh(1.0 / GRADIENT_SCALE))
     nodes[[0, -1]] = (-1.0, 1.0)
     nodes[u.size // 2] = 0.0

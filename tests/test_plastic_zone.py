@@ -141,3 +141,30 @@ def test_the_kernel_is_the_numpy_reference_under_gradients(tube_curve):
         np.testing.assert_allclose(getattr(compiled, name), getattr(reference, name), rtol=1e-12, atol=1e-15,
                                    err_msg=name)
     assert compiled.plastic_work.min() > 0.0 and np.abs(compiled.moment_gradient).max() > 0.05
+
+
+def test_a_vibrating_gradient_does_not_ratchet_the_plastic_rotation(tube_curve):
+    """The gradient comes from the last step's moments, which vibrate. α grows by the table's
+    increment at the current gradient, so a gradient alternating between 0.02 and 0.1 loads the
+    element between the two fixed-gradient paths. (Read whole, α = max(α, table(θ*, r)) climbed to
+    the envelope: the alternating path gave the r = 0.1 path's α exactly, its moment 3.4 % below
+    the r = 0.06 path's; found by review.)"""
+    law = _law(tube_curve, tube_curve, tube_curve)
+    peak = 0.4 * law.failure_rotation[0]
+
+    def load(gradients):
+        state = law.initial_state()
+        for k, theta in enumerate(np.linspace(0.0, peak, 400)):
+            state.moment_gradient[:] = gradients[k % len(gradients)]
+            moment = law.update(np.array([[theta], [0.0]]), state)
+        return float(state.accumulated_plastic_rotation[0]), float(np.hypot(*moment[:, 0]))
+
+    (low_alpha, low_moment), (high_alpha, high_moment) = load([0.02]), load([0.1])
+    alpha, moment = load([0.02, 0.1])
+    assert low_alpha < alpha < high_alpha and high_moment < moment < low_moment
+    assert high_alpha - alpha > 0.2 * (high_alpha - low_alpha)
+    numpy_state = law.initial_state()
+    for k, theta in enumerate(np.linspace(0.0, peak, 400)):
+        numpy_state.moment_gradient[:] = (0.02, 0.1)[k % 2]
+        law.update_numpy(np.array([[theta], [0.0]]), numpy_state)
+    assert float(numpy_state.accumulated_plastic_rotation[0]) == pytest.approx(alpha, rel=1e-12)
