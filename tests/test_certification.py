@@ -204,10 +204,12 @@ def test_certify_runs_every_case_and_says_which_fail(certified):
     for case in data["cases"]:
         assert case["paragraph"] == RULES[case["rule"]] and case["mass"] == 2700.0
         assert case["passed"] == (not case["failure"] and all(check["passed"] for check in case["checks"]))
-    # the prototype (sized for the paper's 8 in drop) fails the one-skid landing (and the 13 in
-    # side loads on a refined mesh: test_the_side_load_fails_on_the_default_mesh_too)
+    # the prototype (sized for the paper's 8 in drop) fails the 13 in side loads and one skid: an
+    # element edge of the forward tube reaches its failure strain (with the plastic zone under the
+    # moment gradient, before the review fix of its ratchet, the default mesh read 0.98 there and
+    # refined meshes 1.07 / 1.19: `certify --check-mesh`)
     failing = {c["title"] for c in data["cases"] if not c["passed"]}
-    assert {"one-skid landing (left)"} <= failing
+    assert {"side load, inward on the left skid", "one-skid landing (left)"} <= failing
     assert status == 1 and "NOT COMPLIANT" in text and data["passed"] is False
     # the critical attitude is the sweep's largest strain, and the reserve drop runs it
     sweep = [c for c in data["cases"] if c["rule"] == "27.725"]
@@ -216,20 +218,6 @@ def test_certify_runs_every_case_and_says_which_fail(certified):
     # 27.501(b) is the level limit drop's result
     level, level_b = data["cases"][0], data["cases"][2]
     assert level_b["load_factor"] == level["load_factor"] and level_b["max_strain"] == level["max_strain"]
-
-
-@pytest.mark.xfail(strict=True, reason="issue #25: the default mesh reads the 13 in side load's failure strain "
-                   "ratio 0.98 (the plastic zone under its moment gradient), 1.07 at half the element")
-def test_the_side_load_fails_on_the_default_mesh_too(certified):
-    """The 13 in inward side load takes the prototype's forward tube to its failure strain: its
-    failure strain ratio is 1.07 at half the element length (the default mesh's midpoint lumping
-    read exactly the table's end, 1.00). The default mesh with the plastic zone integrated under
-    the moment gradient reads 0.98, a pass: the verdict is not converged there (a certification's
-    own mesh check is still to come, issue #25)."""
-    _, _, directory = certified
-    data = json.loads((directory / "certification.json").read_text())
-    failing = {c["title"] for c in data["cases"] if not c["passed"]}
-    assert "side load, inward on the left skid" in failing
 
 
 @pytest.mark.slow
@@ -242,11 +230,10 @@ def test_the_governing_case_of_each_limit_is_the_one_nearest_to_it(certified):
     by_key = {c["key"]: c for c in data["cases"]}
     assert by_key[governing["clearance"]]["rule"] != "27.501(e)"
     assert by_key[governing["margin_of_safety"]]["rule"] in ("27.725", "27.501(b)", "27.727")
-    # the prototype's failure strain is governed by a side load, which comes within 2 % of it on
-    # the default mesh (0.98) and reaches it refined (1.07; the xfail above)
+    # the prototype's failure strain is governed by a side load, which reaches it (ratio 1)
     failing = by_key[governing["failure_strain_ratio"]]
     assert failing["rule"] == "27.501(d)"
-    assert next(c for c in failing["checks"] if c["name"] == "failure_strain_ratio")["value"] >= 0.97
+    assert next(c for c in failing["checks"] if c["name"] == "failure_strain_ratio")["value"] >= 1.0
     assert "governing failure strain" in text and "governing 27.501(e): the one-skid reaction" in text
 
 @pytest.mark.slow

@@ -96,12 +96,12 @@ def test_drop_command_writes_the_report(tmp_path):
     text = out.getvalue()
     assert "load factor n_LG" in text and "clearance" in text and ">= 370" in text
     assert "note:" not in text  # a level drop: the paper's limits apply, with a verdict
-    # the margin of safety from the gear's pushover to failure (δ_U 304 mm, δ0 144 mm: 1.12;
-    # 310 and 301 mm on meshes 2 and 4 times finer. It read 357 mm before issue #25, when the
+    # the margin of safety from the gear's pushover to failure (δ_U 303 mm, δ0 144 mm: 1.11;
+    # 304–310 mm on meshes 2 and 4 times finer with the law before its review fix. It read 357 mm before issue #25, when the
     # pushover judged its hinges' strains only, and 293 mm with the elements' plastic rotation
     # lumped at their midpoint's section, 292.6–293.8 mm on the three meshes)
     margin = next(line for line in text.splitlines() if line.startswith("margin of safety"))
-    assert "δ_U 304 mm (pushover)" in margin and float(margin.split()[6]) == pytest.approx(1.12, abs=0.02)
+    assert "δ_U 303 mm (pushover)" in margin and float(margin.split()[6]) == pytest.approx(1.11, abs=0.02)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["metrics"]["load_factor"] > 1.0 and metrics["design"]["name"] == "prototype-2700kg"
     history = np.load(tmp_path / "history.npz")
@@ -123,13 +123,15 @@ def test_drop_command_writes_the_report(tmp_path):
 
 @pytest.mark.slow
 def test_a_drop_whose_landing_fails_says_so_and_exits_1():
-    """15 m/s, inside the accepted sink speeds: the forward tube passes its failure strain
-    (11 %) at 28 ms, and the fuselage later goes 0.9 m below the ground. Once reported as a
-    normal row with exit 0."""
+    """15 m/s, inside the accepted sink speeds: the rear tube's section just past its sleeve end
+    (an element edge, 0.300 m) reaches its failure strain (11 %) at 19.5 ms, before any hinge's
+    mean strain does (the forward tube's, at 28 ms), and the fuselage later goes 0.9 m below the
+    ground. Once reported as a normal row with exit 0."""
     out = io.StringIO()
     assert main(["drop", "--sink-speed", "15", "--no-margin"], out=out) == 1
     text = out.getvalue()
-    assert "LANDING FAILED: the left forward cross member passes its failure strain 0.11" in text
+    assert ("LANDING FAILED: the left rear cross member passes its failure strain at the element edge at arc "
+            "length 0.300 m at t = 0.0195 s") in text
     assert "not a result (exit 1)" in text
     out = io.StringIO()
     assert main(["drop", "--no-margin"], out=out) == 0 and "LANDING FAILED" not in out.getvalue()
