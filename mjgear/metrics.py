@@ -20,7 +20,7 @@ from mjgear.history import energy_error as history_energy_error
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 9
+METRICS_VERSION = 10
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under an older definition are not reused (2: max_strain and the strain
 distributions include the strains recovered at element edges; 3: lines through
@@ -30,7 +30,8 @@ drop of issue #12; 6: the energy error relative to the largest input, and the la
 failure: a design whose landing fails is infeasible; 7: deflections are the gear's compression
 per corner in the fuselage frame, Δδ per side, the strains of all four half members; 8: the
 drop of issue #25: graded load points, edge strains on each edge's own section; 9: the
-plastic rotation integrated under each element's moment gradient, mjgear.plastic_zone)."""
+plastic rotation integrated under each element's moment gradient, mjgear.plastic_zone; 10: its
+incremental rule, and an element edge at its table's end is a landing failure)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 
