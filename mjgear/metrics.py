@@ -443,13 +443,7 @@ def failure_strain_ratio(history: DropHistory, rows: npt.NDArray[np.bool_] | Non
     rows = history.phase == 0 if rows is None else rows
     failure = history.backbone_strain[:, -1]
     ratio = float((history.strain[rows].max(axis=0) / failure).max())
-    edges = edge_strains(history, rows)
-    for k in range(2):
-        side = edges.hinges[:, k]
-        known = (side >= 0) & np.isfinite(edges.side_strain[:, k])
-        if known.any():
-            ratio = max(ratio, float((edges.side_strain[known, k] / failure[side[known]]).max()))
-    return ratio
+    return max(ratio, _edge_ratio(history, failure, rows)[0])
 
 
 def landing_failure(history: DropHistory, *, belly_ground: bool = True) -> tuple[str, float]:
@@ -485,8 +479,10 @@ def landing_failure(history: DropHistory, *, belly_ground: bool = True) -> tuple
     return why, when
 
 
-def _edge_ratio(history: DropHistory, failure_strain: FloatArray, rows: npt.NDArray[np.bool_]) -> tuple[float, int]:
-    """The largest edge strain over its side's failure strain on ``rows``, and its edge."""
+def _edge_ratio(history: DropHistory, failure_strain: FloatArray,
+                rows: npt.NDArray[np.bool_]) -> tuple[float, int, EdgeStrains]:
+    """The largest edge strain over its side's failure strain on ``rows`` (−inf without
+    edges), its edge's index and the edge strains."""
     edges = edge_strains(history, rows)
     best, where = -math.inf, -1
     for k in range(2):
@@ -497,7 +493,7 @@ def _edge_ratio(history: DropHistory, failure_strain: FloatArray, rows: npt.NDAr
             j = int(np.argmax(ratios))
             if ratios[j] > best:
                 best, where = float(ratios[j]), int(known[j])
-    return best, where
+    return best, where, edges
 
 
 def _edge_failure(history: DropHistory, failure_strain: FloatArray) -> tuple[float, str] | None:
@@ -508,20 +504,17 @@ def _edge_failure(history: DropHistory, failure_strain: FloatArray) -> tuple[flo
     n = history.time.size
     if n == 0 or history.edge_member.size == 0:
         return None
-    every = np.ones(n, dtype=bool)
-    ratio, _ = _edge_ratio(history, failure_strain, every)
+    ratio, j, edges = _edge_ratio(history, failure_strain, np.ones(n, dtype=bool))
     if not ratio >= 1.0 - 1e-12:
         return None
     low, high = 0, n  # the first k with the ratio at 1 over samples [0, k)
     while high - low > 1:
         mid = (low + high) // 2
-        if _edge_ratio(history, failure_strain, np.arange(n) < mid)[0] >= 1.0 - 1e-12:
-            high = mid
+        ratio, where, found = _edge_ratio(history, failure_strain, np.arange(n) < mid)
+        if ratio >= 1.0 - 1e-12:
+            high, j, edges = mid, where, found
         else:
             low = mid
-    rows = np.arange(n) < high
-    _, j = _edge_ratio(history, failure_strain, rows)
-    edges = edge_strains(history, rows)
     i = high - 1
     return (float(history.time[i]), f"the {member_title(str(edges.member[j]))} passes its failure strain at the "
                                      f"element edge at arc length {edges.arc_length[j]:.3f} m at t = {history.time[i]:.4f} s")
