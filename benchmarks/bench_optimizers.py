@@ -25,6 +25,10 @@ feasible only if the replicates' mean meets every constraint. Drops-to-target: t
 drop count at which an arm's best feasible drop so far is within 1 % of the best feasible
 re-verified value any arm found (``target``), read on every drop, not only at the checkpoints.
 
+Every design that re-verifies feasible at the full budget (and each task's best) is then
+evaluated once more at half the element length (``subdivision = 2``): the table says how many
+stay feasible and by how much the others miss (``--refined-only`` reruns that stage alone).
+
 Every run keeps its archive under ``out/bench-optimizers/<task>/<arm>-seed<k>/``: a rerun
 resumes and simulates only what had not finished. Results: ``out/bench-optimizers/results.json``,
 a Markdown table on stdout and ``out/bench-optimizers/convergence.png``.
@@ -219,6 +223,82 @@ def reverify(task: str, items: list[tuple[int, str, int, list[list[float]]]], ou
     return rows
 
 
+# --------------------------------------------------------------------------- refined re-verification
+REFINEMENT = 2
+"""The refined re-verification splits every element of the layout in this many (half the
+element length, ``ModelSettings.subdivision``): issue #25 asks that a recommended design be
+feasible there, or that the table say by how much it is not."""
+
+
+def refined_check(task: str, rows: list[dict], out: Path = OUT) -> list[dict]:
+    """Each re-verified feasible design of ``rows`` (results.json's ``verified``) evaluated
+    once more at half the element length: its objective, its worst normalized margin and the
+    constraint that sets it (a margin −0.01 is 1 % past the bound)."""
+    from mjgear.archive import Archive
+    from mjgear.evaluation import Evaluator
+    from mjgear.problem import load_problem
+
+    problem = load_problem(Path("data/problems") / f"{task}.toml")
+    refined = dataclasses.replace(problem, settings=dataclasses.replace(problem.settings, subdivision=REFINEMENT))
+    labels = [c.label for c in problem.metric_constraints + problem.geometry_constraints]
+    checked = []
+    with Archive(Path(out) / task / "refined.sqlite") as archive:
+        evaluator = Evaluator(refined, archive)
+        for row in rows:
+            d = evaluator.evaluate([np.array(row["x"])], record=False)[0]
+            worst = int(np.argmin(d.margins)) if d.ok and len(d.margins) else None
+            checked.append({"seed": row["seed"], "arm": row["arm"], "checkpoint": row["checkpoint"],
+                            "objective": row["objective"],
+                            "refined_objective": float(d.objective) if d.ok else None,
+                            "refined_feasible": bool(d.feasible),
+                            "worst_margin": float(d.margins[worst]) if worst is not None else None,
+                            "worst_constraint": labels[worst] if worst is not None else d.message})
+    return checked
+
+
+def refined_table(checked: list[dict]) -> str:
+    """Per task and arm: how many recommended designs (160 drops) stay feasible at half the
+    element length, and the worst margin among them."""
+    lines = ["| task | arm | feasible at h/2 | objective change (median) | worst margin at h/2 (constraint) |",
+             "| --- | --- | --- | --- | --- |"]
+    for task in dict.fromkeys(c["task"] for c in checked):
+        for arm in dict.fromkeys(c["arm"] for c in checked if c["task"] == task):
+            mine = [c for c in checked if c["task"] == task and c["arm"] == arm]
+            changes = [c["refined_objective"] / c["objective"] - 1.0 for c in mine if c["refined_objective"] is not None]
+            worst = min((c for c in mine if c["worst_margin"] is not None), key=lambda c: c["worst_margin"], default=None)
+            worst_text = "—" if worst is None else f"{100 * worst['worst_margin']:+.2f} % ({worst['worst_constraint']})"
+            change_text = f"{100 * float(np.median(changes)):+.2f} %" if changes else "—"
+            lines.append(f"| {task} | {arm} | {sum(c['refined_feasible'] for c in mine)} of {len(mine)} | "
+                         f"{change_text} | {worst_text} |")
+    return "\n".join(lines)
+
+
+def _refined_items(verified: list[dict], budget: int) -> dict[str, list[dict]]:
+    """The feasible re-verified designs at the full budget, and each task's best at any checkpoint."""
+    final = max(c for c in CHECKPOINTS if c <= budget)
+    items: dict[str, list[dict]] = {}
+    for v in verified:
+        if v["feasible"] and v.get("x") is not None and v["checkpoint"] == final:
+            items.setdefault(v["task"], []).append(v)
+    for task in dict.fromkeys(v["task"] for v in verified):
+        feasible = [v for v in verified if v["task"] == task and v["feasible"] and v.get("x") is not None]
+        if feasible:
+            best = min(feasible, key=lambda v: v["objective"])
+            if best not in items.setdefault(task, []):
+                items[task].append(best)
+    return items
+
+
+def run_refined_check(data: dict, out: Path, jobs: int) -> list[dict]:
+    items = _refined_items(data["verified"], data["budget"])
+    context = multiprocessing.get_context("forkserver")
+    checked: list[dict] = []
+    with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        for task, result in zip(items, pool.map(refined_check, list(items), list(items.values()), [out] * len(items))):
+            checked += [dict(c, task=task) for c in result]
+    return checked
+
+
 # --------------------------------------------------------------------------- summary
 def drops_to(rows: list[dict], target: float) -> int | None:
     best = math.inf
@@ -374,8 +454,18 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=OUT, help="folder of the runs and results")
     parser.add_argument("--from-results", action="store_true",
                         help="only the summary, table and plot again, from OUT/results.json")
+    parser.add_argument("--refined-only", action="store_true",
+                        help="only the re-verification at half the element length, from OUT/results.json")
     args = parser.parse_args()
     out = args.out
+    if args.refined_only:
+        from mjgear.io import read_json, write_json
+
+        data = read_json(out / "results.json")
+        data["refined"] = run_refined_check(data, out, args.jobs)
+        write_json(out / "results.json", data)
+        print(refined_table(data["refined"]))
+        return
     if args.from_results:
         from mjgear.io import read_json, write_json
 
@@ -417,11 +507,13 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     from mjgear.io import write_json
 
-    write_json(out / "results.json", {"budget": args.budget, "seeds": args.seeds, "summary": summary,
-                                      "verified": verified, "runs": runs,
-                                      "wall_time": time.perf_counter() - start})
+    data = {"budget": args.budget, "seeds": args.seeds, "summary": summary, "verified": verified, "runs": runs}
+    data["refined"] = run_refined_check(data, out, args.jobs)
+    data["wall_time"] = time.perf_counter() - start
+    write_json(out / "results.json", data)
     plot(summary, runs, args.budget, out / "convergence.png")
     print(table(summary, args.budget))
+    print("\nAt half the element length:\n" + refined_table(data["refined"]))
     print(f"\n{len(jobs)} runs in {time.perf_counter() - start:.0f} s; {out / 'results.json'}, {out / 'convergence.png'}")
 
 
