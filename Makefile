@@ -57,7 +57,7 @@ lhs: $(STAMP)
 
 # Mutation testing (docs/mutation-testing.md): mutmut over hinge, section, materials, metrics
 # and archive with the fast tests ([tool.mutmut] in pyproject.toml). One worker: the machine
-# is shared. MUTANTS narrows the run, e.g. make mutants MUTANTS='mjgear.hinge*'; mutmut keeps
+# is shared. MUTANTS narrows the run, e.g. make mutants MUTANTS='mjgear.structure.hinge*'; mutmut keeps
 # its results in mutants/ and reruns only what changed (rm -rf mutants for a fresh run).
 MUTANTS ?=
 MUTANTS_STAMP := $(VENV)/.mutants-installed

@@ -12,7 +12,7 @@ a pitch 5° drop (half model) and a roll 5° drop (full model), in one run:
   from the same touchdown state, with no callback and no recording;
 * the breakdown of (a)'s steps from MuJoCo's timers: smooth dynamics (``mj_step1`` and
   ``mj_step2`` but the constraint solver), constraint solver, and the rest of the
-  compiled step loop (:mod:`mjgear._loop`: the hinge law, dampers and friction between
+  compiled step loop (:mod:`mjgear.kernels.loop`: the hinge law, dampers and friction between
   the two halves of the step, the ledger, the recorder, and the Python between its
   calls); the Newton iterations per step and ``solver_nnz`` (non-zeros of the
   constraint Hessian: a dense triangle of nv = 110 has 6,105).
@@ -31,9 +31,9 @@ import mujoco
 import numpy as np
 
 import mjgear
-from mjgear.geometry import ModelSettings
-from mjgear.mjcf import gear_model
-from mjgear.simulate import DropRun, _impact, start_drop
+from mjgear.gear.geometry import ModelSettings
+from mjgear.model.mjcf import gear_model
+from mjgear.simulation.runner import DropRun, _impact, start_drop
 from mjgear.units import STANDARD_GRAVITY
 
 CASES = {

@@ -21,9 +21,9 @@ import time
 
 import numpy as np
 
-from mjgear.hinge import HingeLaw
-from mjgear.library import get_material
-from mjgear.section import TubeSection, moment_curvature
+from mjgear.structure.hinge import HingeLaw
+from mjgear.structure.library import get_material
+from mjgear.structure.section import TubeSection, moment_curvature
 
 N_HINGES = 60
 

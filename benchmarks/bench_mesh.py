@@ -25,7 +25,7 @@ from _provenance import environment  # noqa: E402
 
 import mjgear  # noqa: E402
 from mjgear.io import atomic_open  # noqa: E402
-from mjgear.plots import plot_convergence  # noqa: E402
+from mjgear.present.plots import plot_convergence  # noqa: E402
 
 BARS = {
     # issue #25: the default mesh against the mesh-converged value
@@ -85,7 +85,7 @@ def _cost(repeats: int) -> list[str]:
     ``repeats`` runs interleaved so that the machine's load falls on all alike."""
     import statistics
 
-    from mjgear.geometry import ModelSettings
+    from mjgear.gear.geometry import ModelSettings
 
     design = mjgear.GearDesign.reference()
     times: dict[int, list[float]] = {1: [], 2: [], 4: []}

@@ -20,9 +20,9 @@ import time
 import mujoco
 import numpy as np
 
-from mjgear.design import GearDesign
-from mjgear.mjcf import gear_model
-from mjgear.static import PUSHOVER_DAMPING_RATIO, PUSHOVER_MAX_TIMESTEP, pushover
+from mjgear.gear.design import GearDesign
+from mjgear.model.mjcf import gear_model
+from mjgear.analyses.pushover import PUSHOVER_DAMPING_RATIO, PUSHOVER_MAX_TIMESTEP, pushover
 
 
 def median_time(function, repeats: int) -> float:

@@ -68,7 +68,7 @@ JITTER = 1e-9
 # --------------------------------------------------------------------------- one arm
 def seeded_problem(task: str, seed: int, arm: str, budget: int):
     """The task's problem with its start design jittered (seed) and the arm's method."""
-    from mjgear.problem import load_problem
+    from mjgear.optimize.problem import load_problem
 
     problem = load_problem(Path("data/problems") / f"{task}.toml")
     rng = np.random.default_rng([seed, 2026])
@@ -84,7 +84,7 @@ def _cobyqa(problem, evaluator, budget: int) -> None:
     """COBYQA on the unit box through the evaluator (its archive, its budget)."""
     from scipy.optimize import NonlinearConstraint, minimize
 
-    from mjgear.evaluation import BudgetExhausted
+    from mjgear.optimize.evaluation import BudgetExhausted
 
     cache: dict[bytes, tuple[float, np.ndarray]] = {}
     first: dict[str, float] = {}
@@ -114,9 +114,9 @@ def _cobyqa(problem, evaluator, budget: int) -> None:
 def run_arm(task: str, seed: int, arm: str, budget: int, out: Path = OUT) -> dict:
     """Run one arm (in this process; a rerun resumes from its archive) and return its drop
     sequence, read back from the archive in the order the drops ran."""
-    from mjgear.archive import Archive
-    from mjgear.evaluation import Evaluator
-    from mjgear.optimize import optimize
+    from mjgear.optimize.archive import Archive
+    from mjgear.optimize.evaluation import Evaluator
+    from mjgear.optimize.run import optimize
 
     problem = seeded_problem(task, seed, arm, budget)
     run_dir = Path(out) / task / f"{arm}-seed{seed}"
@@ -166,7 +166,7 @@ def recommended(problem, arm: str, rows: list[dict], seed: int) -> list[list[flo
     the trust region's by GP posterior mean, the others' by their drops' objective. The
     re-verification takes the first whose replicates are feasible (of MAX_CANDIDATES), as
     the trust-region method itself does."""
-    from mjgear.trust_region import MAX_CANDIDATES, candidates_by_posterior_mean
+    from mjgear.optimize.trust_region import MAX_CANDIDATES, candidates_by_posterior_mean
 
     if arm == "trust-region":
         ranked = [d for d in candidates_by_posterior_mean(problem, _as_evaluations(problem, rows), seed) if d.feasible]
@@ -178,7 +178,7 @@ def recommended(problem, arm: str, rows: list[dict], seed: int) -> list[list[flo
 
 def _as_evaluations(problem, rows):
     """Light DesignEvaluation stand-ins for candidates_by_posterior_mean (x, objective, feasibility)."""
-    from mjgear.evaluation import DesignEvaluation
+    from mjgear.optimize.evaluation import DesignEvaluation
 
     out = []
     for r in rows:
@@ -192,10 +192,10 @@ def _as_evaluations(problem, rows):
 def reverify(task: str, items: list[tuple[int, str, int, list[list[float]]]], out: Path = OUT) -> list[dict]:
     """Re-evaluate recommended designs (seed, arm, checkpoint, candidates) by 3 replicates
     each: the first candidate whose replicates' mean meets every constraint counts."""
-    from mjgear.archive import Archive
-    from mjgear.evaluation import Evaluator
-    from mjgear.problem import load_problem
-    from mjgear.trust_region import REPLICATES, round_design
+    from mjgear.optimize.archive import Archive
+    from mjgear.optimize.evaluation import Evaluator
+    from mjgear.optimize.problem import load_problem
+    from mjgear.optimize.trust_region import REPLICATES, round_design
 
     problem = load_problem(Path("data/problems") / f"{task}.toml")
     rows = []
@@ -234,9 +234,9 @@ def refined_check(task: str, rows: list[dict], out: Path = OUT) -> list[dict]:
     """Each re-verified feasible design of ``rows`` (results.json's ``verified``) evaluated
     once more at half the element length: its objective, its worst normalized margin and the
     constraint that sets it (a margin −0.01 is 1 % past the bound)."""
-    from mjgear.archive import Archive
-    from mjgear.evaluation import Evaluator
-    from mjgear.problem import load_problem
+    from mjgear.optimize.archive import Archive
+    from mjgear.optimize.evaluation import Evaluator
+    from mjgear.optimize.problem import load_problem
 
     problem = load_problem(Path("data/problems") / f"{task}.toml")
     refined = dataclasses.replace(problem, settings=dataclasses.replace(problem.settings, subdivision=REFINEMENT))

@@ -32,7 +32,7 @@ from _provenance import environment  # noqa: E402
 
 import mjgear  # noqa: E402
 from mjgear.io import atomic_open, resource_path  # noqa: E402
-from mjgear.problem import load_problem  # noqa: E402
+from mjgear.optimize.problem import load_problem  # noqa: E402
 
 N_STEPS = 41
 HALF_SPAN = 0.02  # of the variable's range

@@ -6,7 +6,7 @@ Run from the repository root: ``.venv/bin/python benchmarks/bench_tr_levers.py [
 Issue #13 asks ``mjgear optimize data/problems/task1-2025kg-n_min.toml --budget 40`` for a
 re-verified feasible design within 1 % of the best known load factor (2.363 g, found by the
 trust region in 160 drops, ``make bench-optimizers``). This script runs exactly that
-(``mjgear.optimize.optimize`` with ``budget=40``, the start jittered by 1e-9 per seed as
+(``mjgear.optimize.run.optimize`` with ``budget=40``, the start jittered by 1e-9 per seed as
 ``bench_optimizers.py`` does) once with the default method and once per lever, each lever a
 single change from the default:
 
@@ -66,10 +66,10 @@ optimizers compared", 2026-12-17); the bar is 1 % above it."""
 
 # --------------------------------------------------------------------------- the levers
 def _surrogate_subclass(kind: str) -> type:
-    """A ``mjgear.surrogate.Surrogate`` subclass for the model-choice levers."""
+    """A ``mjgear.optimize.surrogate.Surrogate`` subclass for the model-choice levers."""
     from sklearn.gaussian_process.kernels import ConstantKernel, DotProduct, WhiteKernel
 
-    from mjgear.surrogate import Surrogate
+    from mjgear.optimize.surrogate import Surrogate
 
     class LeverSurrogate(Surrogate):
         def __init__(self, dimension: int, *, seed: int = 0, restarts: int = 2, kernel=None) -> None:
@@ -125,10 +125,10 @@ def zone_strains(d) -> list[float]:
 
 
 def _zone_models_class() -> type:
-    """``mjgear.trust_region._Models`` with the max strain modelled zone by zone: one GP per
+    """``mjgear.optimize.trust_region._Models`` with the max strain modelled zone by zone: one GP per
     zone's peak strain, and the max-strain margin the least of the zones' (a max of smooth
     functions is not smooth where the governing zone changes; each zone's peak is)."""
-    import mjgear.trust_region as tr
+    import mjgear.optimize.trust_region as tr
 
     class ZoneModels(tr._Models):
         def __init__(self, run, previous) -> None:
@@ -172,7 +172,7 @@ class Lever:
     change : str
         What it changes, for the table.
     constants : dict
-        ``mjgear.trust_region`` module constants to set.
+        ``mjgear.optimize.trust_region`` module constants to set.
     settings : dict
         ``OptimizerSettings`` fields to replace.
     surrogate : str
@@ -219,16 +219,16 @@ LEVERS: tuple[Lever, ...] = (
 
 
 def apply(lever: Lever) -> None:
-    """Apply ``lever`` to this process's ``mjgear.trust_region``."""
-    import mjgear.trust_region as tr
+    """Apply ``lever`` to this process's ``mjgear.optimize.trust_region``."""
+    import mjgear.optimize.trust_region as tr
 
     for name, value in lever.constants.items():
         if not hasattr(tr, name):
-            raise AttributeError(f"lever {lever.name}: mjgear.trust_region has no {name}")
+            raise AttributeError(f"lever {lever.name}: mjgear.optimize.trust_region has no {name}")
         setattr(tr, name, value)
     for name, wanted in (("Surrogate", lever.surrogate), ("_Models", lever.zones)):
         if wanted and not hasattr(tr, name):
-            raise AttributeError(f"lever {lever.name}: mjgear.trust_region has no {name}")
+            raise AttributeError(f"lever {lever.name}: mjgear.optimize.trust_region has no {name}")
     if lever.surrogate:
         tr.Surrogate = _surrogate_subclass(lever.surrogate)
     if lever.zones:
@@ -249,7 +249,7 @@ def lever_problem(task: str, seed: int, budget: int, lever: Lever):
 
 def run_one(task: str, seed: int, budget: int, lever_name: str) -> dict[str, Any]:
     """One ``--budget`` run of the trust region with one lever (in a fresh worker process)."""
-    from mjgear.optimize import optimize
+    from mjgear.optimize.run import optimize
 
     lever = next(lv for lv in LEVERS if lv.name == lever_name)
     apply(lever)
@@ -316,7 +316,7 @@ def _archive_runs(task: str, archives: Path) -> list[tuple[Any, list]]:
     import json
     import sqlite3
 
-    from mjgear.problem import load_problem
+    from mjgear.optimize.problem import load_problem
 
     problem = load_problem(Path("data/problems") / f"{task}.toml")
     runs = []
@@ -343,8 +343,8 @@ def offline_strain_models(task: str, archives: Path, limit: float = 0.022) -> st
     material's Ramberg–Osgood law), and the largest of ZONES zones per half member."""
     from types import SimpleNamespace
 
-    from mjgear.library import get_material
-    from mjgear.surrogate import Surrogate
+    from mjgear.structure.library import get_material
+    from mjgear.optimize.surrogate import Surrogate
 
     problem, runs = _archive_runs(task, archives)
     material = get_material(problem.start.material)
@@ -387,8 +387,8 @@ def descent_line(task: str, archives: Path) -> str:
     u = clip(u₀ − α g/|g|∞, 0, 1), without the geometry limit; their margins."""
     import tempfile
 
-    from mjgear.archive import Archive
-    from mjgear.evaluation import Evaluator
+    from mjgear.optimize.archive import Archive
+    from mjgear.optimize.evaluation import Evaluator
 
     problem, runs = _archive_runs(task, archives)
     rows = runs[0][:problem.dimension + 1]
@@ -418,8 +418,8 @@ def trace(task: str, seed: int, budget: int) -> str:
     """The default method's steps on one seed: the region, and per output the drop's value
     against the GP means' prediction there (objective; normalized margins of the metric
     constraints), and whether the step moved the centre."""
-    import mjgear.trust_region as tr
-    from mjgear.optimize import optimize
+    import mjgear.optimize.trust_region as tr
+    from mjgear.optimize.run import optimize
 
     steps: list[dict] = []
     subproblem, evaluate = tr._subproblem, tr._evaluate_on_grid

@@ -3,7 +3,7 @@
 Run: ``.venv/bin/python benchmarks/lhs_failures.py [--designs 100] [--tasks 1 2 3 4]``
 (``make lhs``; about four minutes on one core for 4 × 100 drops). For each task the
 buildable designs of a Latin hypercube of its box (the optimizer's own design of
-experiments, :func:`mjgear.optimize._design_of_experiments`, seed 12) are dropped in every
+experiments, :func:`mjgear.optimize.run._design_of_experiments`, seed 12) are dropped in every
 case of the task. Prints the failures with their messages, the largest energy error and
 the wall times; writes ``out/lhs_failures.json``.
 """
@@ -18,8 +18,8 @@ import numpy as np
 
 import mjgear
 from mjgear.io import write_json
-from mjgear.optimize import _design_of_experiments
-from mjgear.problem import load_problem
+from mjgear.optimize.run import _design_of_experiments
+from mjgear.optimize.problem import load_problem
 
 TASKS = {1: "task1-2025kg-n_min", 2: "task2-2025kg-strain_uniformity", 3: "task3-3375kg-n_min",
          4: "task4-3375kg-strain_uniformity"}

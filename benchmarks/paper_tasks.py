@@ -20,11 +20,11 @@ import time
 from pathlib import Path
 
 import mjgear
-from mjgear.evaluation import FEASIBILITY_TOLERANCE
+from mjgear.optimize.evaluation import FEASIBILITY_TOLERANCE
 from mjgear.io import read_json, write_json
-from mjgear.optimize import optimize, prepare_run_dir, save_result
-from mjgear.plots import plot_optimization
-from mjgear.problem import evaluate_expression
+from mjgear.optimize.run import optimize, prepare_run_dir, save_result
+from mjgear.present.plots import plot_optimization
+from mjgear.optimize.problem import evaluate_expression
 
 TASKS = {
     1: ("task1-2025kg-n_min", "3.44 g and 3.21 g (two designs), strain peaks up to 15,000 µε"),

@@ -3,55 +3,77 @@
 Design parameters → tube sections → moment–curvature curves (Cozzone and exact
 fibre integration) → elastic–plastic hinge laws → MuJoCo drops → metrics →
 optimization on GP surrogates (trust region). SI units throughout.
+
+The package's floors, in the order data flows through them (docs/design.md, *The
+package*): :mod:`mjgear.structure`, :mod:`mjgear.gear`, :mod:`mjgear.model`,
+:mod:`mjgear.kernels`, :mod:`mjgear.simulation`, :mod:`mjgear.analyses`,
+:mod:`mjgear.optimize`, :mod:`mjgear.certify`, :mod:`mjgear.present`, and the command line
+(:mod:`mjgear.cli`). This module only re-exports the public API, each name imported on first
+use: ``import mjgear`` sets nothing and compiles nothing.
 """
 
 from __future__ import annotations
 
-import os as _os
-import sys as _sys
+import importlib as _importlib
+from typing import TYPE_CHECKING, Any
+
+from mjgear import _moved
 
 __version__ = "0.1.0"
 
-# Off-screen rendering (animations) needs an OpenGL backend chosen before mujoco is
-# imported: without a display, default to EGL (MUJOCO_GL set by the user wins).
-if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY") or _sys.platform == "darwin"):
-    _os.environ.setdefault("MUJOCO_GL", "egl")
-
-from mjgear import _jit
-
-with _jit.kernel_cache():  # the compiled kernels' cache, addressed by their sources' content
-    from mjgear import _kernels, _loop, _native, friction  # noqa: F401
-
-from mjgear.library import get_material
-from mjgear.materials import Material
-from mjgear.section import MomentCurvature, TubeSection, moment_curvature
-from mjgear.hinge import HingeLaw, HingeState
-from mjgear.design import GearDesign
-from mjgear.cases import DropCase
-from mjgear.errors import SimulationError
-from mjgear.history import DropHistory
-from mjgear.metrics import DropMetrics
-from mjgear.landing import DropResult, drop
-from mjgear.mesh_study import ConvergenceResult, convergence
-from mjgear.supports import Support
+_EXPORTS = {
+    "Material": "structure.materials",
+    "get_material": "structure.library",
+    "TubeSection": "structure.section",
+    "MomentCurvature": "structure.section",
+    "moment_curvature": "structure.section",
+    "HingeLaw": "structure.hinge",
+    "HingeState": "structure.hinge",
+    "GearDesign": "gear.design",
+    "Support": "gear.supports",
+    "DropCase": "simulation.cases",
+    "DropHistory": "simulation.history",
+    "DropMetrics": "simulation.metrics",
+    "DropResult": "simulation.drop",
+    "drop": "simulation.drop",
+    "convergence": "simulation.convergence",
+    "ConvergenceResult": "simulation.convergence",
+    "SimulationError": "errors",
+}
+"""Public name → the module under ``mjgear`` that defines it."""
 
 __all__ = [
-    "__version__",
-    "Material",
-    "get_material",
-    "TubeSection",
-    "MomentCurvature",
-    "moment_curvature",
-    "HingeLaw",
-    "HingeState",
-    "GearDesign",
-    "DropCase",
-    "DropHistory",
-    "DropMetrics",
-    "DropResult",
-    "SimulationError",
-    "Support",
-    "drop",
-    "convergence",
-    "ConvergenceResult",
+    "__version__", "Material", "get_material", "TubeSection", "MomentCurvature", "moment_curvature", "HingeLaw",
+    "HingeState", "GearDesign", "Support", "DropCase", "DropHistory", "DropMetrics", "DropResult", "drop",
+    "convergence", "ConvergenceResult", "SimulationError",
 ]
+
+_moved.install()  # the flat package's module paths (mjgear.static, ...) keep working for a release
+
+if TYPE_CHECKING:
+    from mjgear.errors import SimulationError
+    from mjgear.gear.design import GearDesign
+    from mjgear.gear.supports import Support
+    from mjgear.simulation.cases import DropCase
+    from mjgear.simulation.convergence import ConvergenceResult, convergence
+    from mjgear.simulation.drop import DropResult, drop
+    from mjgear.simulation.history import DropHistory
+    from mjgear.simulation.metrics import DropMetrics
+    from mjgear.structure.hinge import HingeLaw, HingeState
+    from mjgear.structure.library import get_material
+    from mjgear.structure.materials import Material
+    from mjgear.structure.section import MomentCurvature, TubeSection, moment_curvature
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(_importlib.import_module(f"mjgear.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    if name in _moved.MOVED:
+        return _moved.moved_module(name)
+    raise AttributeError(f"module 'mjgear' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

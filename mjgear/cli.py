@@ -1,7 +1,7 @@
 """Command-line interface ``mjgear``. The only module that uses argparse and print.
 
 It parses arguments, calls the API, converts units for display and writes
-results through :mod:`mjgear.io` and :mod:`mjgear.plots`.
+results through :mod:`mjgear.io` and :mod:`mjgear.present.plots`.
 """
 
 from __future__ import annotations
@@ -15,14 +15,20 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TextIO
 
-import numpy as np
+# The command line is where the environment is set. Off-screen rendering (animations) needs an
+# OpenGL backend chosen before mujoco is imported: without a display, EGL (a MUJOCO_GL set by
+# the user wins). From Python the user chooses (mjgear.present.render says how).
+if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform == "darwin"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
 
 from mjgear import __version__
-from mjgear.library import get_material, material_names
-from mjgear.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
+from mjgear.structure.library import get_material, material_names
+from mjgear.structure.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
 from mjgear.errors import SimulationError
-from mjgear.problem import METHODS
-from mjgear.metrics import member_title
+from mjgear.optimize.problem import METHODS
+from mjgear.simulation.metrics import member_title
 from mjgear.units import INCH, KNM_PER_NM, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
 # Outer-fibre strains at which `mjgear section` tabulates both methods [-].
@@ -38,7 +44,8 @@ def _table(rows: list[tuple[str, ...]], out: TextIO) -> None:
 
 
 def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear import io, plots
+    from mjgear import io
+    from mjgear.present import plots
 
     material = get_material(args.material)
     if args.wall is not None and args.inner is not None:
@@ -123,14 +130,14 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
 
 def _load_design(path: str | None):
     """The reference design, a design file, or a gear deck (``kind = "gear-deck"``)."""
-    from mjgear.deck import load_gear
-    from mjgear.design import GearDesign
+    from mjgear.gear.deck import load_gear
+    from mjgear.gear.design import GearDesign
 
     return GearDesign.reference() if path is None else load_gear(path)
 
 
 def _cmd_geometry(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear.drawing import plot_geometry
+    from mjgear.present.drawing import plot_geometry
 
     gear = _load_design(args.design)
     out.write(f"wrote {plot_geometry(gear, args.output)}\n")
@@ -138,8 +145,8 @@ def _cmd_geometry(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _cmd_deck(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear.deck import GearDeck
-    from mjgear.design import GearDesign
+    from mjgear.gear.deck import GearDeck
+    from mjgear.gear.design import GearDesign
 
     gear = _load_design(args.design)
     deck = GearDeck.from_design(gear) if isinstance(gear, GearDesign) else gear
@@ -155,7 +162,7 @@ def _cmd_template(args: argparse.Namespace, out: TextIO) -> int:
     import time
 
     from mjgear import io
-    from mjgear.mjcf import SCENES, gear_model
+    from mjgear.model.mjcf import SCENES, gear_model
 
     if args.list:
         for name, text in SCENES.items():
@@ -183,8 +190,9 @@ def _cmd_template(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear import io, plots
-    from mjgear.static import pushover
+    from mjgear import io
+    from mjgear.present import plots
+    from mjgear.analyses.pushover import pushover
 
     design = _load_design(args.design)
     _stage("curve", f"pushover of the {args.member} to {args.max_deflection * MM_PER_M:.0f} mm and back "
@@ -245,7 +253,7 @@ class _OptionNames:
 
 
 def _drop_case(args: argparse.Namespace):
-    from mjgear.cases import ATTITUDE_LIMIT, DropCase
+    from mjgear.simulation.cases import ATTITUDE_LIMIT, DropCase
 
     if args.sink_speed is not None and args.drop_height is not None:
         raise ValueError("give --sink-speed or --drop-height, not both.")
@@ -264,7 +272,7 @@ def _drop_case(args: argparse.Namespace):
 def drop_height_rule(drop_height: float) -> str:
     """Which FAR 27 drop a height is [m]: a limit drop (27.725, 8–13 in), a reserve-energy
     drop (27.727, 1.5 × that) or neither."""
-    from mjgear.cases import LIMIT_DROP_HEIGHTS
+    from mjgear.simulation.cases import LIMIT_DROP_HEIGHTS
 
     low, high = LIMIT_DROP_HEIGHTS
     inches = drop_height / INCH
@@ -288,8 +296,8 @@ def _design_with_mass(args: argparse.Namespace):
 
 
 def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear.landing import drop
-    from mjgear.static import gear_failure_deflection
+    from mjgear.simulation.drop import drop
+    from mjgear.analyses.pushover import gear_failure_deflection
 
     design = _design_with_mass(args)
     case = _drop_case(args)
@@ -368,7 +376,7 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
     _table(rows, out)
     study = _check_mesh(design, case, result, out) if args.check_mesh else None
     if args.output:
-        from mjgear.report import save_report
+        from mjgear.present.report import save_report
 
         written = save_report(result, args.output, convergence=study)
         out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
@@ -381,7 +389,7 @@ MESH_STUDY_UNITS = {"load_factor": (1.0, "g", ".4f"), "max_strain": (1e6, "µε"
 
 def _check_mesh(design, case, result, out: TextIO, *, settings=None):
     """``--check-mesh``: the mesh study of the drop just run (``result``), as a table."""
-    from mjgear.mesh_study import convergence
+    from mjgear.simulation.convergence import convergence
 
     _stage("mesh", "study: the drop on meshes 2 and 4 times finer, and at half the step ...")
     study = convergence(design, case, coarse=result, settings=settings,
@@ -418,9 +426,9 @@ def _floats(text: str, option: str, count: int | None = None) -> tuple[float, ..
 
 
 def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear.cases import ATTITUDE_LIMIT
-    from mjgear.certification import CertificationSettings, certify, planned_drops
-    from mjgear.certification_report import COLUMNS, table_rows, write_certification
+    from mjgear.simulation.cases import ATTITUDE_LIMIT
+    from mjgear.certify.certification import CertificationSettings, certify, planned_drops
+    from mjgear.present.certification_report import COLUMNS, table_rows, write_certification
 
     design = _load_design(args.design)
     options = {}
@@ -455,7 +463,7 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
               f"{'COMPLIANT' if certification.passed else 'NOT COMPLIANT'}, {len(certification.outcomes) - len(failing)} "
               f"of {len(certification.outcomes)} cases pass ({certification.wall_time:.0f} s)\n")
     _table([COLUMNS[:-1] + ("verdict",), *[row for row in table_rows(certification)]], out)
-    from mjgear.certification_report import GOVERNING_TITLES
+    from mjgear.present.certification_report import GOVERNING_TITLES
 
     for key, outcome in certification.governing().items():
         out.write(f"governing {GOVERNING_TITLES.get(key, key)}: {outcome.spec.title}, {outcome.spec.mass:.0f} kg "
@@ -471,9 +479,10 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
 
 def _check_certification_mesh(certification, output: Path, out: TextIO) -> list[Path]:
     """``certify --check-mesh``: each governing case on three meshes, each limit's verdict on
-    each (:mod:`mjgear.certification_mesh`); ``mesh_study.json`` and a plot per case."""
-    from mjgear import io, plots
-    from mjgear.certification_mesh import certification_mesh_check, check_key, governing_cases
+    each (:mod:`mjgear.certify.mesh_check`); ``mesh_study.json`` and a plot per case."""
+    from mjgear import io
+    from mjgear.present import plots
+    from mjgear.certify.mesh_check import certification_mesh_check, check_key, governing_cases
 
     _stage("mesh", f"study: {len(governing_cases(certification))} governing cases on meshes 2 and 4 times finer "
                    "and at half the step ...")
@@ -517,8 +526,8 @@ def _add_drop_options(parser: argparse.ArgumentParser) -> None:
 def _cmd_animate(args: argparse.Namespace, out: TextIO) -> int:
     import time
 
-    from mjgear.animation import animate
-    from mjgear.landing import drop
+    from mjgear.present.animation import animate
+    from mjgear.simulation.drop import drop
 
     start = time.perf_counter()
     design = _design_with_mass(args)
@@ -539,8 +548,8 @@ def has_display() -> bool:
 
 
 def _cmd_view(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear.mjcf import gear_model
-    from mjgear.render import view_drop
+    from mjgear.model.mjcf import gear_model
+    from mjgear.present.render import view_drop
 
     if not has_display():
         sys.stderr.write(
@@ -555,7 +564,7 @@ def _cmd_view(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear.verification import run_verification
+    from mjgear.analyses.verification import run_verification
 
     cases = tuple(args.case) if args.case else ("1", "2", "3")
     rows = []
@@ -573,8 +582,8 @@ def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear import plots
-    from mjgear.optimize import optimize, prepare_run_dir, save_result, writable
+    from mjgear.present import plots
+    from mjgear.optimize.run import optimize, prepare_run_dir, save_result, writable
 
     if args.resume is None and args.problem is None:
         raise ValueError("give a problem file, or --resume DIR.")
@@ -620,8 +629,9 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
 def _check_best_design_mesh(problem, run_dir: Path, out: TextIO) -> list[Path]:
     """``optimize --check-mesh``: the mesh study of ``best_design.toml`` in each of the
     problem's cases, and whether each metric constraint holds on all three meshes."""
-    from mjgear import io, plots
-    from mjgear.landing import drop
+    from mjgear import io
+    from mjgear.present import plots
+    from mjgear.simulation.drop import drop
 
     design = _load_design(str(run_dir / "best_design.toml"))
     written, studies = [], []
@@ -646,7 +656,7 @@ def _check_best_design_mesh(problem, run_dir: Path, out: TextIO) -> list[Path]:
 
 def _display(name: str, value: float) -> tuple[str, str]:
     """A design parameter or metric in engineering units: (text, unit)."""
-    from mjgear.design import PARAMETER_TABLE
+    from mjgear.gear.design import PARAMETER_TABLE
 
     if not np.isfinite(value):
         return "n/a", ""
@@ -704,7 +714,7 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
         rows.append((name, ta, tb, unit, _constraint_label(next(
             c for c in problem.metric_constraints if c.metric == name)) if constraint else ""))
     for c in problem.geometry_constraints:
-        from mjgear.problem import evaluate_expression
+        from mjgear.optimize.problem import evaluate_expression
 
         a = evaluate_expression(c.expression, problem.design(result.initial.x))
         b = evaluate_expression(c.expression, result.design)

@@ -1,4 +1,7 @@
-"""Errors of the simulations, and how MuJoCo says a run has diverged."""
+"""The package's exceptions and warnings, and how MuJoCo says a run has diverged.
+
+Every error mjgear raises on purpose is one of these, or a ValueError that names the input,
+its value and the allowed range (:mod:`mjgear._validation` words most of them)."""
 
 from __future__ import annotations
 
@@ -24,9 +27,33 @@ class SimulationError(RuntimeError):
 class NumericalInstabilityError(SimulationError):
     """A run that diverged numerically, not physically: MuJoCo reported unstable positions,
     velocities or accelerations (and reset its state), or the loop-closing welds pumped
-    energy in. mjgear.simulate runs such a drop again at a smaller step."""
+    energy in. mjgear.simulation.runner runs such a drop again at a smaller step."""
 
 
 class WeldInstabilityError(NumericalInstabilityError):
     """The loop-closing welds pumped energy into a run (MuJoCo's soft welds between the
     lightest segments, at a time constant of two steps)."""
+
+
+class MaterialCurveWarning(UserWarning):
+    """A material whose moment–curvature curve ends where the user may not expect."""
+
+
+class UnloadingError(SimulationError):
+    """The static solve of the unloaded gear did not converge."""
+
+
+class UnloadingFailedWarning(RuntimeWarning):
+    """A drop's unloading (for the residual deflections) failed; its impact was kept."""
+
+
+class BudgetExhausted(RuntimeError):
+    """The run's budget of new evaluations is spent."""
+
+
+class StopRequested(RuntimeError):
+    """The user's callback asked to stop."""
+
+
+class ArchiveError(ValueError):
+    """An archive that cannot be read: corrupt, truncated or not an archive at all."""

@@ -18,31 +18,6 @@ INCH = 0.0254
 """One inch [m]."""
 
 
-def to_mm(length: float) -> float:
-    """Length [m] -> [mm]."""
-    return length * MM_PER_M
-
-
-def to_kn(force: float) -> float:
-    """Force [N] -> [kN]."""
-    return force * KN_PER_N
-
-
-def to_mpa(stress: float) -> float:
-    """Stress [Pa] -> [MPa]."""
-    return stress * MPA_PER_PA
-
-
-def to_microstrain(strain: float) -> float:
-    """Strain [-] -> [µε]."""
-    return strain * MICROSTRAIN_PER_STRAIN
-
-
-def to_g(acceleration: float) -> float:
-    """Acceleration [m/s²] -> multiples of standard gravity [g]."""
-    return acceleration / STANDARD_GRAVITY
-
-
 POUND = 0.45359237
 """One pound (avoirdupois) [kg]."""
 POUND_FORCE = POUND * STANDARD_GRAVITY

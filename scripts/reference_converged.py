@@ -23,7 +23,7 @@ from _provenance import environment
 
 import mjgear
 from mjgear.io import resource_path, write_json
-from mjgear.mjcf import gear_model
+from mjgear.model.mjcf import gear_model
 
 CASES = {
     "level-2025kg": {"mass": 2025.0},

@@ -7,9 +7,9 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
-from mjgear.library import get_material
-from mjgear.materials import Material
-from mjgear.section import TubeSection
+from mjgear.structure.library import get_material
+from mjgear.structure.materials import Material
+from mjgear.structure.section import TubeSection
 
 # Deterministic property tests (as scipy's conftest): same examples on every run.
 settings.register_profile(
@@ -62,7 +62,7 @@ def reference_drop_full():
     there the two sides differ by 4e-6 in deflection, which the skids' stick–slip grows to
     0.7 % in the sampled ground forces)."""
     import mjgear
-    from mjgear.geometry import ModelSettings
+    from mjgear.gear.geometry import ModelSettings
 
     return mjgear.drop(mjgear.GearDesign.reference(), mjgear.DropCase(symmetry="full"),
                        settings=ModelSettings(solver="Newton"))

@@ -1,7 +1,7 @@
 """Synthetic drop histories for the metrics tests (no simulation).
 
 :func:`synthetic_history`: a whole gear at rest on the recording grid of
-:mod:`mjgear.simulate` (an impact phase of 0.1 s, an unloading phase to 0.22 s), whose
+:mod:`mjgear.simulation.runner` (an impact phase of 0.1 s, an unloading phase to 0.22 s), whose
 fields the tests replace by profiles with known metrics. :func:`one_member_history`: one
 member with hinges at element midpoints and a moment field M(s)·a(t), for the strains
 recovered at element edges.
@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from mjgear.hinge import HingeLaw
-from mjgear.section import TubeSection, moment_curvature
-from mjgear.history import DropHistory, ENERGY_TERMS, RECORD_INTERVAL
+from mjgear.structure.hinge import HingeLaw
+from mjgear.structure.section import TubeSection, moment_curvature
+from mjgear.simulation.history import DropHistory, ENERGY_TERMS, RECORD_INTERVAL
 from mjgear.units import STANDARD_GRAVITY
 
 DT = RECORD_INTERVAL  # [s]
@@ -61,7 +61,7 @@ def _knots(knots: dict[float, float | tuple[float, ...]]) -> np.ndarray:
 
 
 def synthetic_history(**fields: Any) -> DropHistory:
-    """A complete :class:`~mjgear.history.DropHistory` with every array of its documented
+    """A complete :class:`~mjgear.simulation.history.DropHistory` with every array of its documented
     shape: a gear at rest (constant heights, no force, no strain) unless ``fields`` give
     other histories.
 

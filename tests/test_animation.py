@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mjgear.animation import animate, frame_data, peak_load_still
+from mjgear.present.animation import animate, frame_data, peak_load_still
 from mjgear.cli import main
 
 
@@ -55,7 +55,7 @@ def test_animation_gif_has_the_frames(reference_drop, tmp_path):
 
 
 def test_bad_animation_output(tmp_path):
-    from mjgear.plots import write_animation
+    from mjgear.present.plots import write_animation
 
     with pytest.raises(ValueError, match=r"output must end in \.gif or \.mp4; got 'drop\.avi'"):
         write_animation([], tmp_path / "drop.avi", fps=10, max_strain=0.01)

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import mjgear
-from mjgear.cases import DropCase
-from mjgear.metrics import corner_deflections, edge_strains
+from mjgear.simulation.cases import DropCase
+from mjgear.simulation.metrics import corner_deflections, edge_strains
 from mjgear.units import STANDARD_GRAVITY
 
 pytestmark = pytest.mark.slow

@@ -1,6 +1,6 @@
 """The lever benchmark (benchmarks/bench_tr_levers.py) still changes what it says it does.
 
-A lever sets a ``mjgear.trust_region`` constant, an ``OptimizerSettings`` field, or the
+A lever sets a ``mjgear.optimize.trust_region`` constant, an ``OptimizerSettings`` field, or the
 trust region's surrogate or models class. Were one renamed, or no longer read by the code
 that runs, the lever would silently run the default method and report a "no effect" that
 was never measured; these tests fail instead. No drop is run.
@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import mjgear.trust_region as tr
-from mjgear.problem import load_problem
-from mjgear.surrogate import Surrogate
+import mjgear.optimize.trust_region as tr
+from mjgear.optimize.problem import load_problem
+from mjgear.optimize.surrogate import Surrogate
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
@@ -48,7 +48,7 @@ def levers():
 
 
 def _names_read_by_trust_region() -> set[str]:
-    """Global names read by the functions and methods of mjgear.trust_region."""
+    """Global names read by the functions and methods of mjgear.optimize.trust_region."""
     names: set[str] = set()
 
     def visit(code: types.CodeType) -> None:
@@ -77,7 +77,7 @@ def test_every_lever_changes_what_the_method_reads(levers):
     for lever in levers.LEVERS:
         for constant, value in lever.constants.items():
             assert hasattr(tr, constant), (lever.name, constant)
-            assert constant in read, f"{lever.name}: no function of mjgear.trust_region reads {constant}"
+            assert constant in read, f"{lever.name}: no function of mjgear.optimize.trust_region reads {constant}"
             assert getattr(tr, constant) != value, f"{lever.name}: {constant} is already {value} by default"
         for field, value in lever.settings.items():
             assert field in fields, (lever.name, field)
@@ -122,7 +122,7 @@ def test_the_log_surrogate_models_the_logarithm(levers):
     y = np.exp(2.0 * u[:, 0])
     model = surrogate(2, seed=0, restarts=0).fit(u, y)
     assert model._log
-    np.testing.assert_allclose(model.gp.y_train_ * model.gp._y_train_std + model.gp._y_train_mean, np.log(y),
+    np.testing.assert_allclose(model.gp.y_train_ * model.output_scale + model.output_mean, np.log(y),
                                rtol=1e-12)
     point = np.array([[0.5625, 0.5625]])
     mean, std = model.predict(point)

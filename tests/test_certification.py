@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import mjgear
-from mjgear.cases import DropCase
-from mjgear.certification import (
+from mjgear.simulation.cases import DropCase
+from mjgear.certify.certification import (
     DRAG_FORWARD_SPEED, DRAG_RATIO, LIMIT_ATTITUDES, ONE_SKID_TOLERANCE, RULES, SIDE_RATIO, SIDE_SPEED, CaseOutcome,
     ONE_SKID_ITERATIONS, ONE_SKID_MAX_FACTOR, CertificationSettings, Check, attitude_name, ground_load_cases,
     limit_cases, one_skid_mass_factor, reserve_cases, search_mass_factor, weight_points,
@@ -306,7 +306,7 @@ def test_a_case_with_a_failed_landing_does_not_pass():
 
 
 def _fake_metrics():
-    from mjgear.metrics import DropMetrics
+    from mjgear.simulation.metrics import DropMetrics
 
     empty = np.zeros(0)
     return DropMetrics(**{name: 0.0 for name in DropMetrics.SCALARS}, strain_fwd=empty, strain_rear=empty,
@@ -317,14 +317,14 @@ def _fake_metrics():
 
 @pytest.mark.slow
 def test_the_mesh_check_judges_each_governing_case_on_three_meshes(tmp_path):
-    """``certify --check-mesh``'s core (mjgear.certification_mesh) on a one-case certification:
+    """``certify --check-mesh``'s core (mjgear.certify.mesh_check) on a one-case certification:
     the level limit drop of the prototype at 2700 kg, which governs every limit of it. Each of its
     limits is judged again on each mesh's own drop: the default mesh's verdicts and values are the
     certification's own (the same drop), the refined meshes' come from their own drops (every
     value differs between the meshes), each verdict is the limit applied to that mesh's value, and
     the JSON and the plot are written."""
-    from mjgear.certification import Certification, CertificationSettings, _run, limit_cases
-    from mjgear.certification_mesh import certification_mesh_check, check_key
+    from mjgear.certify.certification import Certification, CertificationSettings, _run, limit_cases
+    from mjgear.certify.mesh_check import certification_mesh_check, check_key
     from mjgear.cli import _check_certification_mesh
 
     design = mjgear.GearDesign.reference()

@@ -52,7 +52,7 @@ def test_template_command(tmp_path, capsys):
 def test_template_command_with_a_design_file(tmp_path):
     import dataclasses
 
-    from mjgear.design import GearDesign
+    from mjgear.gear.design import GearDesign
 
     design = dataclasses.replace(GearDesign(), mass=2025.0, name="light")
     design_path = tmp_path / "light.toml"

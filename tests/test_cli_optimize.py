@@ -1,7 +1,7 @@
 """`mjgear optimize` from the command line, on the analytic stand-in model: its error paths,
 its Dask path, and a kill in the middle of the SQP followed by a resume.
 
-The analytic model (``mjgear.evaluation.analytic_metrics``) has a closed-form optimum, so a
+The analytic model (``mjgear.optimize.evaluation.analytic_metrics``) has a closed-form optimum, so a
 run that resumes wrongly (repeats, loses or reorders evaluations) shows in the archive and
 in the result, not only in the exit code.
 """
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from mjgear.archive import Archive
+from mjgear.optimize.archive import Archive
 from mjgear.cli import main
-from mjgear.trust_region import REPLICATES
+from mjgear.optimize.trust_region import REPLICATES
 
 PROBLEM = """\
 name = "analytic-cli"
@@ -68,7 +68,7 @@ def test_neither_a_problem_nor_resume_is_an_error(capsys):
 
 def _killed_at(problem: str, run_dir: str, kill_at: int) -> None:
     """Child process: run the CLI and die by SIGKILL in evaluation number ``kill_at`` (no cleanup)."""
-    from mjgear import evaluation
+    from mjgear.optimize import evaluation
 
     model = evaluation.MODEL_FUNCTIONS["analytic"]
     calls = []

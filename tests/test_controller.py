@@ -12,10 +12,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjgear.design import GearDesign
-from mjgear.mjcf import gear_model
-from mjgear.controller import DropController, control_callback
-from mjgear.plastic_zone import gradient_nodes
+from mjgear.gear.design import GearDesign
+from mjgear.model.mjcf import gear_model
+from mjgear.simulation.controller import DropController, control_callback
+from mjgear.structure.plastic_zone import gradient_nodes
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +55,7 @@ def test_plastic_torque_is_the_backbone_complement(compiled):
     controller(model, data)
     # the law's table at the virgin state's gradient (r = 0): for a hinge of one section the
     # midpoint backbone; where the element's ends differ (tapers, sleeve ends) their sections'
-    # plastic curvature too (mjgear.plastic_zone)
+    # plastic curvature too (mjgear.structure.plastic_zone)
     middle = int(np.flatnonzero(gradient_nodes(law.gradient_table.shape[1]) == 0.0)[0])
     grid = np.arange(law.n_points)[None, :] * law.rotation_step[:, None]
     alpha = np.array([np.interp(m, g, t) for m, g, t in zip(magnitude, grid, law.gradient_table[:, middle])])

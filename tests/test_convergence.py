@@ -12,11 +12,11 @@ import pytest
 from scipy.optimize import brentq
 
 import mjgear
-from mjgear.mesh_study import SAFETY_FACTOR_NO_ORDER, SAFETY_FACTOR_THREE_GRIDS, grid_convergence
-from mjgear.geometry import ModelSettings, TubeMember, discretize, element_edges
-from mjgear.library import get_material
-from mjgear.metrics import edge_strains
-from mjgear.section import fiber_moment
+from mjgear.simulation.convergence import SAFETY_FACTOR_NO_ORDER, SAFETY_FACTOR_THREE_GRIDS, grid_convergence
+from mjgear.gear.geometry import ModelSettings, TubeMember, discretize, element_edges
+from mjgear.structure.library import get_material
+from mjgear.simulation.metrics import edge_strains
+from mjgear.structure.section import fiber_moment
 
 DESIGNS = Path(__file__).parent / "designs"
 AT_BEND = DESIGNS / "attachment-at-bend-2025kg.toml"
@@ -95,8 +95,8 @@ def test_a_bend_end_is_a_soft_edge_and_the_flexibility_moves_continuously_with_i
     factor is its average over the part in the bend: strictly between 1 and the bend's k (the
     midpoint rule gives one or the other), and moving the bend start by 1e-6 m moves it in
     proportion (the midpoint rule jumped from 1 to k where the midpoint entered the bend)."""
-    from mjgear.axis import planar_path
-    from mjgear.section import bend_flexibility_factor, TubeSection
+    from mjgear.gear.axis import planar_path
+    from mjgear.structure.section import bend_flexibility_factor, TubeSection
 
     def member(start: float) -> TubeMember:
         path = planar_path((0.0, 0.0), 0.0, [("straight", start, 0.0), ("arc", 0.15, -math.pi / 2),
@@ -136,7 +136,7 @@ def test_edge_strains_are_read_on_the_edges_own_section(at_bend_drop):
     moment: checked against root finding on the fibre integral, within the backbone table's
     interpolation (401 points to the 11 % failure strain: a strain step of 2.75e-4, and linear
     interpolation on the plateau errs by a fraction of it)."""
-    from mjgear.geometry import gear_geometry
+    from mjgear.gear.geometry import gear_geometry
 
     h = at_bend_drop.history
     edges = edge_strains(h)
@@ -214,8 +214,8 @@ def clamp_reference():
     """The clamped 76.2 × 6.35 mm, 0.8 m 7075-T6 cantilever under a tip dead load: the
     deflections at which the large-deflection elastic–plastic elastica's clamp strain is 1.4 %
     and 2.7 %."""
-    from mjgear import _elastica
-    from mjgear.section import TubeSection, moment_curvature
+    from mjgear.analyses import elastica as _elastica
+    from mjgear.structure.section import TubeSection, moment_curvature
 
     curve = moment_curvature(TubeSection(0.0762, 0.0635), AL7075, "fiber")
     targets = (0.014, 0.027)
@@ -232,12 +232,12 @@ def test_a_pushover_reads_the_clamps_strain_from_the_moment(clamp_reference, ele
     by 35–49 % (hinge strain); with the edge moment and the midpoint section's lumping it read
     high, the lumped plastic zone making the cantilever stiff: +1.0 / +2.6 % (0.06 m), +2.2 /
     +5.1 % (0.12 m), +4.5 / +10.8 % (0.24 m) at 1.4 % / 2.7 % strain. With the plastic rotation
-    integrated under the element's moment gradient (mjgear.plastic_zone): +0.39 / +0.81 %,
+    integrated under the element's moment gradient (mjgear.structure.plastic_zone): +0.39 / +0.81 %,
     +1.25 / +1.99 %, +2.85 / +3.90 %. Issue #25's bars (2 % and 3 %) are asserted at 0.06 and
     0.12 m; at 0.24 m they are missed (what is left is the lumping of the rotation at the hinge,
     the elastic part's −1/(4n²) included), and the bar there is the measured figure + 0.5 %. The
     midpoint lumping is checked to stay worse (so that the gain cannot vanish unnoticed)."""
-    from mjgear.static import pushover
+    from mjgear.analyses.pushover import pushover
 
     targets, deflections = clamp_reference
     member = TubeMember.straight(0.8, 0.0762, 0.0635, AL7075, name="cantilever")
@@ -268,10 +268,10 @@ def test_a_member_drop_reads_the_clamps_strain_from_the_moment(element_length):
     with the midpoint lumping +3.9 % (0.12 m) and +9.3 % (0.24 m) at 2.7 %. Issue #25's bars (2 %,
     3 %) hold at 0.06 and 0.12 m and at 0.24 m for 2.7 %; at 0.24 m for 1.4 % the bar is the
     measured figure + 0.5 % (missed, as the pushover's)."""
-    from mjgear import _elastica
-    from mjgear.section import TubeSection, moment_curvature
-    from mjgear.static import member_drop
-    from mjgear.supports import Support
+    from mjgear.analyses import elastica as _elastica
+    from mjgear.structure.section import TubeSection, moment_curvature
+    from mjgear.analyses.pushover import member_drop
+    from mjgear.gear.supports import Support
 
     curve = moment_curvature(TubeSection(0.0762, 0.0635), AL7075, "fiber")
     member = TubeMember.straight(0.8, 0.0762, 0.0635, AL7075, name="cantilever")
@@ -312,9 +312,9 @@ def test_friction_on_supports_stays_coulomb_under_refinement():
     ``frame_end_flexibility(drive_arc_length=0.4)``). Measured: the elastic stiffness +0.01 /
     −0.08 % (0.08 / 0.04 m); pushed 0.15 m (first yield at 0.122 m, 1.18 % strain at the end) the
     curves within 0.08 / 0.13 % of the 0.08 m one, H/V = 0.3498–0.3500 while sliding."""
-    from mjgear.static import pushover
-    from mjgear.supports import Support
-    from mjgear.verification import frame_end_flexibility, frame_ground_stiffness
+    from mjgear.analyses.pushover import pushover
+    from mjgear.gear.supports import Support
+    from mjgear.analyses.verification import frame_end_flexibility, frame_ground_stiffness
 
     member = _half_member()
     kwargs = dict(friction=0.35, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4)
@@ -344,9 +344,9 @@ def test_friction_acts_where_the_settings_say(point, offset):
     supported half member's elastic stiffness on μ = 0.35 ground against the linear frame with
     the friction at that height, at 0.08 and 0.04 m. The two frame solutions differ by 3.1 %;
     measured: within 0.08 % of its own (bar 1 %, issue #25), 3.0–3.1 % from the other's."""
-    from mjgear.static import pushover
-    from mjgear.supports import Support
-    from mjgear.verification import frame_end_flexibility, frame_ground_stiffness
+    from mjgear.analyses.pushover import pushover
+    from mjgear.gear.supports import Support
+    from mjgear.analyses.verification import frame_end_flexibility, frame_ground_stiffness
 
     member = _half_member()
     kwargs = dict(friction=0.35, supports=[Support(0.0, fixed="x rot")], drive_arc_length=0.4)
@@ -366,9 +366,9 @@ def test_initial_stiffness_is_the_exact_tangent_of_the_elastic_plastic_elastica(
     fibre backbone), elastic then plastic, to 0.04–0.12 m: the tangent at zero load is 3EI/L³.
     Bar (issue #25): 1 %; measured ≤ 0.27 % (the fit to the 0.2 % offset yield point read +4.4 %
     at 0.12 m, before ELASTIC_FIT_FRACTION)."""
-    from mjgear import _elastica
-    from mjgear.section import TubeSection, moment_curvature
-    from mjgear.static import initial_stiffness
+    from mjgear.analyses import elastica as _elastica
+    from mjgear.structure.section import TubeSection, moment_curvature
+    from mjgear.analyses.pushover import initial_stiffness
 
     curve = moment_curvature(TubeSection(0.0762, 0.0635), AL7075, "fiber")
     tangent = 3.0 * curve.bending_stiffness / 0.8**3
@@ -384,7 +384,7 @@ def test_initial_stiffness_is_the_exact_tangent_of_the_elastic_plastic_elastica(
 def test_a_drop_whose_unloading_fails_keeps_its_impact(monkeypatch):
     """Only the residual deflections need the unloading: when it fails, the impact's metrics are
     kept (equal to a run that unloads), the residuals are NaN, and a warning says why."""
-    from mjgear import simulate
+    from mjgear.simulation import runner as simulate
     from mjgear.errors import NumericalInstabilityError
 
     design = mjgear.GearDesign.reference()
@@ -457,7 +457,7 @@ def test_a_load_within_the_gap_of_a_sleeve_end_shares_its_edge_and_both_sides_st
     ≤ MIN_EDGE_GAP off), which stands for both (``edge_at``); the edge keeps the sleeved section
     below and the bare tube above (a review found both sides read sleeved when the load took the
     edge's place, and the load no longer recognised at it)."""
-    from mjgear.edge_sections import edge_backbones
+    from mjgear.gear.edge_sections import edge_backbones
 
     member = dataclasses.replace(TubeMember.straight(1.0, 0.08, 0.0635, AL7075), sleeves=((0.0, 0.3, 0.003),),
                                  features=(0.3005,))

@@ -6,7 +6,7 @@ What must hold:
 - lengths in mm, m or in and angles in deg or rad give the same gear (to rounding, 1e-12 m);
 - the attachments are what they say: a deck's forward member pushed over on its pinned or
   axially free attachments gives the curve of the same half member on explicit supports
-  (a symmetry plane and a roller, :mod:`mjgear.supports`) within 0.5 % (two independent
+  (a symmetry plane and a roller, :mod:`mjgear.gear.supports`) within 0.5 % (two independent
   model builders; measured 0.025 %), and the axial restraint carries membrane tension (the
   pinned peak above the axially free one);
 - the example deck in data/decks/, which GearDesign cannot express, drops from the CLI with
@@ -29,13 +29,13 @@ import pytest
 from scipy.integrate import quad
 
 from mjgear.cli import main
-from mjgear.deck import GearDeck, dict_to_toml, load_gear
-from mjgear.design import GearDesign
-from mjgear.geometry import gear_geometry
+from mjgear.gear.deck import GearDeck, dict_to_toml, load_gear
+from mjgear.gear.design import GearDesign
+from mjgear.gear.geometry import gear_geometry
 from mjgear.io import resource_path
-from mjgear.mjcf import gear_model
-from mjgear.static import pushover
-from mjgear.supports import Support
+from mjgear.model.mjcf import gear_model
+from mjgear.analyses.pushover import pushover
+from mjgear.gear.supports import Support
 
 EXAMPLE = resource_path("data", "decks", "straight-leg-2700kg.toml")
 
@@ -269,7 +269,7 @@ def test_a_deck_changed_in_code_writes_what_it_is():
     moved = heavier.replace_parameters(height=500.0)
     assert moved.mass == 3000.0 and moved.cg_x == pytest.approx(0.05) and moved.height == pytest.approx(0.5)
     # a tabulated material (test data) is written as its table and read back the same
-    from mjgear.materials import Material
+    from mjgear.structure.materials import Material
 
     table = Material.from_table("coupon", [0.0, 0.006, 0.02, 0.08], [0.0, 426e6, 480e6, 505e6],
                                 poisson_ratio=0.33, density=2810.0)
@@ -303,8 +303,8 @@ def test_named_parameters_stay_in_their_range_and_drive_every_value():
 
 # ======================================================================= optimization
 def test_an_optimization_varies_the_decks_named_parameters(tmp_path):
-    from mjgear.optimize import optimize, save_result
-    from mjgear.problem import problem_from_dict
+    from mjgear.optimize.run import optimize, save_result
+    from mjgear.optimize.problem import problem_from_dict
 
     problem = problem_from_dict({
         "name": "deck", "formulation": "n_min", "start": str(EXAMPLE), "model": "analytic",

@@ -11,8 +11,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import mjgear
-from mjgear.design import DESIGN_BOUNDS, MIN_WALL_THICKNESS, PARAMETERS, GearDesign, paper_design_variables
-from mjgear.geometry import gear_geometry, validate_design
+from mjgear.gear.design import DESIGN_BOUNDS, MIN_WALL_THICKNESS, PARAMETERS, GearDesign, paper_design_variables
+from mjgear.gear.geometry import gear_geometry, validate_design
 
 
 def test_reference_is_the_shipped_prototype_and_is_exported():
@@ -175,7 +175,7 @@ HOSTILE_NAMES = ['quote " inside', "new\nline", "back\\slash \\n", "tab\tand \x0
 def test_any_name_survives_the_toml_and_mjcf_round_trip(tmp_path, name):
     """Names were written into TOML and MJCF unescaped: a quote or a newline made the
     best design of a run unreadable. The design file reads back equal, and the model compiles."""
-    from mjgear.mjcf import gear_model
+    from mjgear.model.mjcf import gear_model
 
     design = dataclasses.replace(GearDesign(), name=name)
     path = tmp_path / "d.toml"

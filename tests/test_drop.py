@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import mjgear
-from mjgear.metrics import filtered_ground_force
-from mjgear.cases import DropCase
+from mjgear.simulation.metrics import filtered_ground_force
+from mjgear.simulation.cases import DropCase
 from mjgear.errors import SimulationError
-from mjgear.geometry import ModelSettings
-from mjgear.history import ENERGY_TERMS
+from mjgear.gear.geometry import ModelSettings
+from mjgear.simulation.history import ENERGY_TERMS
 from mjgear.units import INCH, STANDARD_GRAVITY
 
 
@@ -56,7 +56,7 @@ def test_energy_balance_closes(reference_drop):
     assert reference_drop.metrics.energy_error < 0.002
     # the same bar with MuJoCo's friction, whose stiff contact impulses make the mean-velocity
     # rule matter (the callback's friction is smooth: with v_{n+1} its error is 0.03 % too)
-    from mjgear.geometry import ModelSettings
+    from mjgear.gear.geometry import ModelSettings
 
     stiff = mjgear.drop(reference_drop.design, reference_drop.case, settings=ModelSettings(friction_model="mujoco"))
     assert stiff.metrics.energy_error < 0.002
@@ -276,7 +276,7 @@ def test_reference_prototype_meets_the_paper_constraints(reference_drop):
 def test_paper_trends_with_mass(reference_drop):
     # 2025 kg: the prototype is too stiff (higher load factor); 3375 kg: too soft, the
     # clearance drops. The paper has it below its 370 mm limit at 3375 kg; with Coulomb
-    # friction on the sliding skids (mjgear.friction) it sits on the limit: 371.0 mm
+    # friction on the sliding skids (mjgear.simulation.friction) it sits on the limit: 371.0 mm
     # measured (363 mm with MuJoCo's own contact friction, which dissipated 35 % less)
     base = mjgear.GearDesign.reference()
     light = mjgear.drop(dataclasses.replace(base, mass=2025.0), DropCase(unload=False))
@@ -304,7 +304,7 @@ def test_attitude_conventions():
 def _contact_law_acceleration(r: float, v: float, a0: float) -> float:
     """MuJoCo's soft-contact dynamics of one constraint (MuJoCo docs, "Solver parameters"):
     a = (1 − d) a0 − d (b v + k d r), b = 2/(d_max τ), k = 1/(d_max² τ² ζ²), d = d(r) from solimp."""
-    from mjgear.mjcf import CONTACT_SOLIMP, CONTACT_SOLREF
+    from mjgear.model.mjcf import CONTACT_SOLIMP, CONTACT_SOLREF
 
     if r >= 0.0:
         return a0
@@ -330,7 +330,7 @@ def test_rigid_gear_limit_follows_the_analytic_contact_law():
     import mujoco
     from scipy.integrate import solve_ivp
 
-    from mjgear.mjcf import CONTACT_SOLREF, gear_model
+    from mjgear.model.mjcf import CONTACT_SOLREF, gear_model
 
     xml = gear_model(mjgear.GearDesign.reference()).xml
     xml = "\n".join(line for line in xml.splitlines() if "<joint " not in line)
@@ -397,8 +397,8 @@ def test_halving_the_element_length_changes_the_results_by_less_than_two_percent
     """Issue bar: halving the element length (cross members 0.12 → 0.06 m, skids 0.8 →
     0.4 m, the sleeve-end refinement kept at 4×) changes load factor, deflections and max
     strain by < 2 %. The max strain converges through the edge recovery
-    (mjgear.metrics.edge_strains); the hinges' own strains alone change by ≈ 5 % here."""
-    from mjgear.geometry import ModelSettings
+    (mjgear.simulation.metrics.edge_strains); the hinges' own strains alone change by ≈ 5 % here."""
+    from mjgear.gear.geometry import ModelSettings
 
     default = ModelSettings()
     halved = ModelSettings(element_length=0.5 * default.element_length, skid_element_length=0.5 * default.skid_element_length)
@@ -419,7 +419,7 @@ def test_a_drop_that_does_not_yield_is_elastic_and_a_single_spring():
     Tolerance 3 %: the secant stiffness falls 4 % between 12 and 41 mm (a softening arch
     peaks ~2 % lower than its initial stiffness says), the tubes are 1.2 % of the mass, and
     the contact's millimetre of compliance is in series (measured −0.3 %)."""
-    from mjgear.static import initial_stiffness, pushover
+    from mjgear.analyses.pushover import initial_stiffness, pushover
 
     design = dataclasses.replace(mjgear.GearDesign.reference(), damper_rate=0.0)
     case = DropCase(sink_speed=0.3, friction=0.0, duration=0.25, unload=False)
@@ -558,7 +558,7 @@ def test_a_result_has_a_short_repr_and_saves_its_report(tmp_path):
     text = repr(result)
     assert len(text) < 250 and "\n" not in text
     assert text.startswith("DropResult('prototype-2700kg', 2700 kg, sink 2 m/s: load factor ") and "landing held" in text
-    from mjgear.report import save_report
+    from mjgear.present.report import save_report
 
     written = save_report(result, tmp_path / "report", plots=False)
     assert [p.name for p in written] == ["metrics.json", "history.npz", "model.xml", "history.csv", "hinge_strain.csv"]

@@ -26,7 +26,7 @@ import dataclasses
 import pytest
 
 import mjgear
-from mjgear.geometry import ModelSettings
+from mjgear.gear.geometry import ModelSettings
 from mjgear.io import read_json, resource_path
 
 CONVERGED = read_json(resource_path("data", "reference", "converged-drops.json"))["cases"]
@@ -90,7 +90,7 @@ def test_a_drop_that_diverges_or_ends_corrupted_runs_again_at_a_smaller_step(mon
     and the second, at half the step, ran to the end with a 9 % energy error and 241,000 µε;
     it was accepted then. Now it is refused and the quarter step balances within 0.013 %.)
     Here the first try is made to fail, so that the test costs two ordinary drops."""
-    from mjgear import simulate
+    from mjgear.simulation import runner as simulate
     from mjgear.errors import NumericalInstabilityError
 
     design = mjgear.GearDesign.reference()
@@ -118,7 +118,7 @@ def test_a_drop_that_diverges_or_ends_corrupted_runs_again_at_a_smaller_step(mon
 def test_the_static_unloading_converges_on_a_self_stressed_design():
     # a task-1 design whose loop carries large internal forces after yielding: the
     # Gauss–Newton steps (the joints' stiffness alone) stalled at 1e-5; the full tangent
-    # (mjgear.unloading._tangent) converges (measured: 18 iterations)
+    # (mjgear.simulation.unloading._tangent) converges (measured: 18 iterations)
     design = mjgear.GearDesign.from_toml(DESIGNS / "slow-unloading-2025kg.toml")
     metrics = mjgear.drop(design).metrics
     assert 0.0 < metrics.residual_deflection_fwd < metrics.deflection_fwd

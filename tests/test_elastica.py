@@ -15,8 +15,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipeinc, ellipk, ellipkinc
 
-from mjgear._elastica import ElasticaSolution, cantilever_load_deflection, cantilever_tip_load
-from mjgear.section import MomentCurvature, moment_curvature
+from mjgear.analyses.elastica import ElasticaSolution, cantilever_load_deflection, cantilever_tip_load
+from mjgear.structure.section import MomentCurvature, moment_curvature
 
 LENGTH = 0.8  # suite reference cantilever length L [m]
 DEFLECTION = 0.08  # suite reference tip deflection [m]

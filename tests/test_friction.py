@@ -1,4 +1,4 @@
-"""The ground friction law (mjgear.friction), judged against Coulomb's law and the linear
+"""The ground friction law (mjgear.simulation.friction), judged against Coulomb's law and the linear
 frame solution of a member standing on the ground, not against MuJoCo's own friction.
 
 * A block on the ground: pushed with less than μN it sticks, held by its bristles' elastic
@@ -6,7 +6,7 @@ frame solution of a member standing on the ground, not against MuJoCo's own fric
   friction, and the law's work is μN times the distance.
 * The reference arch standing on the ground (elastic, μ 0.35): loading stiffness with the
   end sliding outward, then, unloading, the end sticking and sliding back, as the frame
-  solution of :func:`mjgear.verification.frame_ground_unloading` says.
+  solution of :func:`mjgear.analyses.verification.frame_ground_unloading` says.
 * Pushovers with friction do not ripple (issue #12: ≤ 1 % after the first 2 % of the
   stroke).
 * The drop does not depend on the law's numerical regularization (its bristle stiffness).
@@ -22,10 +22,10 @@ import pytest
 from scipy.signal import savgol_filter
 
 import mjgear
-from mjgear.friction import GroundFriction
-from mjgear.geometry import ModelSettings
-from mjgear.static import pushover
-from mjgear.verification import (
+from mjgear.simulation.friction import GroundFriction
+from mjgear.gear.geometry import ModelSettings
+from mjgear.analyses.pushover import pushover
+from mjgear.analyses.verification import (
     ARCH_FRICTION, ARCH_PUSH, REFERENCE_TUBE, VERIFICATION_ELEMENT_LENGTH, frame_end_flexibility,
     frame_ground_stiffness, frame_ground_unloading, reference_arch,
 )
@@ -159,7 +159,7 @@ def test_the_drop_does_not_depend_on_the_bristle_stiffness(monkeypatch, referenc
     # (load factor), 0.003 % (deflection) and 0.03 % (max strain); bars 0.01 %, 0.1 %, 0.1 %.
     # (10× softer: +0.009 %, +0.02 %, +0.15 %; twice as stiff: < 0.01 %.) It is Coulomb
     # friction, converged in its regularization.
-    from mjgear import friction
+    from mjgear.simulation import friction
 
     monkeypatch.setattr(friction, "STICK_STIFFNESS_FACTOR", 0.5 * friction.STICK_STIFFNESS_FACTOR)
     soft = mjgear.drop(mjgear.GearDesign.reference()).metrics

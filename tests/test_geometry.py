@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from mjgear.design import GearDesign
-from mjgear.geometry import ModelSettings, TubeMember, discretize, element_edges, gear_geometry, graded_sizes
-from mjgear.section import TubeSection, bend_flexibility_factor
+from mjgear.gear.design import GearDesign
+from mjgear.gear.geometry import ModelSettings, TubeMember, discretize, element_edges, gear_geometry, graded_sizes
+from mjgear.structure.section import TubeSection, bend_flexibility_factor
 
 
 @pytest.fixture(scope="module")
@@ -146,7 +146,7 @@ def test_gear_geometry_is_symmetric_and_closes():
     # the tubes' mass (integrated along the members) is the mass of the discretized MJCF
     # bodies below the fuselage: hollow-tube elements, sleeves and tapers lumped by element
     # (tolerance 0.5 %: tapers are lumped at element midpoints)
-    from mjgear.mjcf import gear_model
+    from mjgear.model.mjcf import gear_model
 
     model = gear_model(design, scene="drop").compile()
     fuselage = model.body("fuselage").id

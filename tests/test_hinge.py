@@ -8,9 +8,9 @@ import re
 import numpy as np
 import pytest
 
-from mjgear.hinge import HingeLaw, HingeState, material_rotation
-from mjgear.plastic_zone import gradient_coordinate
-from mjgear.section import MomentCurvature, TubeSection, moment_curvature
+from mjgear.structure.hinge import HingeLaw, HingeState, material_rotation
+from mjgear.structure.plastic_zone import gradient_coordinate
+from mjgear.structure.section import MomentCurvature, TubeSection, moment_curvature
 
 
 def exactly(message: str) -> str:
@@ -449,7 +449,7 @@ def test_the_curvature_grid_must_start_at_zero(curve):
 
 
 def test_kernel_tables_are_the_laws_own(law):
-    # what the compiled update reads (mjgear._kernels): 1/Δθ per hinge, the failure rotation,
+    # what the compiled update reads (mjgear.kernels.callback): 1/Δθ per hinge, the failure rotation,
     # the plastic table α(θ, r), C-contiguous (the kernel indexes it row by row), and the
     # gradient stencil; a law built from curves alone has one r (the midpoint section's table)
     inverse_step, failure, table, pairs, scale, mapping = law.kernel_tables()

@@ -31,7 +31,7 @@ def test_wheel_install_ships_data_and_templates(tmp_path):
     env = {**os.environ, "PYTHONPATH": sysconfig.get_paths()["purelib"]}
     script = (
         "import mjgear, mjgear.io as io; "
-        "from mjgear.library import get_material; "
+        "from mjgear.structure.library import get_material; "
         "print(mjgear.__file__); print(io.resource_path('data', 'materials.toml')); "
         "print(get_material('Al7075-T6').yield_stress)"
     )

@@ -1,7 +1,7 @@
-"""numba's disk cache of mjgear's compiled code follows every kernel source (mjgear._jit).
+"""numba's disk cache of mjgear's compiled code follows every kernel source (mjgear.kernels.cache).
 
-numba checks only a function's own file: the drop's step loop (mjgear._loop) kept running
-a damper kernel of mjgear._kernels that had been edited (the hand-made mutant "damper
+numba checks only a function's own file: the drop's step loop (mjgear.kernels.loop) kept running
+a damper kernel of mjgear.kernels.callback that had been edited (the hand-made mutant "damper
 pumps energy" survived the drop tests that way). The cache folder is now named after the
 content of all kernel sources.
 """
@@ -11,15 +11,14 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-import mjgear
-from mjgear import _jit
+from mjgear.kernels import cache as _jit
 
 
 def _package(tmp_path: Path) -> Path:
-    package = tmp_path / "mjgear"
+    package = tmp_path / "kernels"
     (package / "__pycache__").mkdir(parents=True)
     for name in _jit.KERNEL_SOURCES:
-        shutil.copy(Path(mjgear.__file__).parent / name, package / name)
+        shutil.copy(_jit.PACKAGE / name, package / name)
     return package
 
 
@@ -44,7 +43,7 @@ def test_the_folder_is_numbas_while_the_kernels_are_imported_and_old_folders_go(
     package = _package(tmp_path)
     stale = package / "__pycache__" / "numba-0123456789abcdef"
     stale.mkdir()
-    keep = package / "__pycache__" / "_loop.cpython-311.pyc"
+    keep = package / "__pycache__" / "loop.cpython-311.pyc"
     keep.write_bytes(b"x")
     previous = config.CACHE_DIR
     with _jit.kernel_cache(package) as folder:
@@ -58,12 +57,12 @@ def test_a_user_cache_folder_holds_mjgears_by_fingerprint(tmp_path, monkeypatch)
     package = _package(tmp_path)
     folder = _jit.cache_folder(package)
     assert folder.parent == tmp_path / "user" and folder.name.startswith("mjgear-")
-    (package / "_kernels.py").write_text((package / "_kernels.py").read_text().replace("f = -rate *", "f = rate *"))
+    (package / "callback.py").write_text((package / "callback.py").read_text().replace("f = -rate *", "f = rate *"))
     assert _jit.cache_folder(package) != folder
 
 
 def test_the_installed_kernels_are_cached_in_their_fingerprints_folder():
-    from mjgear import _loop
+    from mjgear.kernels import loop as _loop
 
     folder = _jit.cache_folder()
     assert Path(_loop.drop_steps._cache._cache_path).is_relative_to(folder)

@@ -13,8 +13,8 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mjgear.design import PARAMETERS, GearDesign
-from mjgear.problem import problem_from_dict
+from mjgear.gear.design import PARAMETERS, GearDesign
+from mjgear.optimize.problem import problem_from_dict
 
 NAMES = [p.name for p in PARAMETERS]
 UNITS = ["m", "mm", "kg", "lb", "N", "rad", "deg", "-", "N·s/m", "kg·m²", "furlong", ""]
@@ -120,7 +120,7 @@ def test_the_fuzzed_loaders_still_load_the_real_files():
     """The property holds trivially if everything is refused: the shipped files load."""
     from pathlib import Path
 
-    from mjgear.problem import load_problem
+    from mjgear.optimize.problem import load_problem
 
     repo = Path(__file__).resolve().parents[1]
     assert math.isclose(GearDesign.from_toml(repo / "data" / "designs" / "prototype-2700kg.toml").tread, 2.2)

@@ -1,4 +1,4 @@
-"""The compiled step loop of a drop (mjgear._loop, mjgear._native) against MuJoCo's own.
+"""The compiled step loop of a drop (mjgear.kernels.loop, mjgear.kernels.native) against MuJoCo's own.
 
 The loop calls mj_step1, the controller's kernel and mj_step2 itself and reads MuJoCo's
 contacts and constraint rows through struct offsets. Its reference is the plain way:
@@ -18,12 +18,13 @@ import numpy as np
 import pytest
 
 import mjgear
-from mjgear import _loop, _native
-from mjgear.controller import control_callback
+from mjgear.kernels import loop as _loop
+from mjgear.kernels import native as _native
+from mjgear.simulation.controller import control_callback
 from mjgear.errors import SimulationError
-from mjgear.geometry import ModelSettings
-from mjgear.mjcf import gear_model
-from mjgear.simulate import DropRun, ImpactWatch, start_drop
+from mjgear.gear.geometry import ModelSettings
+from mjgear.model.mjcf import gear_model
+from mjgear.simulation.runner import DropRun, ImpactWatch, start_drop
 
 STEPS = 600  # 44 ms of the reference drop: touchdown, the friction sticking and sliding, yield
 
@@ -137,7 +138,7 @@ def test_a_mujoco_laid_out_otherwise_is_refused(monkeypatch):
 
 
 def test_more_contacts_than_the_buffers_hold_stop_the_drop(monkeypatch):
-    import mjgear.simulate as simulate
+    import mjgear.simulation.runner as simulate
 
     monkeypatch.setattr(simulate, "contact_capacity", lambda model: 2)
     with pytest.raises(SimulationError, match=r"contacts, more than the 2 the step loop holds"):
@@ -192,7 +193,7 @@ def test_a_diverging_step_stops_the_loop_at_once_and_reads_nothing_stale():
     loop went on reading the constraint forces at the addresses of the contacts it had
     gathered before (past the end of the new rows: a ground force of 2e-314 was recorded).
     Now the loop stops in that step, and the drop is run again at smaller steps."""
-    from mjgear.simulate import _compile
+    from mjgear.simulation.runner import _compile
 
     case = mjgear.DropCase(timestep=1e-3)
     design = mjgear.GearDesign.reference()

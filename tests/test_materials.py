@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mjgear.library import get_material, material_names
-from mjgear.materials import Material
+from mjgear.structure.library import get_material, material_names
+from mjgear.structure.materials import Material
 
 
 def exactly(message: str) -> str:
@@ -71,7 +71,7 @@ def test_stress_is_capped_at_ultimate_beyond_failure(al7075):
     np.testing.assert_allclose(al7075.stress(strain), [572e6, 572e6, 572e6, -572e6], rtol=1e-12)
 
 
-@pytest.mark.filterwarnings("ignore::mjgear.materials.MaterialCurveWarning")  # n alone, on purpose
+@pytest.mark.filterwarnings("ignore::mjgear.structure.materials.MaterialCurveWarning")  # n alone, on purpose
 def test_given_exponent_sets_the_failure_strain():
     m = Material.ramberg_osgood(
         "x", youngs_modulus=70e9, poisson_ratio=0.3, density=2800, yield_stress=400e6, ultimate_stress=480e6, ramberg_osgood_n=15.0
@@ -154,7 +154,7 @@ def test_inverse_property_any_ramberg_osgood_material(failure_strain, ratio, str
 RO = dict(youngs_modulus=70e9, poisson_ratio=0.3, density=2800.0, yield_stress=400e6, ultimate_stress=480e6)
 
 
-@pytest.mark.filterwarnings("ignore::mjgear.materials.MaterialCurveWarning")  # n alone, on purpose
+@pytest.mark.filterwarnings("ignore::mjgear.structure.materials.MaterialCurveWarning")  # n alone, on purpose
 def test_exponent_through_the_failure_point():
     # n = ln(ε_pu/0.002)/ln(Ftu/Fty), ε_pu = ε_f − Ftu/E (MIL-HDBK-5H one-point estimate);
     # the law then passes through (ε_f, Ftu). Closed form and Newton inverse: 1e-12.
@@ -167,7 +167,7 @@ def test_exponent_through_the_failure_point():
     assert (default.name, default.basis, default.source) == ("y", "", "")
 
 
-@pytest.mark.filterwarnings("ignore::mjgear.materials.MaterialCurveWarning")  # n alone, on purpose
+@pytest.mark.filterwarnings("ignore::mjgear.structure.materials.MaterialCurveWarning")  # n alone, on purpose
 def test_a_low_exponent_sets_the_failure_strain():
     # n = 1.5 (inside the law's (1, 1000]): ε_f = Ftu/E + 0.002 (Ftu/Fty)^n, closed form.
     m = Material.ramberg_osgood("x", **RO, ramberg_osgood_n=1.5)
@@ -336,8 +336,8 @@ def test_upper_bounds_are_inclusive(name, change, message):
 
 # --------------------------------------------------------------------------- past the ultimate strain
 def test_a_law_given_by_n_alone_says_where_its_curve_ends_and_can_be_continued():
-    from mjgear.materials import MaterialCurveWarning
-    from mjgear.section import TubeSection, moment_curvature
+    from mjgear.structure.materials import MaterialCurveWarning
+    from mjgear.structure.section import TubeSection, moment_curvature
 
     lib = get_material("Al7075-T6")
     props = dict(youngs_modulus=lib.youngs_modulus, poisson_ratio=0.33, density=2810.0,

@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mjgear.design import GearDesign
-from mjgear.geometry import gear_geometry
-from mjgear.static import member_drop, pushover
-from mjgear.supports import Support
+from mjgear.gear.design import GearDesign
+from mjgear.gear.geometry import gear_geometry
+from mjgear.analyses.pushover import member_drop, pushover
+from mjgear.gear.supports import Support
 from mjgear.units import STANDARD_GRAVITY
 
 HALF_MEMBER = gear_geometry(GearDesign.reference()).members["fwd_L"]  # centre (s = 0) to skid

@@ -1,4 +1,4 @@
-"""Strain recovery at element edges (mjgear.metrics.edge_strains) on synthetic histories.
+"""Strain recovery at element edges (mjgear.simulation.metrics.edge_strains) on synthetic histories.
 
 The moment fields below are piecewise linear in the arc length, the case the recovery is
 built for (a beam between point loads), so the recovered edge strains must equal the
@@ -13,10 +13,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from mjgear.hinge import HingeLaw
-from mjgear.metrics import edge_strains
-from mjgear.section import TubeSection, moment_curvature
-from mjgear.history import DropHistory
+from mjgear.structure.hinge import HingeLaw
+from mjgear.simulation.metrics import edge_strains
+from mjgear.structure.section import TubeSection, moment_curvature
+from mjgear.simulation.history import DropHistory
 
 from histories import EDGES, STEP, one_member_history
 

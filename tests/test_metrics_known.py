@@ -1,8 +1,8 @@
 """Drop metrics with known answers: the CFC 60 filter against SAE J211's design, and
-:func:`mjgear.metrics.compute_metrics` on synthetic histories whose metrics follow by hand.
+:func:`mjgear.simulation.metrics.compute_metrics` on synthetic histories whose metrics follow by hand.
 
 The histories are built by :func:`synthetic_history` on the recording grid of
-:mod:`mjgear.simulate` (``RECORD_INTERVAL``): an impact phase of 0.1 s and an unloading
+:mod:`mjgear.simulation.runner` (``RECORD_INTERVAL``): an impact phase of 0.1 s and an unloading
 phase to 0.22 s. Profiles are piecewise linear between knots that lie on samples, so a max
 or min over the samples is the value at a knot, known exactly; such metrics are checked
 to round-off (atol 1e-12 m on values of order 0.1 m, a few ulps times the number of
@@ -17,8 +17,8 @@ import math
 import numpy as np
 import pytest
 
-from mjgear.metrics import GROUND_LOAD_CFC, cfc_filter, compute_metrics
-from mjgear.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
+from mjgear.simulation.metrics import GROUND_LOAD_CFC, cfc_filter, compute_metrics
+from mjgear.simulation.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
 from histories import (
     ATTACHMENT_HEIGHT, BELLY_HEIGHT, CG_HEIGHT, CORNER_HEIGHT, DT, LIFT_RATIO, MASS,
     N_IMPACT, N_SAMPLES, T_IMPACT_END, WEIGHT, _knots, _time, synthetic_history,

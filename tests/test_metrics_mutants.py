@@ -1,16 +1,16 @@
 """Drop metrics: the behaviour that mutation testing (issue #11, docs/mutation-testing.md)
-found untested in :mod:`mjgear.metrics`.
+found untested in :mod:`mjgear.simulation.metrics`.
 
-- :class:`~mjgear.metrics.DropMetrics` plain-data round trip;
-- :func:`~mjgear.metrics.edge_strains` on synthetic one-member histories whose moment is
+- :class:`~mjgear.simulation.metrics.DropMetrics` plain-data round trip;
+- :func:`~mjgear.simulation.metrics.edge_strains` on synthetic one-member histories whose moment is
   piecewise linear in the arc length with kinks only at declared point loads (a straight
   beam between point loads): there the documented recovery is exact, so the expected
   edge moments are the field's own values (1e-9 relative: a few round-off steps of the
   line through two hinges);
-- :func:`~mjgear.metrics.compute_metrics`' strain distributions (two points at a step of
+- :func:`~mjgear.simulation.metrics.compute_metrics`' strain distributions (two points at a step of
   section, lower side first), the residual window, the efficiency's peak force and the
   energy error of small inputs;
-- :func:`~mjgear.metrics.cfc_filter`'s padding and its short-signal rule.
+- :func:`~mjgear.simulation.metrics.cfc_filter`'s padding and its short-signal rule.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ import re
 import numpy as np
 import pytest
 
-from mjgear.hinge import HingeLaw
-from mjgear.metrics import (
+from mjgear.structure.hinge import HingeLaw
+from mjgear.simulation.metrics import (
     DropMetrics,
     _member_edge_moments,
     _on,
@@ -32,8 +32,8 @@ from mjgear.metrics import (
     edge_strains,
     filtered_ground_force,
 )
-from mjgear.section import TubeSection
-from mjgear.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
+from mjgear.structure.section import TubeSection
+from mjgear.simulation.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
 from histories import BARE, DT, EDGES, STEP, T_IMPACT_END, _time, synthetic_history
 from histories import one_member_history as _member
 

@@ -8,10 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjgear.design import GearDesign
-from mjgear.geometry import TubeMember
-from mjgear.mjcf import SCENES, gear_model, member_pushover_model, template_text
-from mjgear.modes import hinge_frequencies
+from mjgear.gear.design import GearDesign
+from mjgear.gear.geometry import TubeMember
+from mjgear.model.mjcf import SCENES, gear_model, member_pushover_model, template_text
+from mjgear.model.modes import hinge_frequencies
 
 
 @pytest.fixture(scope="module")

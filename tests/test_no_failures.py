@@ -9,8 +9,8 @@ import pytest
 
 import mjgear
 from mjgear.io import resource_path
-from mjgear.optimize import _design_of_experiments
-from mjgear.problem import load_problem
+from mjgear.optimize.run import _design_of_experiments
+from mjgear.optimize.problem import load_problem
 
 TASKS = ("task1-2025kg-n_min", "task2-2025kg-strain_uniformity", "task3-3375kg-n_min", "task4-3375kg-strain_uniformity")
 

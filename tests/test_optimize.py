@@ -1,6 +1,6 @@
 """The optimization pipeline: problems, archive, surrogates, SQP, resume, failures, parallel paths.
 
-Most tests use the analytic stand-in model (``mjgear.evaluation.analytic_metrics``), whose
+Most tests use the analytic stand-in model (``mjgear.optimize.evaluation.analytic_metrics``), whose
 constrained optimum is known in closed form; one runs the whole pipeline on real drops.
 """
 
@@ -20,15 +20,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjgear.archive import Archive, Evaluation, evaluation_key
-from mjgear.design import PARAMETERS, GearDesign, paper_design_variables
-from mjgear.evaluation import Evaluator, analytic_metrics, archive_key, combine
-from mjgear.geometry import ModelSettings
-from mjgear.metrics import METRICS_VERSION
-from mjgear.optimize import optimize
-from mjgear.problem import PAPER_CONSTRAINTS, evaluate_expression, load_problem, problem_from_dict
-from mjgear.cases import DropCase
-from mjgear.surrogate import Surrogate
+from mjgear.optimize.archive import Archive, Evaluation, evaluation_key
+from mjgear.gear.design import PARAMETERS, GearDesign, paper_design_variables
+from mjgear.optimize.evaluation import Evaluator, analytic_metrics, archive_key, combine
+from mjgear.gear.geometry import ModelSettings
+from mjgear.simulation.metrics import METRICS_VERSION
+from mjgear.optimize.run import optimize
+from mjgear.optimize.problem import PAPER_CONSTRAINTS, evaluate_expression, load_problem, problem_from_dict
+from mjgear.simulation.cases import DropCase
+from mjgear.optimize.surrogate import Surrogate
 
 REPO = Path(__file__).resolve().parents[1]
 # closed-form optimum of the analytic problem: the corner clearance = 0.37, tread·height = 1
@@ -91,7 +91,7 @@ def test_failing_evaluations_are_archived_and_skipped(tmp_path):
 
 
 def test_invalid_geometry_is_a_failed_design_not_an_exception(tmp_path):
-    from mjgear.evaluation import Evaluator
+    from mjgear.optimize.evaluation import Evaluator
 
     with Archive(tmp_path / "archive.sqlite") as archive:
         # a wall below the 1.5 mm minimum cannot be built: failed, infeasible, nothing run
@@ -215,7 +215,7 @@ def test_any_change_of_design_case_settings_or_metrics_version_gives_a_new_key(m
     """``archive_key`` is what the Evaluator hashes: every field of the design (each of its
     parameters moved by 1e-6, and its names), of the drop case and of the model settings,
     the evaluation model and METRICS_VERSION enter the key."""
-    from mjgear import evaluation
+    from mjgear.optimize import evaluation
 
     design, case, settings = GearDesign().to_dict(), DropCase().to_dict(), dataclasses.asdict(ModelSettings())
     keys = {"baseline": archive_key("drop", design, case, settings), "model": archive_key("analytic", design, case, settings)}
@@ -240,7 +240,7 @@ def test_the_evaluator_runs_a_design_again_after_any_change_of_what_determines_i
     """Through the Evaluator (the key it builds itself): the same problem is served from the
     archive; a changed design, drop case, model setting or METRICS_VERSION is run again (the
     evaluation model is in the key test above: a "drop" here would be a real drop)."""
-    from mjgear import evaluation
+    from mjgear.optimize import evaluation
 
     base = {"name": "analytic", "model": "analytic", "variables": {"names": ["tread", "height"]}}
     x = np.array([2.2, 0.45])
@@ -527,7 +527,7 @@ def test_task4_needs_task3_run_first(tmp_path, monkeypatch):
 
 def test_a_problem_can_start_from_another_runs_result(tmp_path):
     result = optimize(analytic_problem(), run_dir=tmp_path / "first", workers=1)
-    from mjgear.optimize import save_result
+    from mjgear.optimize.run import save_result
 
     save_result(result, analytic_problem(), tmp_path / "first")
     follow = problem_from_dict({"model": "analytic", "start": {"run": str(tmp_path / "first")},
@@ -592,7 +592,7 @@ def test_optimize_cli_end_to_end_with_real_drops(tmp_path):
     """The smoke problem (3 variables, 12 drops of the trust region) through the CLI, with
     real drops on two workers, then resumed: nothing is re-run."""
     from mjgear.cli import main
-    from mjgear.design import GearDesign
+    from mjgear.gear.design import GearDesign
     import io
 
     problem = REPO / "data" / "problems" / "smoke-2025kg-n_min.toml"

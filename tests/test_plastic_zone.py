@@ -1,13 +1,13 @@
-"""The plastic zone inside an element (mjgear.plastic_zone): exact integrals, the stencil, the kernel."""
+"""The plastic zone inside an element (mjgear.structure.plastic_zone): exact integrals, the stencil, the kernel."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from mjgear.hinge import HingeLaw, moment_gradient
-from mjgear.plastic_zone import gradient_nodes, gradient_stencil, section_plastic_curvature
-from mjgear.section import TubeSection, moment_curvature
+from mjgear.structure.hinge import HingeLaw, moment_gradient
+from mjgear.structure.plastic_zone import gradient_nodes, gradient_stencil, section_plastic_curvature
+from mjgear.structure.section import TubeSection, moment_curvature
 
 LENGTH = 0.12  # the default element [m]
 

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from mjgear.archive import Archive, ArchiveError
+from mjgear.optimize.archive import Archive, ArchiveError
 from mjgear.cli import main
-from mjgear.optimize import RunLock, end_with_parent, prepare_run_dir
+from mjgear.optimize.run import RunLock, end_with_parent, prepare_run_dir
 
 from unprivileged import can_drop_root, run_mjgear
 

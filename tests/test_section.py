@@ -11,9 +11,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from conftest import elastic_perfectly_plastic
-from mjgear.library import get_material
-from mjgear.materials import Material
-from mjgear.section import TubeSection, bend_flexibility_factor, cozzone_moment, cozzone_stress, fiber_moment, moment_curvature
+from mjgear.structure.library import get_material
+from mjgear.structure.materials import Material
+from mjgear.structure.section import TubeSection, bend_flexibility_factor, cozzone_moment, cozzone_stress, fiber_moment, moment_curvature
 
 
 def exactly(message: str) -> str:

@@ -5,7 +5,7 @@ noise probe (steps of 0.2 % of the box) measured σ = 0.02–0.35 % of it. Two c
 removed: the touchdown (each skid segment, level within round-off, made its first contact
 on the first or the second step: the gear now starts half a step of travel above the
 ground) and MuJoCo's skid friction (stick–slip events falling on one step or the next: the
-friction is now the callback's continuous law, mjgear.friction). Measured now: a 1e-6
+friction is now the callback's continuous law, mjgear.simulation.friction). Measured now: a 1e-6
 change of any of the paper's 18 variables moves the load factor by ≤ 1e-6 relative and the
 max strain by ≤ 2e-6 (linear response); the probe's σ is 0.000 % of the load factor.
 """
@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 import mjgear
-from mjgear.design import PARAMETER_TABLE, paper_design_variables
-from mjgear.optimize import NOISE_OFFSETS, NOISE_SPACING
-from mjgear.problem import load_problem
+from mjgear.gear.design import PARAMETER_TABLE, paper_design_variables
+from mjgear.optimize.run import NOISE_OFFSETS, NOISE_SPACING
+from mjgear.optimize.problem import load_problem
 from mjgear.io import resource_path
 
 
@@ -44,7 +44,7 @@ def test_a_1e6_change_of_any_paper_variable_moves_the_drop_by_less_than_the_bars
 
 @pytest.mark.slow
 def test_the_optimizers_noise_probe_sees_no_noise():
-    # the probe of mjgear.optimize._measure_noise, at task 1's start along two random
+    # the probe of mjgear.optimize.run._measure_noise, at task 1's start along two random
     # directions: the scatter of the load factor about a parabola through the five drops
     # (issue bar σ ≤ 0.05 % of the load factor)
     problem = load_problem(resource_path("data", "problems", "task1-2025kg-n_min.toml"))

@@ -6,10 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjgear.design import GearDesign
-from mjgear.geometry import TubeMember
-from mjgear.library import get_material
-from mjgear.static import initial_stiffness, pushover
+from mjgear.gear.design import GearDesign
+from mjgear.gear.geometry import TubeMember
+from mjgear.structure.library import get_material
+from mjgear.analyses.pushover import initial_stiffness, pushover
 
 
 def test_the_documented_example_runs():
@@ -29,7 +29,7 @@ def test_the_documented_example_runs():
 
 
 def test_the_callback_is_installed_only_for_the_run():
-    from mjgear.controller import control_callback
+    from mjgear.simulation.controller import control_callback
 
     seen = []
     member = TubeMember.straight(0.5, 0.05, 0.04, get_material("Al7075-T6"))
@@ -71,9 +71,9 @@ def test_inertia_is_negligible_halving_the_speed():
 def _default_speed(design, stroke):
     import math
 
-    from mjgear.geometry import discretize, gear_geometry
-    from mjgear.mjcf import first_mode_frequency
-    from mjgear.static import PERIODS_PER_STROKE
+    from mjgear.gear.geometry import discretize, gear_geometry
+    from mjgear.model.mjcf import first_mode_frequency
+    from mjgear.analyses.pushover import PERIODS_PER_STROKE
 
     disc = discretize(gear_geometry(design).members["rear_L"])
     return stroke / (PERIODS_PER_STROKE * 2 * math.pi / first_mode_frequency(disc))
@@ -103,8 +103,8 @@ def test_bad_pushover_input(al7075):
 def test_load_point_option_gives_the_midspan_cantilever_stiffness(al7075):
     # elastic cantilever loaded at a = L/2: stiffness at the load point 3EI/a³ (discretized
     # with hinges at midpoints, N = 20: error −1/(4N²)-like, < 1 %)
-    from mjgear.geometry import ModelSettings
-    from mjgear.section import TubeSection
+    from mjgear.gear.geometry import ModelSettings
+    from mjgear.structure.section import TubeSection
 
     member = TubeMember.straight(0.8, 0.0762, 0.0635, al7075)
     curve = pushover(member, 0.001, plastic=False, unload=False, load_arc_length=0.4,

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from mjgear import Support
-from mjgear.geometry import ModelSettings, TubeMember
-from mjgear.library import get_material
-from mjgear.static import initial_stiffness, pushover
+from mjgear.gear.geometry import ModelSettings, TubeMember
+from mjgear.structure.library import get_material
+from mjgear.analyses.pushover import initial_stiffness, pushover
 
 MATERIAL = get_material("Al7075-T6")
 D, d, L = 0.0762, 0.0635, 1.0
@@ -174,8 +174,8 @@ def test_stop_strain_ends_the_loading_at_that_strain():
 
 
 def _reference_half_axis():
-    from mjgear.axis import cross_member_axis
-    from mjgear.design import GearDesign
+    from mjgear.gear.axis import cross_member_axis
+    from mjgear.gear.design import GearDesign
 
     d = GearDesign.reference()
     path, _ = cross_member_axis(prefix="fwd", center_half_length=d.fwd_center_half_length,
@@ -226,7 +226,7 @@ def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raise
     at 8 cm within 1 % (the O(l²)
     lumping; measured 0.1 %). Where MuJoCo reports a divergence it resets the state, and the
     pushover must say so rather than return the forces recorded after."""
-    import mjgear.mjcf
+    import mjgear.model.mjcf
     from mjgear.errors import SimulationError
 
     path = _reference_half_axis()
@@ -239,9 +239,9 @@ def test_a_jointed_support_runs_at_short_elements_and_a_diverging_pushover_raise
     # MuJoCo reporting a divergence midway (it did without the step rule before issue #25's
     # armature floor, which now keeps even that run stable): the pushover raises instead of
     # returning the reset state's forces
-    import mjgear.static
+    import mjgear.analyses.pushover
 
-    monkeypatch.setattr(mjgear.static, "mujoco_diverged", lambda data: "QACC" if data.time > 0.01 else "")
+    monkeypatch.setattr(mjgear.analyses.pushover, "mujoco_diverged", lambda data: "QACC" if data.time > 0.01 else "")
     with pytest.raises(SimulationError, match="pushover diverged at t = .* MuJoCo reports non-finite or huge values"):
         pushover(member, 0.05, settings=ModelSettings(bend_flexibility=False, element_length=0.05), **kwargs)
 
@@ -250,7 +250,7 @@ def test_only_a_straight_span_along_x_between_two_x_supports_gets_the_axial_spri
     """The rigid chain locks between two points held in x only where it runs straight along x;
     an arch between them bends its chord and is left as it is (a spring there read 11 % soft,
     a review's find)."""
-    from mjgear.mjcf import _with_axial_compliance
+    from mjgear.model.mjcf import _with_axial_compliance
 
     straight = _with_axial_compliance(BEAM, [Support(0.0, "x z rot"), Support(L, "x z rot")], np.array([1.0, 0.0, 0.0]))
     area = math.pi * (D**2 - d**2) / 4.0

@@ -1,6 +1,6 @@
-"""The trust-region method (mjgear.trust_region) on stand-in models with known answers.
+"""The trust-region method (mjgear.optimize.trust_region) on stand-in models with known answers.
 
-The analytic model (``mjgear.evaluation.analytic_metrics``) has its constrained optimum at
+The analytic model (``mjgear.optimize.evaluation.analytic_metrics``) has its constrained optimum at
 the corner clearance = 0.37 m, tread × height = 1 m² (n = 3.15970). Failures are exercised
 with a stand-in whose simulation "diverges" next to its optimum.
 """
@@ -12,12 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from mjgear import evaluation
+from mjgear.optimize import evaluation
 from mjgear.errors import SimulationError
-from mjgear.evaluation import DesignEvaluation
-from mjgear.optimize import optimize
-from mjgear.problem import problem_from_dict
-from mjgear.trust_region import (
+from mjgear.optimize.evaluation import DesignEvaluation
+from mjgear.optimize.run import optimize
+from mjgear.optimize.problem import problem_from_dict
+from mjgear.optimize.trust_region import (
     ANGLE_ROUNDING,
     LENGTH_ROUNDING,
     REPLICATES,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from mjgear.verification import (
+from mjgear.analyses.verification import (
     TOLERANCES,
     frame_end_flexibility,
     frame_ground_stiffness,
@@ -13,7 +13,7 @@ from mjgear.verification import (
 )
 
 # The tolerance of every compared quantity, stated here with its physical reason (relative
-# error |value − reference|/|reference|); mjgear.verification must not be looser.
+# error |value − reference|/|reference|); mjgear.analyses.verification must not be looser.
 STATED_TOLERANCES = {
     # Euler–Bernoulli closed forms 3EI/L³ and 3.516 √(EI/(m L⁴)): the hinge chain's
     # discretization error is −1/(4N²) = −0.06 % on the stiffness at N = 20
@@ -73,8 +73,8 @@ def test_friction_stiffens_and_bend_flexibility_softens_the_arch(rows):
 def test_frame_solution_of_a_straight_cantilever(al7075):
     # the unit-load integrals of a straight clamped tube are L³/3EI, L²/2EI, L/EI... in the
     # plane: a vertical end force on a horizontal cantilever gives f_vv = L³/3EI exactly
-    from mjgear.geometry import TubeMember
-    from mjgear.section import TubeSection
+    from mjgear.gear.geometry import TubeMember
+    from mjgear.structure.section import TubeSection
 
     member = TubeMember.straight(0.8, 0.0762, 0.0635, al7075)
     ei = al7075.youngs_modulus * TubeSection(0.0762, 0.0635).second_moment
