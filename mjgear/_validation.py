@@ -1,6 +1,7 @@
-"""Input checks. The only place where error text for user input is built.
+"""Input checks, and the template of the error text for user input.
 
-Every message follows one template (adapted from scikit-learn's
+The range checks here word most of mjgear's input errors; every other message of a
+ValueError for user input follows the same template (adapted from scikit-learn's
 ``_param_validation``): the parameter name, the allowed range with brackets,
 the unit, and the value received::
 

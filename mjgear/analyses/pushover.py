@@ -21,7 +21,9 @@ from mjgear._validation import check_range
 from mjgear.gear.deck import GearDeck
 from mjgear.gear.design import GearDesign
 from mjgear.gear.geometry import ModelSettings, TubeMember
-from mjgear.model.mjcf import GeneratedModel, first_mode_frequency, gear_model, member_pushover_model, member_support_model
+from mjgear.model.mjcf import (
+    GeneratedModel, PushoverDrive, first_mode_frequency, gear_model, member_pushover_model, member_support_model,
+)
 from mjgear.gear.supports import Support
 from mjgear.simulation.controller import PlasticHingeController, control_callback
 from mjgear.errors import SimulationError, mujoco_diverged
@@ -324,77 +326,72 @@ def _with_wall_time(curve: StaticCurve, wall: float) -> StaticCurve:
     return dataclasses.replace(curve, wall_time=wall)
 
 
-def _run_pushover(
-    generated: GeneratedModel,
-    max_displacement: float,
-    speed: float,
-    *,
-    unload: bool,
-    plastic: bool,
-    n_records: int,
-    stop_at_failure: bool = False,
-    stop_strain: float | None = None,
-) -> StaticCurve:
-    drive = generated.drive
-    if drive is None:
-        raise ValueError("the model has no pushover drive: generate it with scene='pushover'.")
-    model = generated.compile()
-    data = mujoco.MjData(model)
-    controller = PlasticHingeController(model, generated, plastic=plastic)
-    actuator = model.actuator(drive.actuator).id
-    transmission = int(model.actuator_trnid[actuator, 0])
-    qadr = int(model.jnt_qposadr[transmission]) if drive.kind == "joint" else -1
-    ground = np.array([model.site(name).id for name in drive.ground_sites], dtype=int)
-    lateral_site = model.site(drive.lateral_site).id
-    dt = model.opt.timestep
-    ramp = 10.0 * max(dt, max_displacement / speed / 50.0)  # smooth start over ~20 % of the stroke
-    n_load = int(math.ceil((max_displacement / speed + 0.5 * ramp) / dt))
-    record_every = max(1, n_load // n_records)
-    if drive.kind == "tendon":
-        data.ctrl[actuator] = drive.rest_length  # the servo starts at the unloaded length
-    mujoco.mj_forward(model, data)
-    ground_z0 = data.site_xpos[ground, 2].copy() if ground.size else np.zeros(0)
-    lateral0 = data.site_xpos[lateral_site].copy()
-    sign = 1.0 if drive.kind == "joint" else -1.0  # a pulling tendon servo has negative force
+class _PushoverRig:
+    """A compiled pushover model at its unloaded state, with the probes one record reads.
 
-    def deflection() -> float:
-        if drive.kind == "joint":
-            travel = float(data.qpos[qadr])
-            if ground.size:  # the soft contact lets the ground points sink a little: not structure
-                travel -= float(np.mean(ground_z0 - data.site_xpos[ground, 2]))
+    On construction the servo is set at rest, ``mj_forward`` run, and the reference
+    positions [m] of the ground points, the far end and the driven point taken there.
+    ``rows`` and ``extras`` collect the records (:meth:`record`).
+    """
+
+    def __init__(self, generated: GeneratedModel, drive: PushoverDrive, *, plastic: bool) -> None:
+        self.generated = generated
+        self.drive = drive
+        self.model = model = generated.compile()
+        self.data = data = mujoco.MjData(model)
+        self.controller = PlasticHingeController(model, generated, plastic=plastic)
+        self.actuator = model.actuator(drive.actuator).id
+        self.transmission = int(model.actuator_trnid[self.actuator, 0])
+        self.qadr = int(model.jnt_qposadr[self.transmission]) if drive.kind == "joint" else -1
+        self.ground = np.array([model.site(name).id for name in drive.ground_sites], dtype=int)
+        self.lateral_site = model.site(drive.lateral_site).id
+        self.dt = model.opt.timestep
+        if drive.kind == "tendon":
+            data.ctrl[self.actuator] = drive.rest_length  # the servo starts at the unloaded length
+        mujoco.mj_forward(model, data)
+        self.ground_z0 = data.site_xpos[self.ground, 2].copy() if self.ground.size else np.zeros(0)
+        self.lateral0 = data.site_xpos[self.lateral_site].copy()
+        self.sign = 1.0 if drive.kind == "joint" else -1.0  # a pulling tendon servo has negative force
+        self.rows: list[tuple[float, float, float, float, float, float, bool]] = []
+        # every hinge and element edge, each against its own material's limits (skids may be of
+        # another material): the strain at a clamp or a load point is the edge's, not the mean of
+        # the element beside it
+        self.reader = strain_reader(generated, self.controller)
+        self.supported = bool(drive.drive_site)
+        self.drive_site = model.site(drive.drive_site).id if self.supported else -1
+        self.drive0 = data.site_xpos[self.drive_site].copy() if self.supported else np.zeros(3)
+        self.end_body = int(model.site_bodyid[self.lateral_site])
+        self.end_quat0 = data.xquat[self.end_body].copy()
+        self.shoe = model.geom("shoe").id if _has_geom(model, "shoe") else -1  # a member rig's far end on the ground
+        self.extras: list[tuple[float, float, float, FloatArray]] = []
+
+    def deflection(self) -> float:
+        """The structure's deflection along the load [m]: the driver's travel, less the
+        ground points' sinking into the soft contact."""
+        data = self.data
+        if self.drive.kind == "joint":
+            travel = float(data.qpos[self.qadr])
+            if self.ground.size:  # the soft contact lets the ground points sink a little: not structure
+                travel -= float(np.mean(self.ground_z0 - data.site_xpos[self.ground, 2]))
             return travel
-        return drive.rest_length - float(data.ten_length[transmission])
+        return self.drive.rest_length - float(data.ten_length[self.transmission])
 
-    def servo_target(delta: float) -> float:
-        return delta if drive.kind == "joint" else drive.rest_length - delta
+    def load(self) -> float:
+        """The servo's force on the structure, positive pushing [N]."""
+        return self.sign * float(self.data.actuator_force[self.actuator])
 
-    rows: list[tuple[float, float, float, float, float, float, bool]] = []
-    # every hinge and element edge, each against its own material's limits (skids may be of
-    # another material): the strain at a clamp or a load point is the edge's, not the mean of
-    # the element beside it
-    reader = strain_reader(generated, controller)
+    def set_servo(self, delta: float) -> None:
+        """Set the servo to a driver travel ``delta`` [m]."""
+        self.data.ctrl[self.actuator] = delta if self.drive.kind == "joint" else self.drive.rest_length - delta
 
-    def target_at(t: float) -> float:
-        # constant speed with a quadratic blend at the start (no velocity jump)
-        if t < ramp:
-            return 0.5 * speed * t * t / ramp
-        return speed * (t - 0.5 * ramp)
-
-    supported = bool(drive.drive_site)
-    drive_site = model.site(drive.drive_site).id if supported else -1
-    drive0 = data.site_xpos[drive_site].copy() if supported else np.zeros(3)
-    end_body = int(model.site_bodyid[lateral_site])
-    end_quat0 = data.xquat[end_body].copy()
-    shoe = model.geom("shoe").id if _has_geom(model, "shoe") else -1  # a member rig's far end on the ground
-    extras: list[tuple[float, float, float, FloatArray]] = []
-
-    def horizontal_reaction() -> float:
+    def horizontal_reaction(self) -> float:
         """The ground's horizontal force on the shoe along ``lateral_direction`` [N]."""
+        shoe, model, data = self.shoe, self.model, self.data
         if shoe < 0:
             return 0.0
-        friction_law = controller.friction
+        friction_law = self.controller.friction
         if friction_law is not None:  # the callback's bristle law: its forces on the shoe's slots
-            return float(friction_law.force[2 * shoe: 2 * shoe + 2].sum(axis=0) @ drive.lateral_direction[:2])
+            return float(friction_law.force[2 * shoe: 2 * shoe + 2].sum(axis=0) @ self.drive.lateral_direction[:2])
         total = np.zeros(3)
         frame_force = np.zeros(6)
         for i in range(data.ncon):
@@ -403,31 +400,37 @@ def _run_pushover(
                 mujoco.mj_contactForce(model, data, i, frame_force)
                 world = contact.frame.reshape(3, 3).T @ frame_force[:3]
                 total += world if contact.geom2 == shoe else -world
-        return float(total @ drive.lateral_direction)
+        return float(total @ self.drive.lateral_direction)
 
-    def end_rotation() -> float:
+    def end_rotation(self) -> float:
+        """In-plane rotation of the far end since the start, about the plane's normal [rad]."""
         relative = np.zeros(4)
         inverse = np.zeros(4)
-        mujoco.mju_negQuat(inverse, end_quat0)
-        mujoco.mju_mulQuat(relative, data.xquat[end_body], inverse)
+        mujoco.mju_negQuat(inverse, self.end_quat0)
+        mujoco.mju_mulQuat(relative, self.data.xquat[self.end_body], inverse)
         velocity = np.zeros(3)
         mujoco.mju_quat2Vel(velocity, relative, 1.0)
-        return float(velocity @ drive.plane_normal)
+        return float(velocity @ self.drive.plane_normal)
 
-    def record(loading: bool) -> None:
-        largest, to_yield, to_failure = reader.read(hinge_moments(controller, data), controller.outer_strain(data))
-        lateral = float((data.site_xpos[lateral_site] - lateral0) @ drive.lateral_direction)
-        rows.append((deflection(), sign * float(data.actuator_force[actuator]), lateral, largest, to_yield, to_failure,
-                     loading))
-        if supported:
-            travel = float((data.site_xpos[drive_site] - drive0) @ drive.lateral_direction)
-            extras.append((horizontal_reaction(), travel, end_rotation(), drive.moment_sign * controller.bending_moment(data)))
+    def record(self, loading: bool) -> None:
+        """Append one record: deflection [m], load [N], lateral travel [m], the strain
+        readings, and (on supports) reaction [N], drive travel [m], end rotation [rad], moments [N·m]."""
+        data, controller, drive = self.data, self.controller, self.drive
+        largest, to_yield, to_failure = self.reader.read(hinge_moments(controller, data), controller.outer_strain(data))
+        lateral = float((data.site_xpos[self.lateral_site] - self.lateral0) @ drive.lateral_direction)
+        self.rows.append((self.deflection(), self.load(), lateral, largest, to_yield, to_failure, loading))
+        if self.supported:
+            travel = float((data.site_xpos[self.drive_site] - self.drive0) @ drive.lateral_direction)
+            self.extras.append((self.horizontal_reaction(), travel, self.end_rotation(),
+                                drive.moment_sign * controller.bending_moment(data)))
         else:
-            extras.append((horizontal_reaction(), 0.0, 0.0, np.zeros(0)))
+            self.extras.append((self.horizontal_reaction(), 0.0, 0.0, np.zeros(0)))
 
-    def step_checked() -> None:
+    def step(self) -> None:
+        """One MuJoCo step and the hinge update; raises SimulationError on divergence."""
+        model, data, dt = self.model, self.data, self.dt
         mujoco.mj_step(model, data)
-        controller.after_step(model, data)
+        self.controller.after_step(model, data)
         if not np.isfinite(data.qacc).all():
             raise SimulationError(
                 f"pushover diverged at t = {data.time:.6g} s (step {int(round(data.time / dt))}): non-finite accelerations."
@@ -438,49 +441,92 @@ def _run_pushover(
                 "non-finite or huge values and reset the state; run it at a smaller time step."
             )
 
-    with control_callback(controller):
-        record(True)
-        # load until the structure itself (not the servo target, which leads it by
-        # force/stiffness) reaches the requested deflection
-        i = 0
-        while deflection() < max_displacement and i < 4 * n_load:
-            i += 1
-            data.ctrl[actuator] = servo_target(target_at(i * dt))
-            step_checked()
-            if i % record_every == 0:
-                record(True)
-                if (stop_at_failure and rows[-1][5] >= 1.0) or (stop_strain is not None and rows[-1][3] >= stop_strain):
-                    break
-        record(True)
-        if unload:
-            # back off at the same speed until the load has vanished
-            peak = target_at(i * dt)
-            t0 = data.time
-            limit = int(math.ceil(2.0 * max_displacement / speed / dt)) + 10
-            for k in range(1, limit + 1):
-                data.ctrl[actuator] = servo_target(peak - speed * (data.time - t0))
-                step_checked()
-                if k % record_every == 0:
-                    record(False)
-                if sign * data.actuator_force[actuator] <= 0.0:
-                    record(False)
-                    break
+
+@dataclass(frozen=True)
+class _LoadingSchedule:
+    """The driver's motion: constant ``speed`` [m/s] after a quadratic start over ``ramp`` [s];
+    ``n_load`` steps to reach the stroke, a record every ``record_every`` steps."""
+
+    speed: float
+    ramp: float
+    n_load: int
+    record_every: int
+
+    @classmethod
+    def of(cls, dt: float, max_displacement: float, speed: float, n_records: int) -> _LoadingSchedule:
+        """The schedule of a stroke ``max_displacement`` [m] at ``speed`` [m/s], time step ``dt`` [s]."""
+        ramp = 10.0 * max(dt, max_displacement / speed / 50.0)  # smooth start over ~20 % of the stroke
+        n_load = int(math.ceil((max_displacement / speed + 0.5 * ramp) / dt))
+        return cls(speed=speed, ramp=ramp, n_load=n_load, record_every=max(1, n_load // n_records))
+
+    def target_at(self, t: float) -> float:
+        """The driver travel at time ``t`` [s] of the loading [m]: constant speed with a
+        quadratic blend at the start (no velocity jump)."""
+        if t < self.ramp:
+            return 0.5 * self.speed * t * t / self.ramp
+        return self.speed * (t - 0.5 * self.ramp)
+
+
+def _load_branch(rig: _PushoverRig, schedule: _LoadingSchedule, max_displacement: float, *,
+                 stop_at_failure: bool, stop_strain: float | None) -> int:
+    """Drive the load until the structure itself (not the servo target, which leads it by
+    force/stiffness) reaches ``max_displacement`` [m], or a stop criterion; returns the steps taken."""
+    dt = rig.dt
+    rig.record(True)
+    i = 0
+    while rig.deflection() < max_displacement and i < 4 * schedule.n_load:
+        i += 1
+        rig.set_servo(schedule.target_at(i * dt))
+        rig.step()
+        if i % schedule.record_every == 0:
+            rig.record(True)
+            latest = rig.rows[-1]
+            if (stop_at_failure and latest[5] >= 1.0) or (stop_strain is not None and latest[3] >= stop_strain):
+                break
+    rig.record(True)
+    return i
+
+
+def _unload_branch(rig: _PushoverRig, schedule: _LoadingSchedule, max_displacement: float, peak: float) -> None:
+    """Back the driver off from travel ``peak`` [m] at the loading speed until the load has vanished."""
+    data, speed = rig.data, schedule.speed
+    t0 = data.time
+    limit = int(math.ceil(2.0 * max_displacement / speed / rig.dt)) + 10
+    for k in range(1, limit + 1):
+        rig.set_servo(peak - speed * (data.time - t0))
+        rig.step()
+        if k % schedule.record_every == 0:
+            rig.record(False)
+        if rig.load() <= 0.0:
+            rig.record(False)
+            break
+
+
+def _residual_deflection(displacement: FloatArray, force: FloatArray, loading: npt.NDArray[np.bool_]) -> float:
+    """δ_res: the deflection [m] where the unloading branch's force [N] first reaches zero
+    (linear between records; nan if it never does)."""
+    if not (~loading).any():
+        return math.nan
+    d_un, f_un = displacement[~loading], force[~loading]
+    below = np.flatnonzero(f_un <= 0.0)
+    if not below.size:
+        return math.nan
+    i = int(below[0])
+    if i == 0:
+        return float(d_un[0])
+    w = f_un[i - 1] / (f_un[i - 1] - f_un[i])
+    return float(d_un[i - 1] + w * (d_un[i] - d_un[i - 1]))
+
+
+def _static_curve(rig: _PushoverRig, *, unload: bool) -> StaticCurve:
+    """The :class:`StaticCurve` of a rig's records: δ_Y, δ_U, δ_res [m], F_max [N] and η."""
+    rows, extras, supported = rig.rows, rig.extras, rig.supported
     array = np.array([r[:6] for r in rows])
     loading = np.array([r[6] for r in rows])
     displacement, force, horizontal, strain, yield_ratio, failure_ratio = array.T
     d_load = displacement[loading]
     f_load = force[loading]
-    residual = math.nan
-    if unload and (~loading).any():
-        d_un, f_un = displacement[~loading], force[~loading]
-        below = np.flatnonzero(f_un <= 0.0)
-        if below.size:
-            i = int(below[0])
-            if i == 0:
-                residual = float(d_un[0])
-            else:
-                w = f_un[i - 1] / (f_un[i - 1] - f_un[i])
-                residual = float(d_un[i - 1] + w * (d_un[i] - d_un[i - 1]))
+    residual = _residual_deflection(displacement, force, loading) if unload else math.nan
     energy = float(np.trapezoid(f_load, d_load))
     # the loading branch's: at the reversal the servo's force overshoots for a moment (+1.2 to
     # +2.4 % on a member on friction), which the structure never carried quasi-statically
@@ -493,7 +539,7 @@ def _run_pushover(
         drive_horizontal_displacement=np.array([e[1] for e in extras]) if supported else np.zeros(displacement.size),
         end_rotation=np.array([e[2] for e in extras]) if supported else np.zeros(displacement.size),
         moment=moments,
-        hinge_arc_length=generated.hinges.arc_length.copy() if supported else np.zeros(0),
+        hinge_arc_length=rig.generated.hinges.arc_length.copy() if supported else np.zeros(0),
         displacement=displacement,
         force=force,
         horizontal_displacement=horizontal,
@@ -504,8 +550,33 @@ def _run_pushover(
         residual_deflection=residual,
         max_force=f_max,
         efficiency=efficiency,
-        n_steps=int(round(data.time / dt)),
+        n_steps=int(round(rig.data.time / rig.dt)),
     )
+
+
+def _run_pushover(
+    generated: GeneratedModel,
+    max_displacement: float,
+    speed: float,
+    *,
+    unload: bool,
+    plastic: bool,
+    n_records: int,
+    stop_at_failure: bool = False,
+    stop_strain: float | None = None,
+) -> StaticCurve:
+    """Load a pushover model to ``max_displacement`` [m] at ``speed`` [m/s], then (``unload``)
+    back off to zero load; the curve of ``n_records`` samples of the loading branch."""
+    drive = generated.drive
+    if drive is None:
+        raise ValueError("the model has no pushover drive: generate it with scene='pushover'.")
+    rig = _PushoverRig(generated, drive, plastic=plastic)
+    schedule = _LoadingSchedule.of(rig.dt, max_displacement, speed, n_records)
+    with control_callback(rig.controller):
+        steps = _load_branch(rig, schedule, max_displacement, stop_at_failure=stop_at_failure, stop_strain=stop_strain)
+        if unload:
+            _unload_branch(rig, schedule, max_displacement, schedule.target_at(steps * rig.dt))
+    return _static_curve(rig, unload=unload)
 
 
 def gear_failure_deflection(design: GearDesign, *, friction: float = 0.35,

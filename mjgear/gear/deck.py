@@ -238,7 +238,7 @@ class GearDeck:
                   parameters: Mapping[str, float] | None = None) -> GearDeck:
         """A deck from parsed TOML (module docstring; docs/decks.md). ``parameters``
         override the deck's named values (in its units)."""
-        return _DeckReader(data, source, parameters).deck()
+        return _read_deck(data, source, parameters)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> GearDeck:
@@ -287,7 +287,7 @@ class GearDeck:
         fuselage = data["fuselage"]
         # (a value the source gives, as a number or an expression, is kept where it still holds)
         def changed(written: Any, value: float, scale: float = 1.0) -> bool:
-            return not math.isclose(value, _DeckReader.length_of(written, self.parameters) * scale,
+            return not math.isclose(value, _value_in_deck_units(written, self.parameters) * scale,
                                     rel_tol=1e-12, abs_tol=1e-12)
 
         if changed(fuselage["mass"], self.mass):
@@ -417,11 +417,37 @@ def load_gear(path: str | Path) -> GearDesign | GearDeck:
     return gear_from_dict(read_toml(path), source=str(path))
 
 
-# --------------------------------------------------------------------------- reading
-class _DeckReader:
-    """Reads and validates one deck; every message names where the value is."""
+# --------------------------------------------------------------------------- reading: shared helpers
+def _value_in_deck_units(value: Any, parameters: Mapping[str, float]) -> float:
+    """A deck value, a number or an expression of ``parameters``, in the deck's units (no checks)."""
+    return float(value) if not isinstance(value, str) else evaluate(value, parameters, where="deck")
 
-    def __init__(self, data: Mapping[str, Any], source: str, parameters: Mapping[str, float] | None) -> None:
+
+class _DeckContext:
+    """One deck being read: its top-level data, its units and its named parameters, and the
+    typed readers that every section uses.
+
+    Every message starts with the deck's ``source`` and names where the value is. Lengths
+    are converted from the deck's ``unit`` to m, angles from its ``angle_unit`` to rad, and
+    stresses from its ``stress_unit`` to Pa; ranges are checked in SI.
+
+    Attributes
+    ----------
+    data : Mapping
+        The deck as parsed.
+    source : str
+        What the messages name the deck by (its file).
+    length_factor, angle_factor : float
+        Metres per deck length unit; radians per deck angle unit.
+    stress_factor : float or None
+        Pascals per deck stress unit; None where the deck gives no ``stress_unit``.
+    parameters, bounds : dict
+        The named values and the ranges of those that give one [deck units].
+    """
+
+    def __init__(self, data: Mapping[str, Any], source: str, overrides: Mapping[str, float] | None) -> None:
+        """Check the deck's header (kind, schema version, units) and read its [parameters],
+        with ``overrides`` [deck units] replacing the values the deck gives."""
         self.data = data
         self.source = source
         if not isinstance(data, Mapping):
@@ -434,19 +460,15 @@ class _DeckReader:
         version = data.get("schema_version")
         if version != SCHEMA_VERSION:
             raise ValueError(f"{source}: schema_version must be {SCHEMA_VERSION}; got {version!r}.")
-        self.length_factor = LENGTH_UNITS[self._choice("unit", LENGTH_UNITS, data)]
-        self.angle_factor = ANGLE_UNITS[self._choice("angle_unit", ANGLE_UNITS, data)]
-        self.stress_factor = STRESS_UNITS[self._choice("stress_unit", STRESS_UNITS, data)] \
+        self.length_factor = LENGTH_UNITS[self.choice("unit", LENGTH_UNITS, data)]
+        self.angle_factor = ANGLE_UNITS[self.choice("angle_unit", ANGLE_UNITS, data)]
+        self.stress_factor = STRESS_UNITS[self.choice("stress_unit", STRESS_UNITS, data)] \
             if "stress_unit" in data else None
-        self.parameters, self.bounds = self._parameters(parameters)
+        self.parameters, self.bounds = _read_parameters(self, overrides)
 
-    @staticmethod
-    def length_of(value: Any, parameters: Mapping[str, float]) -> float:
-        """A deck value, a number or an expression of ``parameters``, in the deck's units (no checks)."""
-        return float(value) if not isinstance(value, str) else evaluate(value, parameters, where="deck")
-
-    # ------------------------------------------------------------ primitives
-    def _choice(self, key: str, choices: Mapping[str, Any] | Sequence[str], table: Mapping[str, Any], where: str = "") -> str:
+    def choice(self, key: str, choices: Mapping[str, Any] | Sequence[str], table: Mapping[str, Any],
+               where: str = "") -> str:
+        """The string ``table[key]``, one of ``choices``; a missing key lists them."""
         label = f"{where}.{key}" if where else key
         if key not in table:
             raise ValueError(f"{self.source}: missing {label}; give one of {', '.join(repr(c) for c in choices)}.")
@@ -455,46 +477,8 @@ class _DeckReader:
         except ValueError as error:
             raise ValueError(f"{self.source}: {error}") from error
 
-    def _parameters(self, override: Mapping[str, float] | None) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
-        raw = self.data.get("parameters", {})
-        if not isinstance(raw, Mapping):
-            raise ValueError(f"{self.source}: [parameters] must be a table of name = value or name = "
-                             "{ value = ..., low = ..., high = ... }.")
-        values: dict[str, float] = {}
-        bounds: dict[str, tuple[float, float]] = {}
-        for name, entry in raw.items():
-            if not name.isidentifier() or name == "S":
-                raise ValueError(f"{self.source}: parameters.{name}: a parameter name must be an identifier other than S "
-                                 "(S is a half member's length).")
-            if isinstance(entry, Mapping):
-                extra = sorted(set(entry) - {"value", "low", "high", "note"})
-                if extra or "value" not in entry:
-                    raise ValueError(f"{self.source}: parameters.{name} must be a number or {{ value = ..., low = ..., "
-                                     f"high = ... }}; got keys {sorted(entry)}.")
-                value = self._number(entry["value"], f"parameters.{name}.value", {})
-                if ("low" in entry) != ("high" in entry):
-                    raise ValueError(f"{self.source}: parameters.{name}: give low and high together.")
-                if "low" in entry:
-                    low = self._number(entry["low"], f"parameters.{name}.low", {})
-                    high = self._number(entry["high"], f"parameters.{name}.high", {})
-                    if not low < high:
-                        raise ValueError(f"{self.source}: parameters.{name}: low = {low:g} must be below high = {high:g}.")
-                    bounds[name] = (low, high)
-            else:
-                value = self._number(entry, f"parameters.{name}", {})
-            values[name] = value
-        for name, value in (override or {}).items():
-            if name not in values:
-                raise ValueError(f"{self.source}: unknown parameter {name!r}; the deck's parameters are "
-                                 f"{', '.join(values) or '(none)'}.")
-            values[name] = check_range(**{f"parameters.{name}": value})
-        for name, (low, high) in bounds.items():  # the file's values and the overrides alike
-            if not low <= values[name] <= high:
-                raise ValueError(f"{self.source}: parameters.{name} = {values[name]:g} lies outside its own range "
-                                 f"[{low:g}, {high:g}].")
-        return values, bounds
-
-    def _number(self, value: Any, where: str, names: Mapping[str, float]) -> float:
+    def number(self, value: Any, where: str, names: Mapping[str, float]) -> float:
+        """A finite number, or an expression of ``names``, as written (no unit conversion)."""
         if isinstance(value, str):
             known = ", ".join(names) or "(none: add a [parameters] table)"
             return evaluate(value, names, where=f"{self.source}: {where}", known=known)
@@ -504,17 +488,20 @@ class _DeckReader:
             raise ValueError(f"{self.source}: {where} must be finite; got {value!r}.")
         return float(value)
 
-    def _required(self, table: Mapping[str, Any], key: str, where: str) -> Any:
+    def required(self, table: Mapping[str, Any], key: str, where: str) -> Any:
+        """``table[key]``, which the deck must give; ``table`` must be a table."""
         if not isinstance(table, Mapping):
             raise ValueError(f"{self.source}: {where} must be a table; got {table!r}.")
         if key not in table:
             raise ValueError(f"{self.source}: missing {where}.{key} (every value of a deck must be given).")
         return table[key]
 
-    def _table(self, key: str, where: str = "", table: Mapping[str, Any] | None = None,
-               allowed: Sequence[str] | None = None) -> Mapping[str, Any]:
+    def table(self, key: str, where: str = "", table: Mapping[str, Any] | None = None,
+              allowed: Sequence[str] | None = None) -> Mapping[str, Any]:
+        """The sub-table ``key`` of ``table`` at ``where`` (of the deck's top level when
+        ``where`` is empty), with only the ``allowed`` keys where they are given."""
         table = self.data if table is None else table
-        value = self._required(table, key, where or "deck") if where else table.get(key)
+        value = self.required(table, key, where or "deck") if where else table.get(key)
         label = f"{where}.{key}" if where else key
         if value is None:
             raise ValueError(f"{self.source}: missing [{label}] (every part of a deck must be given).")
@@ -526,358 +513,547 @@ class _DeckReader:
                 raise ValueError(f"{self.source}: {label} has unknown keys {unknown}; valid keys are {', '.join(allowed)}.")
         return value
 
+    def list_value(self, table: Mapping[str, Any], key: str, where: str, *, required: bool = True) -> list[Any]:
+        """The list ``table[key]``; an empty list where it is not ``required`` and not given."""
+        if key not in table and not required:
+            return []
+        value = self.required(table, key, where)
+        if not isinstance(value, list):
+            raise ValueError(f"{self.source}: {where}.{key} must be a list; got {value!r}.")
+        return value
+
     def length(self, table: Mapping[str, Any], key: str, where: str, *, low: float = -math.inf, high: float = math.inf,
                low_inclusive: bool = True, extra: Mapping[str, float] | None = None) -> float:
-        """A length [deck units] → m, checked against [low, high] m."""
+        """A length [deck units] → m, checked against [low, high] m; ``extra`` names (such as
+        ``S``, in deck units) join the parameters."""
         names = {**self.parameters, **(extra or {})}
-        value = self._number(self._required(table, key, where), f"{where}.{key}", names) * self.length_factor
-        return self._check(value, f"{where}.{key}", low, high, "m", low_inclusive)
+        value = self.number(self.required(table, key, where), f"{where}.{key}", names) * self.length_factor
+        return self.check(value, f"{where}.{key}", low, high, "m", low_inclusive)
 
     def angle(self, value: Any, where: str, *, low: float = -math.pi, high: float = math.pi) -> float:
-        return self._check(self._number(value, where, self.parameters) * self.angle_factor, where, low, high, "rad")
+        """An angle [deck angle units] → rad, checked against [low, high] rad."""
+        return self.check(self.number(value, where, self.parameters) * self.angle_factor, where, low, high, "rad")
 
-    def plain(self, table: Mapping[str, Any], key: str, where: str, *, low: float, high: float, unit: str,
-              low_inclusive: bool = True) -> float:
-        """A number in SI (kg, N, N·s/m, kg·m², -), not converted."""
-        value = self._number(self._required(table, key, where), f"{where}.{key}", self.parameters)
-        return self._check(value, f"{where}.{key}", low, high, unit, low_inclusive)
+    def si_number(self, table: Mapping[str, Any], key: str, where: str, *, low: float, high: float, unit: str,
+                  low_inclusive: bool = True) -> float:
+        """A number in SI (kg, N, N·s/m, kg·m², -), not converted, checked against [low, high] ``unit``."""
+        value = self.number(self.required(table, key, where), f"{where}.{key}", self.parameters)
+        return self.check(value, f"{where}.{key}", low, high, unit, low_inclusive)
 
-    def _check(self, value: float, where: str, low: float, high: float, unit: str, low_inclusive: bool = True) -> float:
+    def check(self, value: float, where: str, low: float, high: float, unit: str, low_inclusive: bool = True) -> float:
+        """``value`` [SI ``unit``] checked against [low, high]; the message says it is in SI."""
         try:
             return check_range(low=low, high=high, unit=unit, low_inclusive=low_inclusive, **{where: value})
         except ValueError as error:
             raise ValueError(f"{self.source}: {error} (in SI; the deck's values are converted from its units)") from error
 
-    # ------------------------------------------------------------ parts
-    def deck(self) -> GearDeck:
-        materials = self._materials()
-        members = {role: self._member(role, materials) for role in _ROLES}
-        fwd_path, rear_path = members["fwd"].path(), members["rear"].path()
-        fwd_end, rear_end = float(fwd_path.points[-1, 0]), float(rear_path.points[-1, 0])
-        if abs(fwd_end - rear_end) > END_TOLERANCE:
-            raise ValueError(
-                f"{self.source}: the members end on skids at different treads: fwd at y = ±{fwd_end * 1e3:.2f} mm, rear "
-                f"at y = ±{rear_end * 1e3:.2f} mm; straight skids need the same tread (within {END_TOLERANCE * 1e3:g} mm)."
-            )
-        skids = self._table("skids", allowed=("outer_diameter", "inner_diameter", "length", "x", "material"))
-        skid_outer = self.length(skids, "outer_diameter", "skids", low=0.0, high=1.0, low_inclusive=False)
-        skid_inner = self.length(skids, "inner_diameter", "skids", low=0.0, high=skid_outer, low_inclusive=False)
-        self._wall("skids", skid_outer, skid_inner)
-        skid_length = self.length(skids, "length", "skids", low=0.0, high=20.0, low_inclusive=False)
-        skid_x = self.length(skids, "x", "skids", low=-10.0, high=10.0)
-        skid_material = self._material_named(self._required(skids, "material", "skids"), "skids.material", materials)
-        damper = self.data.get("dampers")
-        has_dampers = damper is not None
-        if has_dampers:
-            damper = self._table("dampers", allowed=("at", "length", "rate", "cutoff_force"))
-            half = float(rear_path.arc_length[-1])
-            damper_at = self.length(damper, "at", "dampers", low=0.0, high=half, low_inclusive=False,
-                                    extra={"S": half / self.length_factor})
-            damper_length = self.length(damper, "length", "dampers", low=0.0, high=5.0, low_inclusive=False)
-            rate = self.plain(damper, "rate", "dampers", low=0.0, high=PARAMETER_TABLE["damper_rate"].high, unit="N·s/m")
-            cutoff = self.plain(damper, "cutoff_force", "dampers", low=0.0,
-                                high=PARAMETER_TABLE["damper_cutoff_force"].high, unit="N")
-        else:
-            damper_at, damper_length, rate, cutoff = 0.0, 0.0, 0.0, 0.0
-        fuselage = self._table("fuselage", allowed=("mass", "cg_x", "cg_height", "inertia", "belly"))
-        mass = self.plain(fuselage, "mass", "fuselage", low=PARAMETER_TABLE["mass"].low,
-                          high=PARAMETER_TABLE["mass"].high, unit="kg")
-        cg_x = self.length(fuselage, "cg_x", "fuselage", low=-10.0, high=10.0)
-        cg_height = self.length(fuselage, "cg_height", "fuselage", low=0.0, high=PARAMETER_TABLE["cg_height"].high)
-        inertia = self._required(fuselage, "inertia", "fuselage")
-        if not isinstance(inertia, list) or len(inertia) != 3:
-            raise ValueError(f"{self.source}: fuselage.inertia must be [I_xx, I_yy, I_zz] about the CG in kg·m²; "
-                             f"got {inertia!r}.")
-        inertias = [self._check(self._number(v, f"fuselage.inertia[{k}]", self.parameters), f"fuselage.inertia[{k}]",
-                                PARAMETER_TABLE["inertia_xx"].low, PARAMETER_TABLE["inertia_xx"].high, "kg·m²")
-                    for k, v in enumerate(inertia)]
-        belly = self._table("belly", "fuselage", fuselage, allowed=("offset", "half_length", "half_width"))
-        structure = self._table("structure", allowed=("damping_ratio",))
-        zeta = self.plain(structure, "damping_ratio", "structure", low=0.0,
-                          high=PARAMETER_TABLE["structural_damping_ratio"].high, unit="")
-        for role in _ROLES:
-            end_x = members[role].x + (members[role].centre_height) * math.sin(members[role].inclination)
-            back, front = skid_x - 0.5 * skid_length, skid_x + 0.5 * skid_length
-            if not back < end_x < front:
-                raise ValueError(
-                    f"{self.source}: {role} meets the skids at x = {end_x:.4g} m, off them (skids.x ± skids.length/2 = "
-                    f"[{back:.4g}, {front:.4g}] m): check {role}.x, {role}.inclination, skids.x and skids.length."
-                )
-        if members["fwd"].x <= members["rear"].x:
-            raise ValueError(f"{self.source}: fwd.x = {members['fwd'].x:.6g} m must be ahead of rear.x = "
-                             f"{members['rear'].x:.6g} m.")
-        return GearDeck(
-            name=str(self._required(self.data, "name", "deck")),
-            fwd=members["fwd"], rear=members["rear"],
-            skid_outer_diameter=skid_outer, skid_inner_diameter=skid_inner, skid_length=skid_length, skid_x=skid_x,
-            skid_material_properties=skid_material,
-            has_dampers=has_dampers, damper_half_span=damper_at, damper_length=damper_length,
-            damper_rate=rate, damper_cutoff_force=cutoff,
-            mass=mass, cg_x=cg_x, cg_height=cg_height,
-            inertia_xx=inertias[0], inertia_yy=inertias[1], inertia_zz=inertias[2],
-            belly_offset=self.length(belly, "offset", "fuselage.belly", low=-5.0, high=5.0),
-            belly_half_length=self.length(belly, "half_length", "fuselage.belly", low=0.0, high=10.0, low_inclusive=False),
-            belly_half_width=self.length(belly, "half_width", "fuselage.belly", low=0.0, high=5.0, low_inclusive=False),
-            structural_damping_ratio=zeta,
-            parameters=dict(self.parameters), parameter_bounds=dict(self.bounds),
-            source=json.loads(json.dumps(self.data)),
-        )
-
-    def _wall(self, where: str, outer: float, inner: float) -> None:
+    def check_wall(self, where: str, outer: float, inner: float) -> None:
+        """A tube's outer and inner diameters [m] leave at least the manufacturing minimum wall."""
         wall = 0.5 * (outer - inner)
         if wall < MIN_WALL_THICKNESS:
             raise ValueError(f"{self.source}: {where}: outer diameter {outer * 1e3:.4g} mm and inner diameter "
                              f"{inner * 1e3:.4g} mm leave a wall of {wall * 1e3:.3g} mm, below the manufacturing minimum "
                              f"{MIN_WALL_THICKNESS * 1e3:.3g} mm.")
 
-    def _materials(self) -> dict[str, Material]:
-        raw = self.data.get("materials", {})
-        if not isinstance(raw, Mapping):
-            raise ValueError(f"{self.source}: [materials] must be a table of named materials.")
-        out = {}
-        for name, entry in raw.items():
-            where = f"materials.{name}"
-            if not isinstance(entry, Mapping):
-                raise ValueError(f"{self.source}: {where} must be a table of properties.")
-            unknown = sorted(set(entry) - set(_MATERIAL_KEYS))
-            if unknown:
-                raise ValueError(f"{self.source}: {where} has unknown keys {unknown}; valid keys are "
-                                 f"{', '.join(_MATERIAL_KEYS)}.")
-            if self.stress_factor is None:
-                raise ValueError(f"{self.source}: {where} gives stresses: say their unit with stress_unit = "
-                                 f"{' | '.join(repr(u) for u in STRESS_UNITS)} at the top of the deck.")
-            number = lambda key: self._number(self._required(entry, key, where), f"{where}.{key}", self.parameters)  # noqa: E731
-            try:
-                if "table_strain" in entry or "table_stress" in entry:
-                    strain = [self._number(v, f"{where}.table_strain[{k}]", self.parameters)
-                              for k, v in enumerate(self._required(entry, "table_strain", where))]
-                    stress = [self._number(v, f"{where}.table_stress[{k}]", self.parameters) * self.stress_factor
-                              for k, v in enumerate(self._required(entry, "table_stress", where))]
-                    clash = sorted(set(entry) & {"youngs_modulus", "yield_stress", "ultimate_stress", "ramberg_osgood_n",
-                                                 "failure_strain"})
-                    clash += ["stress_beyond_ultimate"] if "stress_beyond_ultimate" in entry else []
-                    if clash:
-                        raise ValueError(f"{where}: a tabulated curve defines {', '.join(clash)} itself; remove them.")
-                    material = Material.from_table(
-                        name, strain, stress, poisson_ratio=number("poisson_ratio"), density=number("density"),
-                        basis=str(entry.get("basis", "test data")), source=str(entry.get("source", self.source)))
-                else:
-                    optional = {k: number(k) for k in ("ramberg_osgood_n", "failure_strain") if k in entry}
-                    material = Material.ramberg_osgood(
-                        name,
-                        youngs_modulus=number("youngs_modulus") * self.stress_factor,
-                        poisson_ratio=number("poisson_ratio"),
-                        density=number("density"),
-                        yield_stress=number("yield_stress") * self.stress_factor,
-                        ultimate_stress=number("ultimate_stress") * self.stress_factor,
-                        basis=str(entry.get("basis", "")), source=str(entry.get("source", self.source)),
-                        stress_beyond_ultimate=str(entry.get("stress_beyond_ultimate", "cap")),
-                        **optional,
-                    )
-            except (TypeError, ValueError) as error:
-                text = str(error)
-                raise type(error)(f"{self.source}: {text if text.startswith(where) else f'{where}: {text}'}") from error
-            out[name] = material
-        return out
 
-    def _material_named(self, name: Any, where: str, materials: Mapping[str, Material]) -> Material:
-        from mjgear.structure.library import get_material, material_names
+# --------------------------------------------------------------------------- reading: [parameters]
+def _read_parameters(deck: _DeckContext, overrides: Mapping[str, float] | None
+                     ) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
+    """The deck's named values and the ranges of those that give one [deck units];
+    ``overrides`` replace the values the deck gives, and every value must lie in its range."""
+    raw = deck.data.get("parameters", {})
+    if not isinstance(raw, Mapping):
+        raise ValueError(f"{deck.source}: [parameters] must be a table of name = value or name = "
+                         "{ value = ..., low = ..., high = ... }.")
+    values: dict[str, float] = {}
+    bounds: dict[str, tuple[float, float]] = {}
+    for name, entry in raw.items():
+        values[name], bound = _read_parameter(deck, name, entry)
+        if bound is not None:
+            bounds[name] = bound
+    for name, value in (overrides or {}).items():
+        if name not in values:
+            raise ValueError(f"{deck.source}: unknown parameter {name!r}; the deck's parameters are "
+                             f"{', '.join(values) or '(none)'}.")
+        values[name] = check_range(**{f"parameters.{name}": value})
+    for name, (low, high) in bounds.items():  # the file's values and the overrides alike
+        if not low <= values[name] <= high:
+            raise ValueError(f"{deck.source}: parameters.{name} = {values[name]:g} lies outside its own range "
+                             f"[{low:g}, {high:g}].")
+    return values, bounds
 
-        if not isinstance(name, str):
-            raise ValueError(f"{self.source}: {where} must name a material; got {name!r}.")
-        if name in materials:
-            return materials[name]
-        try:
-            return get_material(name)
-        except ValueError:
-            raise ValueError(f"{self.source}: {where} = {name!r} is neither in the deck's [materials] "
-                             f"({', '.join(materials) or 'none'}) nor in the library ({', '.join(material_names())}).") from None
 
-    def _member(self, role: str, materials: Mapping[str, Material]) -> MemberDeck:
-        table = self._table(role, allowed=_MEMBER_KEYS)
-        x = self.length(table, "x", role, low=-10.0, high=10.0)
-        inclination = self.angle(self._required(table, "inclination", role), f"{role}.inclination",
-                                 low=PARAMETER_TABLE["fwd_inclination"].low, high=PARAMETER_TABLE["fwd_inclination"].high)
-        centre_height, pieces = self._axis(role, self._table("axis", role, table))
-        member = MemberDeck(role=role, x=x, inclination=inclination, pieces=pieces, centre_height=centre_height,
-                            diameter_arc_length=(0.0, 1.0), diameter_values=(1.0, 1.0), inner_diameter=0.0, sleeves=(),
-                            material=self._material_named(self._required(table, "material", role), f"{role}.material",
-                                                          materials),
-                            attachment="pinned", attachment_arc_length=0.0)
-        path = member.path()
-        half = float(path.arc_length[-1])
-        end_height = float(path.points[-1, 1])
-        low_point = int(np.argmin(path.points[:, 1]))
-        if path.points[low_point, 1] < -END_TOLERANCE:
-            raise ValueError(f"{self.source}: {role}.axis dips {-path.points[low_point, 1] * 1e3:.1f} mm below the skid "
-                             f"axis at s = {path.arc_length[low_point] * 1e3:.0f} mm: a member must stay above its skid.")
-        if path.points[:, 0].min() < -1e-9:
-            raise ValueError(f"{self.source}: {role}.axis crosses the plane of symmetry (outboard < 0): the half member "
-                             "runs from the centre outboard to its skid.")
-        if abs(end_height) > END_TOLERANCE:
-            raise ValueError(
-                f"{self.source}: {role}.axis ends {end_height * 1e3:+.2f} mm from the skid axis (z = 0); a member must end "
-                f"on its skid (within {END_TOLERANCE * 1e3:g} mm)."
-            )
-        along = {"S": half / self.length_factor}
-        knots_s, knots_d = self._diameters(role, table, half, along)
-        inner = self.length(table, "inner_diameter", role, low=0.0, high=min(knots_d), low_inclusive=False)
-        for s, d in zip(knots_s, knots_d):
-            self._wall(f"{role}.outer_diameter at s = {s * 1e3:.1f} mm", d, inner)
-        sleeves = []
-        for k, entry in enumerate(self._list(table, "sleeves", role, required=False)):
-            where = f"{role}.sleeves[{k}]"
-            if not isinstance(entry, Mapping) or sorted(entry) != ["end", "start", "thickness"]:
-                raise ValueError(f"{self.source}: {where} must be {{ start = ..., end = ..., thickness = ... }}; "
-                                 f"got {entry!r}.")
-            start = self.length(entry, "start", where, low=0.0, high=half, extra=along)
-            end = self.length(entry, "end", where, low=start, high=half * (1 + 1e-12), low_inclusive=False, extra=along)
-            thickness = self.length(entry, "thickness", where, low=0.0, high=0.05, low_inclusive=False)
-            sleeves.append((start, min(end, half), thickness))
-        attachment = self._table("attachment", role, table, allowed=("kind", "at"))
-        kind = self._choice("kind", ATTACHMENT_KINDS, attachment, f"{role}.attachment")
-        if role == "fwd":
-            # on the centre span, before the first bend: the attachment slides along the span
-            first = member.pieces[0]
-            span = first[1] if first[0] == "straight" else 0.0
-            if span <= 0.0:
-                raise ValueError(f"{self.source}: fwd.axis starts with a bend: the forward attachments need a straight "
-                                 "centre span to slide along.")
-            at = self.length(attachment, "at", "fwd.attachment", low=0.0, high=span, low_inclusive=False, extra=along)
-        else:
-            at = self.length(attachment, "at", "rear.attachment", low=0.0, high=0.0)
-            if kind == "pinned_axially_free":
-                raise ValueError(f"{self.source}: rear.attachment.kind = 'pinned_axially_free': the rear member hangs "
-                                 "from one pin at its centre, which has no span to slide along; use 'pinned' or 'clamped'.")
-        return dataclasses.replace(member, diameter_arc_length=tuple(knots_s), diameter_values=tuple(knots_d),
-                                   inner_diameter=inner, sleeves=tuple(sleeves), attachment=kind,
-                                   attachment_arc_length=at)
+def _read_parameter(deck: _DeckContext, name: str, entry: Any) -> tuple[float, tuple[float, float] | None]:
+    """One named parameter: ``name = value`` or ``name = { value, low, high, note }``; its
+    value and its (low, high) range, or None [deck units]."""
+    if not name.isidentifier() or name == "S":
+        raise ValueError(f"{deck.source}: parameters.{name}: a parameter name must be an identifier other than S "
+                         "(S is a half member's length).")
+    if not isinstance(entry, Mapping):
+        return deck.number(entry, f"parameters.{name}", {}), None
+    extra = sorted(set(entry) - {"value", "low", "high", "note"})
+    if extra or "value" not in entry:
+        raise ValueError(f"{deck.source}: parameters.{name} must be a number or {{ value = ..., low = ..., "
+                         f"high = ... }}; got keys {sorted(entry)}.")
+    value = deck.number(entry["value"], f"parameters.{name}.value", {})
+    if ("low" in entry) != ("high" in entry):
+        raise ValueError(f"{deck.source}: parameters.{name}: give low and high together.")
+    if "low" not in entry:
+        return value, None
+    low = deck.number(entry["low"], f"parameters.{name}.low", {})
+    high = deck.number(entry["high"], f"parameters.{name}.high", {})
+    if not low < high:
+        raise ValueError(f"{deck.source}: parameters.{name}: low = {low:g} must be below high = {high:g}.")
+    return value, (low, high)
 
-    def _list(self, table: Mapping[str, Any], key: str, where: str, *, required: bool = True) -> list[Any]:
-        if key not in table and not required:
-            return []
-        value = self._required(table, key, where)
-        if not isinstance(value, list):
-            raise ValueError(f"{self.source}: {where}.{key} must be a list; got {value!r}.")
-        return value
 
-    def _diameters(self, role: str, table: Mapping[str, Any], half: float,
-                   along: Mapping[str, float]) -> tuple[list[float], list[float]]:
-        raw = self._required(table, "outer_diameter", role)
-        where = f"{role}.outer_diameter"
-        names = {**self.parameters, **along}
-        if not isinstance(raw, list):
-            d = self._number(raw, where, names) * self.length_factor
-            self._check(d, where, 0.0, 1.0, "m", low_inclusive=False)
-            return [0.0, half], [d, d]
-        knots_s, knots_d = [], []
-        for k, pair in enumerate(raw):
-            if not isinstance(pair, list) or len(pair) != 2:
-                raise ValueError(f"{self.source}: {where}[{k}] must be [arc length, diameter]; got {pair!r}.")
-            knots_s.append(self._number(pair[0], f"{where}[{k}][0]", names) * self.length_factor)
-            d = self._number(pair[1], f"{where}[{k}][1]", names) * self.length_factor
-            knots_d.append(self._check(d, f"{where}[{k}][1]", 0.0, 1.0, "m", low_inclusive=False))
-        if len(knots_s) < 2:
-            raise ValueError(f"{self.source}: {where} needs at least two knots [[0, D0], ..., [\"S\", Dn]].")
-        if any(b <= a for a, b in zip(knots_s, knots_s[1:])):
-            raise ValueError(f"{self.source}: {where}: the knots' arc lengths must increase; got "
-                             f"{[round(s / self.length_factor, 6) for s in knots_s]}.")
-        if abs(knots_s[0]) > 1e-9 or abs(knots_s[-1] - half) > 1e-6 * half:
-            raise ValueError(f"{self.source}: {where} must span the half member, from s = 0 to s = S = "
-                             f"{half / self.length_factor:.6g} (its knots run from {knots_s[0] / self.length_factor:.6g} "
-                             f"to {knots_s[-1] / self.length_factor:.6g}); write the last one as \"S\".")
-        knots_s[0], knots_s[-1] = 0.0, half
-        return knots_s, knots_d
+# --------------------------------------------------------------------------- reading: [materials]
+def _read_materials(deck: _DeckContext) -> dict[str, Material]:
+    """The deck's own materials by name, given by their properties in the deck's ``stress_unit``."""
+    raw = deck.data.get("materials", {})
+    if not isinstance(raw, Mapping):
+        raise ValueError(f"{deck.source}: [materials] must be a table of named materials.")
+    return {name: _read_material(deck, name, entry) for name, entry in raw.items()}
 
-    def _axis(self, role: str, axis: Mapping[str, Any]) -> tuple[float, tuple[tuple[str, float, float], ...]]:
-        where = f"{role}.axis"
-        if "points" in axis:
-            unknown = sorted(set(axis) - {"points", "bend_radii"})
-            if unknown:
-                raise ValueError(f"{self.source}: {where} has unknown keys {unknown}; with points give bend_radii.")
-            return self._axis_from_points(where, axis)
-        unknown = sorted(set(axis) - {"centre_height", "pieces"})
+
+def _read_material(deck: _DeckContext, name: str, entry: Any) -> Material:
+    """One ``[materials.name]``: a tabulated σ–ε curve or Ramberg–Osgood properties; every
+    message of the material's own checks names it."""
+    where = f"materials.{name}"
+    if not isinstance(entry, Mapping):
+        raise ValueError(f"{deck.source}: {where} must be a table of properties.")
+    unknown = sorted(set(entry) - set(_MATERIAL_KEYS))
+    if unknown:
+        raise ValueError(f"{deck.source}: {where} has unknown keys {unknown}; valid keys are "
+                         f"{', '.join(_MATERIAL_KEYS)}.")
+    if deck.stress_factor is None:
+        raise ValueError(f"{deck.source}: {where} gives stresses: say their unit with stress_unit = "
+                         f"{' | '.join(repr(u) for u in STRESS_UNITS)} at the top of the deck.")
+    try:
+        if "table_strain" in entry or "table_stress" in entry:
+            return _tabulated_material(deck, name, entry, where, deck.stress_factor)
+        return _ramberg_osgood_material(deck, name, entry, where, deck.stress_factor)
+    except (TypeError, ValueError) as error:
+        text = str(error)
+        raise type(error)(f"{deck.source}: {text if text.startswith(where) else f'{where}: {text}'}") from error
+
+
+def _material_property(deck: _DeckContext, entry: Mapping[str, Any], key: str, where: str) -> float:
+    """A material's property ``key`` as written (deck stress units for stresses; kg/m³, -)."""
+    return deck.number(deck.required(entry, key, where), f"{where}.{key}", deck.parameters)
+
+
+def _tabulated_material(deck: _DeckContext, name: str, entry: Mapping[str, Any], where: str,
+                        stress_factor: float) -> Material:
+    """A material by its tabulated σ–ε curve (strain [-], stress [deck stress units] → Pa),
+    which defines E, Fty, Ftu and the failure strain itself."""
+    strain = [deck.number(v, f"{where}.table_strain[{k}]", deck.parameters)
+              for k, v in enumerate(deck.required(entry, "table_strain", where))]
+    stress = [deck.number(v, f"{where}.table_stress[{k}]", deck.parameters) * stress_factor
+              for k, v in enumerate(deck.required(entry, "table_stress", where))]
+    clash = sorted(set(entry) & {"youngs_modulus", "yield_stress", "ultimate_stress", "ramberg_osgood_n",
+                                 "failure_strain"})
+    clash += ["stress_beyond_ultimate"] if "stress_beyond_ultimate" in entry else []
+    if clash:
+        raise ValueError(f"{where}: a tabulated curve defines {', '.join(clash)} itself; remove them.")
+    return Material.from_table(
+        name, strain, stress, poisson_ratio=_material_property(deck, entry, "poisson_ratio", where),
+        density=_material_property(deck, entry, "density", where),
+        basis=str(entry.get("basis", "test data")), source=str(entry.get("source", deck.source)))
+
+
+def _ramberg_osgood_material(deck: _DeckContext, name: str, entry: Mapping[str, Any], where: str,
+                             stress_factor: float) -> Material:
+    """A material by its properties: E, Fty, Ftu [deck stress units] → Pa, ν [-], density
+    [kg/m³], and n or the failure strain [-] where given."""
+    def value(key: str) -> float:
+        return _material_property(deck, entry, key, where)
+
+    optional = {k: value(k) for k in ("ramberg_osgood_n", "failure_strain") if k in entry}
+    return Material.ramberg_osgood(
+        name,
+        youngs_modulus=value("youngs_modulus") * stress_factor,
+        poisson_ratio=value("poisson_ratio"),
+        density=value("density"),
+        yield_stress=value("yield_stress") * stress_factor,
+        ultimate_stress=value("ultimate_stress") * stress_factor,
+        basis=str(entry.get("basis", "")), source=str(entry.get("source", deck.source)),
+        stress_beyond_ultimate=str(entry.get("stress_beyond_ultimate", "cap")),
+        **optional,
+    )
+
+
+def _material_named(deck: _DeckContext, name: Any, where: str, materials: Mapping[str, Material]) -> Material:
+    """The material ``name`` from the deck's [materials], else from the library."""
+    from mjgear.structure.library import get_material, material_names
+
+    if not isinstance(name, str):
+        raise ValueError(f"{deck.source}: {where} must name a material; got {name!r}.")
+    if name in materials:
+        return materials[name]
+    try:
+        return get_material(name)
+    except ValueError:
+        raise ValueError(f"{deck.source}: {where} = {name!r} is neither in the deck's [materials] "
+                         f"({', '.join(materials) or 'none'}) nor in the library ({', '.join(material_names())}).") from None
+
+
+# --------------------------------------------------------------------------- reading: a member's axis
+_Pieces = tuple[tuple[str, float, float], ...]
+"""A half axis as :func:`mjgear.gear.axis.planar_path` pieces: (kind, length or radius [m], turn [rad])."""
+
+
+def _read_axis(deck: _DeckContext, role: str, axis: Mapping[str, Any]) -> tuple[float, _Pieces]:
+    """A member's half axis, by points and bend radii or by its centre height and pieces:
+    the centre's height above the skid axis [m] and the pieces."""
+    where = f"{role}.axis"
+    if "points" in axis:
+        unknown = sorted(set(axis) - {"points", "bend_radii"})
         if unknown:
-            raise ValueError(f"{self.source}: {where} has unknown keys {unknown}; give points (and bend_radii), or "
-                             "centre_height and pieces.")
-        height = self.length(axis, "centre_height", where, low=0.0, high=5.0, low_inclusive=False)
-        pieces: list[tuple[str, float, float]] = []
-        z, heading = height, 0.0
-        raw = self._list(axis, "pieces", where)
-        if not raw:
-            raise ValueError(f"{self.source}: {where}.pieces is empty.")
-        for k, entry in enumerate(raw):
-            label = f"{where}.pieces[{k}]"
-            if not isinstance(entry, Mapping) or set(entry) not in ({"straight"}, {"arc", "turn"}):
-                raise ValueError(f"{self.source}: {label} must be {{ straight = L }} or {{ arc = R, turn = θ }}; "
-                                 f"got {entry!r}.")
-            if "straight" in entry:
-                if entry["straight"] == "to_skid":
-                    if k != len(raw) - 1 or math.sin(heading) >= -1e-9:
-                        raise ValueError(f"{self.source}: {label}: 'to_skid' must be the last piece and head down.")
-                    length = -z / math.sin(heading)
-                else:
-                    length = self.length(entry, "straight", label, low=0.0, high=10.0, low_inclusive=False)
-                pieces.append(("straight", length, 0.0))
-                z += length * math.sin(heading)
-            else:
-                radius = self.length(entry, "arc", label, low=0.0, high=10.0, low_inclusive=False)
-                turn = self.angle(entry["turn"], f"{label}.turn", low=-math.pi, high=math.pi)
-                if turn == 0.0:
-                    raise ValueError(f"{self.source}: {label}.turn must not be 0 (use a straight).")
-                pieces.append(("arc", radius, turn))
-                sign = math.copysign(1.0, turn)
-                z += sign * radius * (math.cos(heading) - math.cos(heading + turn))
-                heading += turn
-        return height, tuple(pieces)
+            raise ValueError(f"{deck.source}: {where} has unknown keys {unknown}; with points give bend_radii.")
+        points, radii = _read_axis_points(deck, where, axis)
+        return float(points[0, 1]), _pieces_through_points(deck, where, points, radii)
+    unknown = sorted(set(axis) - {"centre_height", "pieces"})
+    if unknown:
+        raise ValueError(f"{deck.source}: {where} has unknown keys {unknown}; give points (and bend_radii), or "
+                         "centre_height and pieces.")
+    return _axis_from_pieces(deck, where, axis)
 
-    def _axis_from_points(self, where: str, axis: Mapping[str, Any]) -> tuple[float, tuple[tuple[str, float, float], ...]]:
-        raw = self._list(axis, "points", where)
-        if len(raw) < 2:
-            raise ValueError(f"{self.source}: {where}.points needs at least two points [[0, h], ..., [tread/2, 0]].")
-        points = []
-        for k, p in enumerate(raw):
-            if not isinstance(p, list) or len(p) != 2:
-                raise ValueError(f"{self.source}: {where}.points[{k}] must be [outboard, height]; got {p!r}.")
-            points.append([self._number(v, f"{where}.points[{k}][{j}]", self.parameters) * self.length_factor
-                           for j, v in enumerate(p)])
-        pts = np.array(points)
-        radii_raw = self._list(axis, "bend_radii", where, required=len(pts) > 2)
-        if len(radii_raw) != len(pts) - 2:
-            raise ValueError(f"{self.source}: {where}.bend_radii needs one radius per inner point ({len(pts) - 2}); "
-                             f"got {len(radii_raw)}.")
-        radii = [self._check(self._number(r, f"{where}.bend_radii[{k}]", self.parameters) * self.length_factor,
-                             f"{where}.bend_radii[{k}]", 0.0, 10.0, "m", low_inclusive=False)
-                 for k, r in enumerate(radii_raw)]
-        if abs(pts[0, 0]) > 1e-9:
-            raise ValueError(f"{self.source}: {where}.points[0] must be the member's centre, at outboard 0; got "
-                             f"{pts[0, 0] / self.length_factor:.6g}.")
-        self._check(float(pts[0, 1]), f"{where}.points[0][1]", 0.0, 5.0, "m", low_inclusive=False)
-        segments = np.diff(pts, axis=0)
-        lengths = np.linalg.norm(segments, axis=1)
-        if np.any(lengths <= 0.0):
-            raise ValueError(f"{self.source}: {where}.points has repeated points.")
-        if abs(segments[0, 1]) > 1e-9 * lengths[0] or segments[0, 0] <= 0.0:
-            raise ValueError(f"{self.source}: {where}: the first segment must run outboard and level (the two halves "
-                             "meet smoothly at the centre); points[1] must have the height of points[0].")
-        headings = np.arctan2(segments[:, 1], segments[:, 0])
-        turns = [float((b - a + math.pi) % (2 * math.pi) - math.pi) for a, b in zip(headings, headings[1:])]
-        tangents = [r * math.tan(0.5 * abs(t)) for r, t in zip(radii, turns)]
-        pieces: list[tuple[str, float, float]] = []
-        for k, length in enumerate(lengths):
-            before = tangents[k - 1] if k > 0 else 0.0
-            after = tangents[k] if k < len(tangents) else 0.0
-            straight = float(length) - before - after
-            if straight < -1e-9:
-                raise ValueError(
-                    f"{self.source}: {where}: the bends at points[{k}] and points[{k + 1}] do not fit on the "
-                    f"{length / self.length_factor:.6g} long segment between them (they need "
-                    f"{(before + after) / self.length_factor:.6g}); reduce bend_radii."
-                )
-            pieces.append(("straight", max(straight, 0.0), 0.0))
-            if k < len(turns) and turns[k] != 0.0:
-                pieces.append(("arc", radii[k], turns[k]))
-        return float(pts[0, 1]), tuple(pieces)
+
+def _axis_from_pieces(deck: _DeckContext, where: str, axis: Mapping[str, Any]) -> tuple[float, _Pieces]:
+    """An axis given as ``centre_height`` and ``pieces`` (``{ straight = L }``, ``{ straight =
+    "to_skid" }`` last, ``{ arc = R, turn = θ }``): the centre height [m] and the pieces [m, rad]."""
+    height = deck.length(axis, "centre_height", where, low=0.0, high=5.0, low_inclusive=False)
+    pieces: list[tuple[str, float, float]] = []
+    z, heading = height, 0.0
+    raw = deck.list_value(axis, "pieces", where)
+    if not raw:
+        raise ValueError(f"{deck.source}: {where}.pieces is empty.")
+    for k, entry in enumerate(raw):
+        label = f"{where}.pieces[{k}]"
+        if not isinstance(entry, Mapping) or set(entry) not in ({"straight"}, {"arc", "turn"}):
+            raise ValueError(f"{deck.source}: {label} must be {{ straight = L }} or {{ arc = R, turn = θ }}; "
+                             f"got {entry!r}.")
+        if "straight" in entry:
+            if entry["straight"] == "to_skid":
+                if k != len(raw) - 1 or math.sin(heading) >= -1e-9:
+                    raise ValueError(f"{deck.source}: {label}: 'to_skid' must be the last piece and head down.")
+                length = -z / math.sin(heading)
+            else:
+                length = deck.length(entry, "straight", label, low=0.0, high=10.0, low_inclusive=False)
+            pieces.append(("straight", length, 0.0))
+            z += length * math.sin(heading)
+        else:
+            radius = deck.length(entry, "arc", label, low=0.0, high=10.0, low_inclusive=False)
+            turn = deck.angle(entry["turn"], f"{label}.turn", low=-math.pi, high=math.pi)
+            if turn == 0.0:
+                raise ValueError(f"{deck.source}: {label}.turn must not be 0 (use a straight).")
+            pieces.append(("arc", radius, turn))
+            sign = math.copysign(1.0, turn)
+            z += sign * radius * (math.cos(heading) - math.cos(heading + turn))
+            heading += turn
+    return height, tuple(pieces)
+
+
+def _read_axis_points(deck: _DeckContext, where: str, axis: Mapping[str, Any]) -> tuple[FloatArray, list[float]]:
+    """An axis's ``points`` [[outboard, height], ...] → m, and its ``bend_radii`` → m, one per
+    inner point; the centre point at outboard 0 and a positive height."""
+    raw = deck.list_value(axis, "points", where)
+    if len(raw) < 2:
+        raise ValueError(f"{deck.source}: {where}.points needs at least two points [[0, h], ..., [tread/2, 0]].")
+    points = []
+    for k, p in enumerate(raw):
+        if not isinstance(p, list) or len(p) != 2:
+            raise ValueError(f"{deck.source}: {where}.points[{k}] must be [outboard, height]; got {p!r}.")
+        points.append([deck.number(v, f"{where}.points[{k}][{j}]", deck.parameters) * deck.length_factor
+                       for j, v in enumerate(p)])
+    pts = np.array(points)
+    radii_raw = deck.list_value(axis, "bend_radii", where, required=len(pts) > 2)
+    if len(radii_raw) != len(pts) - 2:
+        raise ValueError(f"{deck.source}: {where}.bend_radii needs one radius per inner point ({len(pts) - 2}); "
+                         f"got {len(radii_raw)}.")
+    radii = [deck.check(deck.number(r, f"{where}.bend_radii[{k}]", deck.parameters) * deck.length_factor,
+                        f"{where}.bend_radii[{k}]", 0.0, 10.0, "m", low_inclusive=False)
+             for k, r in enumerate(radii_raw)]
+    if abs(pts[0, 0]) > 1e-9:
+        raise ValueError(f"{deck.source}: {where}.points[0] must be the member's centre, at outboard 0; got "
+                         f"{pts[0, 0] / deck.length_factor:.6g}.")
+    deck.check(float(pts[0, 1]), f"{where}.points[0][1]", 0.0, 5.0, "m", low_inclusive=False)
+    return pts, radii
+
+
+def _pieces_through_points(deck: _DeckContext, where: str, pts: FloatArray, radii: Sequence[float]) -> _Pieces:
+    """The pieces of the polyline through ``pts`` [m] with its corners rounded by ``radii`` [m]:
+    straights between arcs tangent to the segments."""
+    segments = np.diff(pts, axis=0)
+    lengths = np.linalg.norm(segments, axis=1)
+    if np.any(lengths <= 0.0):
+        raise ValueError(f"{deck.source}: {where}.points has repeated points.")
+    if abs(segments[0, 1]) > 1e-9 * lengths[0] or segments[0, 0] <= 0.0:
+        raise ValueError(f"{deck.source}: {where}: the first segment must run outboard and level (the two halves "
+                         "meet smoothly at the centre); points[1] must have the height of points[0].")
+    headings = np.arctan2(segments[:, 1], segments[:, 0])
+    turns = [float((b - a + math.pi) % (2 * math.pi) - math.pi) for a, b in zip(headings, headings[1:])]
+    tangents = [r * math.tan(0.5 * abs(t)) for r, t in zip(radii, turns)]
+    pieces: list[tuple[str, float, float]] = []
+    for k, length in enumerate(lengths):
+        before = tangents[k - 1] if k > 0 else 0.0
+        after = tangents[k] if k < len(tangents) else 0.0
+        straight = float(length) - before - after
+        if straight < -1e-9:
+            raise ValueError(
+                f"{deck.source}: {where}: the bends at points[{k}] and points[{k + 1}] do not fit on the "
+                f"{length / deck.length_factor:.6g} long segment between them (they need "
+                f"{(before + after) / deck.length_factor:.6g}); reduce bend_radii."
+            )
+        pieces.append(("straight", max(straight, 0.0), 0.0))
+        if k < len(turns) and turns[k] != 0.0:
+            pieces.append(("arc", radii[k], turns[k]))
+    return tuple(pieces)
+
+
+def _check_axis_path(deck: _DeckContext, role: str, path: Any) -> None:
+    """A half axis (a :class:`mjgear.gear.geometry.PlanarPath` [m]) stays above its skid, on
+    its side of the plane of symmetry, and ends on the skid axis."""
+    end_height = float(path.points[-1, 1])
+    low_point = int(np.argmin(path.points[:, 1]))
+    if path.points[low_point, 1] < -END_TOLERANCE:
+        raise ValueError(f"{deck.source}: {role}.axis dips {-path.points[low_point, 1] * 1e3:.1f} mm below the skid "
+                         f"axis at s = {path.arc_length[low_point] * 1e3:.0f} mm: a member must stay above its skid.")
+    if path.points[:, 0].min() < -1e-9:
+        raise ValueError(f"{deck.source}: {role}.axis crosses the plane of symmetry (outboard < 0): the half member "
+                         "runs from the centre outboard to its skid.")
+    if abs(end_height) > END_TOLERANCE:
+        raise ValueError(
+            f"{deck.source}: {role}.axis ends {end_height * 1e3:+.2f} mm from the skid axis (z = 0); a member must end "
+            f"on its skid (within {END_TOLERANCE * 1e3:g} mm)."
+        )
+
+
+# --------------------------------------------------------------------------- reading: a member's sections
+def _read_outer_diameters(deck: _DeckContext, role: str, table: Mapping[str, Any], half: float,
+                          along: Mapping[str, float]) -> tuple[list[float], list[float]]:
+    """A member's outer diameter: one number, or knots [[s, D], ...] from s = 0 to ``"S"``;
+    the knots' arc lengths and diameters [m] over the half member of length ``half`` [m].
+    ``along`` holds ``S`` [deck units]."""
+    raw = deck.required(table, "outer_diameter", role)
+    where = f"{role}.outer_diameter"
+    names = {**deck.parameters, **along}
+    if not isinstance(raw, list):
+        d = deck.number(raw, where, names) * deck.length_factor
+        deck.check(d, where, 0.0, 1.0, "m", low_inclusive=False)
+        return [0.0, half], [d, d]
+    knots_s, knots_d = [], []
+    for k, pair in enumerate(raw):
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise ValueError(f"{deck.source}: {where}[{k}] must be [arc length, diameter]; got {pair!r}.")
+        knots_s.append(deck.number(pair[0], f"{where}[{k}][0]", names) * deck.length_factor)
+        d = deck.number(pair[1], f"{where}[{k}][1]", names) * deck.length_factor
+        knots_d.append(deck.check(d, f"{where}[{k}][1]", 0.0, 1.0, "m", low_inclusive=False))
+    if len(knots_s) < 2:
+        raise ValueError(f"{deck.source}: {where} needs at least two knots [[0, D0], ..., [\"S\", Dn]].")
+    if any(b <= a for a, b in zip(knots_s, knots_s[1:])):
+        raise ValueError(f"{deck.source}: {where}: the knots' arc lengths must increase; got "
+                         f"{[round(s / deck.length_factor, 6) for s in knots_s]}.")
+    if abs(knots_s[0]) > 1e-9 or abs(knots_s[-1] - half) > 1e-6 * half:
+        raise ValueError(f"{deck.source}: {where} must span the half member, from s = 0 to s = S = "
+                         f"{half / deck.length_factor:.6g} (its knots run from {knots_s[0] / deck.length_factor:.6g} "
+                         f"to {knots_s[-1] / deck.length_factor:.6g}); write the last one as \"S\".")
+    knots_s[0], knots_s[-1] = 0.0, half
+    return knots_s, knots_d
+
+
+def _read_sleeves(deck: _DeckContext, role: str, table: Mapping[str, Any], half: float,
+                  along: Mapping[str, float]) -> tuple[tuple[float, float, float], ...]:
+    """A member's bonded sleeves ``[{ start, end, thickness }, ...]`` along s: (start, end,
+    thickness) [m], within the half member of length ``half`` [m]. ``along`` holds ``S`` [deck units]."""
+    sleeves = []
+    for k, entry in enumerate(deck.list_value(table, "sleeves", role, required=False)):
+        where = f"{role}.sleeves[{k}]"
+        if not isinstance(entry, Mapping) or sorted(entry) != ["end", "start", "thickness"]:
+            raise ValueError(f"{deck.source}: {where} must be {{ start = ..., end = ..., thickness = ... }}; "
+                             f"got {entry!r}.")
+        start = deck.length(entry, "start", where, low=0.0, high=half, extra=along)
+        end = deck.length(entry, "end", where, low=start, high=half * (1 + 1e-12), low_inclusive=False, extra=along)
+        thickness = deck.length(entry, "thickness", where, low=0.0, high=0.05, low_inclusive=False)
+        sleeves.append((start, min(end, half), thickness))
+    return tuple(sleeves)
+
+
+# --------------------------------------------------------------------------- reading: a member's attachment
+def _read_attachment(deck: _DeckContext, role: str, table: Mapping[str, Any], pieces: _Pieces,
+                     along: Mapping[str, float]) -> tuple[str, float]:
+    """A member's attachment ``{ kind, at }``: its kind (:data:`ATTACHMENT_KINDS`) and where
+    the fuselage holds it [m]: the forward member at s = ± at on its straight centre span,
+    the rear member at its centre (at = 0). ``along`` holds ``S`` [deck units]."""
+    attachment = deck.table("attachment", role, table, allowed=("kind", "at"))
+    kind = deck.choice("kind", ATTACHMENT_KINDS, attachment, f"{role}.attachment")
+    if role == "fwd":
+        # on the centre span, before the first bend: the attachment slides along the span
+        first = pieces[0]
+        span = first[1] if first[0] == "straight" else 0.0
+        if span <= 0.0:
+            raise ValueError(f"{deck.source}: fwd.axis starts with a bend: the forward attachments need a straight "
+                             "centre span to slide along.")
+        at = deck.length(attachment, "at", "fwd.attachment", low=0.0, high=span, low_inclusive=False, extra=along)
+    else:
+        at = deck.length(attachment, "at", "rear.attachment", low=0.0, high=0.0)
+        if kind == "pinned_axially_free":
+            raise ValueError(f"{deck.source}: rear.attachment.kind = 'pinned_axially_free': the rear member hangs "
+                             "from one pin at its centre, which has no span to slide along; use 'pinned' or 'clamped'.")
+    return kind, at
+
+
+# --------------------------------------------------------------------------- reading: [fwd] and [rear]
+def _read_member(deck: _DeckContext, role: str, materials: Mapping[str, Material]) -> MemberDeck:
+    """The member ``[fwd]`` or ``[rear]``, SI: its plane, axis, sections, material and attachment."""
+    from mjgear.gear.axis import planar_path
+
+    table = deck.table(role, allowed=_MEMBER_KEYS)
+    x = deck.length(table, "x", role, low=-10.0, high=10.0)
+    inclination = deck.angle(deck.required(table, "inclination", role), f"{role}.inclination",
+                             low=PARAMETER_TABLE["fwd_inclination"].low, high=PARAMETER_TABLE["fwd_inclination"].high)
+    centre_height, pieces = _read_axis(deck, role, deck.table("axis", role, table))
+    material = _material_named(deck, deck.required(table, "material", role), f"{role}.material", materials)
+    path = planar_path((0.0, centre_height), 0.0, pieces)
+    _check_axis_path(deck, role, path)
+    half = float(path.arc_length[-1])
+    along = {"S": half / deck.length_factor}
+    knots_s, knots_d = _read_outer_diameters(deck, role, table, half, along)
+    inner = deck.length(table, "inner_diameter", role, low=0.0, high=min(knots_d), low_inclusive=False)
+    for s, d in zip(knots_s, knots_d):
+        deck.check_wall(f"{role}.outer_diameter at s = {s * 1e3:.1f} mm", d, inner)
+    sleeves = _read_sleeves(deck, role, table, half, along)
+    kind, at = _read_attachment(deck, role, table, pieces, along)
+    return MemberDeck(role=role, x=x, inclination=inclination, pieces=pieces, centre_height=centre_height,
+                      diameter_arc_length=tuple(knots_s), diameter_values=tuple(knots_d), inner_diameter=inner,
+                      sleeves=sleeves, material=material, attachment=kind, attachment_arc_length=at)
+
+
+def _check_same_tread(deck: _DeckContext, fwd_path: Any, rear_path: Any) -> None:
+    """The two half axes [m] end at the same outboard distance: straight skids."""
+    fwd_end, rear_end = float(fwd_path.points[-1, 0]), float(rear_path.points[-1, 0])
+    if abs(fwd_end - rear_end) > END_TOLERANCE:
+        raise ValueError(
+            f"{deck.source}: the members end on skids at different treads: fwd at y = ±{fwd_end * 1e3:.2f} mm, rear "
+            f"at y = ±{rear_end * 1e3:.2f} mm; straight skids need the same tread (within {END_TOLERANCE * 1e3:g} mm)."
+        )
+
+
+def _check_members_on_skids(deck: _DeckContext, members: Mapping[str, MemberDeck], skid_x: float,
+                            skid_length: float) -> None:
+    """Each member meets the skids between their ends [m], and the forward member is ahead of the rear."""
+    for role in _ROLES:
+        end_x = members[role].x + (members[role].centre_height) * math.sin(members[role].inclination)
+        back, front = skid_x - 0.5 * skid_length, skid_x + 0.5 * skid_length
+        if not back < end_x < front:
+            raise ValueError(
+                f"{deck.source}: {role} meets the skids at x = {end_x:.4g} m, off them (skids.x ± skids.length/2 = "
+                f"[{back:.4g}, {front:.4g}] m): check {role}.x, {role}.inclination, skids.x and skids.length."
+            )
+    if members["fwd"].x <= members["rear"].x:
+        raise ValueError(f"{deck.source}: fwd.x = {members['fwd'].x:.6g} m must be ahead of rear.x = "
+                         f"{members['rear'].x:.6g} m.")
+
+
+# ------------------------------------------------------------- reading: skids, dampers, fuselage, structure
+def _read_skids(deck: _DeckContext, materials: Mapping[str, Material]) -> dict[str, Any]:
+    """``[skids]``: the :class:`GearDeck` fields of the skid tubes (diameters, length, x [m]; material)."""
+    skids = deck.table("skids", allowed=("outer_diameter", "inner_diameter", "length", "x", "material"))
+    outer = deck.length(skids, "outer_diameter", "skids", low=0.0, high=1.0, low_inclusive=False)
+    inner = deck.length(skids, "inner_diameter", "skids", low=0.0, high=outer, low_inclusive=False)
+    deck.check_wall("skids", outer, inner)
+    return {
+        "skid_outer_diameter": outer,
+        "skid_inner_diameter": inner,
+        "skid_length": deck.length(skids, "length", "skids", low=0.0, high=20.0, low_inclusive=False),
+        "skid_x": deck.length(skids, "x", "skids", low=-10.0, high=10.0),
+        "skid_material_properties": _material_named(deck, deck.required(skids, "material", "skids"),
+                                                    "skids.material", materials),
+    }
+
+
+def _read_dampers(deck: _DeckContext, rear_half: float) -> dict[str, Any]:
+    """``[dampers]``, optional: the :class:`GearDeck` damper fields (``at`` along the rear
+    member of half length ``rear_half`` and length [m], rate [N·s/m], cutoff force [N]);
+    all 0 without dampers."""
+    if deck.data.get("dampers") is None:
+        return {"has_dampers": False, "damper_half_span": 0.0, "damper_length": 0.0, "damper_rate": 0.0,
+                "damper_cutoff_force": 0.0}
+    damper = deck.table("dampers", allowed=("at", "length", "rate", "cutoff_force"))
+    return {
+        "has_dampers": True,
+        "damper_half_span": deck.length(damper, "at", "dampers", low=0.0, high=rear_half, low_inclusive=False,
+                                        extra={"S": rear_half / deck.length_factor}),
+        "damper_length": deck.length(damper, "length", "dampers", low=0.0, high=5.0, low_inclusive=False),
+        "damper_rate": deck.si_number(damper, "rate", "dampers", low=0.0, high=PARAMETER_TABLE["damper_rate"].high,
+                                      unit="N·s/m"),
+        "damper_cutoff_force": deck.si_number(damper, "cutoff_force", "dampers", low=0.0,
+                                              high=PARAMETER_TABLE["damper_cutoff_force"].high, unit="N"),
+    }
+
+
+def _read_fuselage(deck: _DeckContext) -> tuple[dict[str, Any], Mapping[str, Any]]:
+    """``[fuselage]``: the :class:`GearDeck` fields of its mass [kg], CG [m] and inertias about
+    the CG [kg·m²], and its ``belly`` table (read by :func:`_read_belly`)."""
+    fuselage = deck.table("fuselage", allowed=("mass", "cg_x", "cg_height", "inertia", "belly"))
+    mass = deck.si_number(fuselage, "mass", "fuselage", low=PARAMETER_TABLE["mass"].low,
+                          high=PARAMETER_TABLE["mass"].high, unit="kg")
+    cg_x = deck.length(fuselage, "cg_x", "fuselage", low=-10.0, high=10.0)
+    cg_height = deck.length(fuselage, "cg_height", "fuselage", low=0.0, high=PARAMETER_TABLE["cg_height"].high)
+    inertia = deck.required(fuselage, "inertia", "fuselage")
+    if not isinstance(inertia, list) or len(inertia) != 3:
+        raise ValueError(f"{deck.source}: fuselage.inertia must be [I_xx, I_yy, I_zz] about the CG in kg·m²; "
+                         f"got {inertia!r}.")
+    inertias = [deck.check(deck.number(v, f"fuselage.inertia[{k}]", deck.parameters), f"fuselage.inertia[{k}]",
+                           PARAMETER_TABLE["inertia_xx"].low, PARAMETER_TABLE["inertia_xx"].high, "kg·m²")
+                for k, v in enumerate(inertia)]
+    belly = deck.table("belly", "fuselage", fuselage, allowed=("offset", "half_length", "half_width"))
+    fields = {"mass": mass, "cg_x": cg_x, "cg_height": cg_height,
+              "inertia_xx": inertias[0], "inertia_yy": inertias[1], "inertia_zz": inertias[2]}
+    return fields, belly
+
+
+def _read_belly(deck: _DeckContext, belly: Mapping[str, Any]) -> dict[str, float]:
+    """``fuselage.belly``: the :class:`GearDeck` belly fields (offset, half length, half width [m])."""
+    return {
+        "belly_offset": deck.length(belly, "offset", "fuselage.belly", low=-5.0, high=5.0),
+        "belly_half_length": deck.length(belly, "half_length", "fuselage.belly", low=0.0, high=10.0,
+                                         low_inclusive=False),
+        "belly_half_width": deck.length(belly, "half_width", "fuselage.belly", low=0.0, high=5.0,
+                                        low_inclusive=False),
+    }
+
+
+def _read_structure(deck: _DeckContext) -> float:
+    """``[structure]``: the structural damping ratio [-]."""
+    structure = deck.table("structure", allowed=("damping_ratio",))
+    return deck.si_number(structure, "damping_ratio", "structure", low=0.0,
+                          high=PARAMETER_TABLE["structural_damping_ratio"].high, unit="")
+
+
+# --------------------------------------------------------------------------- reading: the whole deck
+def _read_deck(data: Mapping[str, Any], source: str, overrides: Mapping[str, float] | None) -> GearDeck:
+    """A :class:`GearDeck` from parsed TOML, its sections read in turn and then checked
+    together; ``overrides`` replace named parameters [deck units]."""
+    deck = _DeckContext(data, source, overrides)
+    materials = _read_materials(deck)
+    members = {role: _read_member(deck, role, materials) for role in _ROLES}
+    fwd_path, rear_path = members["fwd"].path(), members["rear"].path()
+    _check_same_tread(deck, fwd_path, rear_path)
+    skids = _read_skids(deck, materials)
+    dampers = _read_dampers(deck, float(rear_path.arc_length[-1]))
+    fuselage, belly = _read_fuselage(deck)
+    damping_ratio = _read_structure(deck)
+    _check_members_on_skids(deck, members, skids["skid_x"], skids["skid_length"])
+    name = str(deck.required(data, "name", "deck"))
+    belly_fields = _read_belly(deck, belly)
+    return GearDeck(
+        name=name, fwd=members["fwd"], rear=members["rear"], **skids, **dampers, **fuselage, **belly_fields,
+        structural_damping_ratio=damping_ratio,
+        parameters=dict(deck.parameters), parameter_bounds=dict(deck.bounds),
+        source=json.loads(json.dumps(data)),
+    )
 
 
 # --------------------------------------------------------------------------- writing

@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 from mjgear._validation import check_array, check_choice, check_range
 from mjgear.gear.axis import PlanarPath, cross_member_axis, planar_path  # noqa: F401  (re-exported)
-from mjgear.gear.deck import GearDeck
+from mjgear.gear.deck import GearDeck, MemberDeck
 from mjgear.gear.design import GearDesign
 from mjgear.structure.materials import Material
 from mjgear.structure.section import TubeSection, bend_flexibility_factor, gauss_legendre
@@ -655,6 +655,112 @@ def leg_angle_of(pieces: Sequence[tuple[str, float, float]]) -> float:
     return angle
 
 
+def _member_point_loads(deck: GearDeck, spec: MemberDeck) -> tuple[float, ...]:
+    """Arc lengths of a cross member's point loads [m]: the forward attachment, or the
+    rear member's damper points (when the deck has dampers)."""
+    features: tuple[float, ...] = ()
+    if spec.role == "fwd":
+        features += (spec.attachment_arc_length,)
+    elif deck.has_dampers:
+        features += (deck.damper_half_span,)
+    return features
+
+
+def _cross_member_halves(deck: GearDeck, spec: MemberDeck, skid_radius: float) -> dict[str, TubeMember]:
+    """The ``L`` and ``R`` half members of one cross member in the world frame, the skid
+    axes at z = ``skid_radius`` [m], the member plane inclined about y by its inclination."""
+    prefix, inclination = spec.role, spec.inclination
+    path = spec.path()
+    knots_s = np.array(spec.diameter_arc_length)
+    knots_d = np.array(spec.diameter_values)
+    features = _member_point_loads(deck, spec)
+    z_centre = skid_radius + spec.centre_height
+    halves: dict[str, TubeMember] = {}
+    for side, sign in (("L", 1.0), ("R", -1.0)):
+        u, v = path.points[:, 0], path.points[:, 1]  # outboard, height above the skid axis
+        below = spec.centre_height - v  # depth below the attachment axis
+        points = np.column_stack([
+            spec.x + below * math.sin(inclination),
+            sign * u,
+            z_centre - below * math.cos(inclination),
+        ])
+        normal = np.array([math.cos(inclination), 0.0, math.sin(inclination)])
+        halves[f"{prefix}_{side}"] = TubeMember(
+            name=f"{prefix}_{side}",
+            points=points,
+            arc_length=path.arc_length.copy(),
+            plane_normal=normal,
+            diameter_arc_length=knots_s,
+            diameter_values=knots_d,
+            inner_diameter=spec.inner_diameter,
+            material=spec.material,
+            sleeves=spec.sleeves,
+            bends=path.bends,
+            features=features,
+        )
+    return halves
+
+
+def _skid_saddles(deck: GearDeck, members: dict[str, TubeMember], tail: float) -> list[float]:
+    """Where the forward and rear members meet the skids, from the skid's ``tail`` [m along x];
+    raises ValueError when a member lands off the skid."""
+    saddles = []
+    for prefix in ("fwd", "rear"):
+        end = members[f"{prefix}_L"].points[-1]
+        saddles.append(float(end[0]) - tail)
+    for name, value in zip(("fwd_x", "rear_x"), saddles):
+        if not 0.0 < value < deck.skid_length:
+            raise ValueError(
+                f"the {name.split('_')[0]} member meets the skid plane at x = {value + tail:.4g} m, off the skid "
+                f"(skid_x ± skid_length/2 = [{tail:.4g}, {tail + deck.skid_length:.4g}] m): check {name}, "
+                f"{name.split('_')[0]}_inclination, skid_x and skid_length."
+            )
+    return saddles
+
+
+def _skids(deck: GearDeck, tread: float, tail: float, saddles: list[float],
+           skid_radius: float) -> dict[str, TubeMember]:
+    """The ``skid_L`` and ``skid_R`` members: along +x from ``tail`` [m] at y = ±``tread``/2 [m],
+    axes at z = ``skid_radius`` [m], element edges at the ``saddles`` [m from the tail]."""
+    skids: dict[str, TubeMember] = {}
+    for side, sign in (("L", 1.0), ("R", -1.0)):
+        start = np.array([tail, sign * 0.5 * tread, skid_radius])
+        skid = TubeMember.straight(
+            deck.skid_length,
+            deck.skid_outer_diameter,
+            deck.skid_inner_diameter,
+            deck.skid_material_properties,
+            name=f"skid_{side}",
+            start=start,
+            direction=(1.0, 0.0, 0.0),
+            plane_normal=(0.0, 1.0, 0.0),
+        )
+        skids[f"skid_{side}"] = dataclasses.replace(skid, features=tuple(saddles))
+    return skids
+
+
+def _damper_tops(deck: GearDeck, members: dict[str, TubeMember]) -> dict[str, FloatArray]:
+    """The fuselage end of each damper [m]: ``damper_length`` above its point on the rear
+    member (empty without dampers)."""
+    damper_top = {}
+    if deck.has_dampers:
+        for side in ("L", "R"):
+            base = members[f"rear_{side}"].point_at(deck.damper_half_span)
+            damper_top[side] = base + np.array([0.0, 0.0, deck.damper_length])
+    return damper_top
+
+
+def _belly_points(deck: GearDeck, attachment_height: float) -> FloatArray:
+    """The four fuselage belly corners [m], ``belly_offset`` below the attachment axis
+    at z = ``attachment_height`` [m]."""
+    z_belly = attachment_height - deck.belly_offset
+    return np.array([
+        [deck.cg_x + dx, dy, z_belly]
+        for dx in (deck.belly_half_length, -deck.belly_half_length)
+        for dy in (deck.belly_half_width, -deck.belly_half_width)
+    ])
+
+
 def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
     """Members and reference points of a :class:`~mjgear.gear.design.GearDesign` or a
     :class:`~mjgear.gear.deck.GearDeck` (a design is built through its deck).
@@ -671,78 +777,13 @@ def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
     members: dict[str, TubeMember] = {}
     leg_angle: dict[str, float] = {}
     for spec in (deck.fwd, deck.rear):
-        prefix, inclination = spec.role, spec.inclination
-        path = spec.path()
-        leg_angle[prefix] = leg_angle_of(spec.pieces)
-        knots_s = np.array(spec.diameter_arc_length)
-        knots_d = np.array(spec.diameter_values)
-        features: tuple[float, ...] = ()  # the member's point loads
-        if prefix == "fwd":
-            features += (spec.attachment_arc_length,)
-        elif deck.has_dampers:
-            features += (deck.damper_half_span,)
-        z_centre = skid_radius + spec.centre_height
-        for side, sign in (("L", 1.0), ("R", -1.0)):
-            u, v = path.points[:, 0], path.points[:, 1]  # outboard, height above the skid axis
-            below = spec.centre_height - v  # depth below the attachment axis
-            points = np.column_stack([
-                spec.x + below * math.sin(inclination),
-                sign * u,
-                z_centre - below * math.cos(inclination),
-            ])
-            normal = np.array([math.cos(inclination), 0.0, math.sin(inclination)])
-            members[f"{prefix}_{side}"] = TubeMember(
-                name=f"{prefix}_{side}",
-                points=points,
-                arc_length=path.arc_length.copy(),
-                plane_normal=normal,
-                diameter_arc_length=knots_s,
-                diameter_values=knots_d,
-                inner_diameter=spec.inner_diameter,
-                material=spec.material,
-                sleeves=spec.sleeves,
-                bends=path.bends,
-                features=features,
-            )
+        leg_angle[spec.role] = leg_angle_of(spec.pieces)
+        members.update(_cross_member_halves(deck, spec, skid_radius))
     # skids: along +x at y = ±tread/2, from the tail; element edges at the saddles
     tail = deck.skid_x - 0.5 * deck.skid_length
-    saddles = []
-    for prefix in ("fwd", "rear"):
-        end = members[f"{prefix}_L"].points[-1]
-        saddles.append(float(end[0]) - tail)
-    for name, value in zip(("fwd_x", "rear_x"), saddles):
-        if not 0.0 < value < deck.skid_length:
-            raise ValueError(
-                f"the {name.split('_')[0]} member meets the skid plane at x = {value + tail:.4g} m, off the skid "
-                f"(skid_x ± skid_length/2 = [{tail:.4g}, {tail + deck.skid_length:.4g}] m): check {name}, "
-                f"{name.split('_')[0]}_inclination, skid_x and skid_length."
-            )
+    saddles = _skid_saddles(deck, members, tail)
     tread = 2.0 * float(members["fwd_L"].points[-1, 1])
-    for side, sign in (("L", 1.0), ("R", -1.0)):
-        start = np.array([tail, sign * 0.5 * tread, skid_radius])
-        skid = TubeMember.straight(
-            deck.skid_length,
-            deck.skid_outer_diameter,
-            deck.skid_inner_diameter,
-            deck.skid_material_properties,
-            name=f"skid_{side}",
-            start=start,
-            direction=(1.0, 0.0, 0.0),
-            plane_normal=(0.0, 1.0, 0.0),
-        )
-        members[f"skid_{side}"] = dataclasses.replace(skid, features=tuple(saddles))
-    cg = np.array([deck.cg_x, 0.0, z_att + deck.cg_height])
-    damper_top = {}
-    if deck.has_dampers:
-        for side in ("L", "R"):
-            base = members[f"rear_{side}"].point_at(deck.damper_half_span)
-            damper_top[side] = base + np.array([0.0, 0.0, deck.damper_length])
-    z_belly = z_att - deck.belly_offset
-    belly = np.array([
-        [deck.cg_x + dx, dy, z_belly]
-        for dx in (deck.belly_half_length, -deck.belly_half_length)
-        for dy in (deck.belly_half_width, -deck.belly_half_width)
-    ])
+    members.update(_skids(deck, tread, tail, saddles, skid_radius))
     return GearGeometry(
         design=design,
         members=members,
@@ -750,9 +791,9 @@ def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
         attachment_height=z_att,
         fwd_attachment_arc_length=deck.fwd.attachment_arc_length,
         damper_arc_length=deck.damper_half_span,
-        cg=cg,
-        damper_top=damper_top,
-        belly_points=belly,
+        cg=np.array([deck.cg_x, 0.0, z_att + deck.cg_height]),
+        damper_top=_damper_tops(deck, members),
+        belly_points=_belly_points(deck, z_att),
         attachments={"fwd": deck.fwd.attachment, "rear": deck.rear.attachment},
     )
 

@@ -3,8 +3,8 @@
 The drop's step loop runs in one compiled (numba) call per check interval
 (:mod:`mjgear.kernels.loop`): it calls ``mj_step1``, the control kernel and ``mj_step2`` itself,
 so that the per-step Python of a drop (a C→Python control callback, a dozen attribute
-reads of ``MjData`` and three compiled calls: ≈ 50 µs a step against MuJoCo's 150) is
-gone (issue #12, ``benchmarks/bench_drop.py``).
+reads of ``MjData`` and three compiled calls: ≈ 50 µs a step against MuJoCo's 150) does not
+run (``benchmarks/bench_drop.py`` measures it).
 
 Compiled code cannot see the bindings' ``MjData``, so it gets:
 

@@ -616,39 +616,16 @@ def gear_model(
         MuJoCo's friction cone; default :data:`DROP_CONE` for drops, elliptic for
         pushovers (whose Coulomb sliding was verified with it).
     """
-    if scene not in SCENES:
-        raise ValueError(f"scene must be one of {', '.join(repr(s) for s in SCENES)}; got {scene!r}.")
-    unknown = sorted(set(members) - {"fwd", "rear"})
-    if unknown or not members:
-        raise ValueError(f"members must be a non-empty subset of ('fwd', 'rear'); got {tuple(members)!r}.")
-    if skids and set(members) != {"fwd", "rear"}:
-        raise ValueError("skids need both cross members; pass skids=False for a single-member model.")
-    if symmetric and scene != "drop":
-        raise ValueError(f"symmetric: the half model is a drop model; got scene {scene!r}.")
+    _check_gear_arguments(scene, members, skids, symmetric)
     sides = ("L",) if symmetric else ("L", "R")
     settings = settings or ModelSettings()
     geometry = gear_geometry(design)
-    discs: dict[str, MemberDiscretization] = {}
-    for name, member in geometry.members.items():
-        if name.endswith("_R") and symmetric:
-            continue
-        if name.startswith("skid"):
-            if skids:
-                discs[name] = discretize(member, settings, element_length=settings.skid_element_length)
-        elif name.split("_")[0] in members:
-            discs[name] = discretize(member, settings, grade_features=True)
-    reference = discs[f"{members[0]}_L"]
+    discs = _discretize_gear(geometry, settings, members, skids=skids, symmetric=symmetric)
     zeta = design.structural_damping_ratio if damping_ratio is None else damping_ratio
-    beta = damping_coefficient(zeta, first_mode_frequency(reference))
-    if timestep is not None:
-        dt = timestep
-    elif scene == "drop":
-        dt = default_timestep(beta, DROP_MAX_TIMESTEP if max_timestep is None else max_timestep, DROP_STEP_FACTOR)
-    else:
-        dt = default_timestep(beta, MAX_TIMESTEP if max_timestep is None else max_timestep)
+    beta = damping_coefficient(zeta, first_mode_frequency(discs[f"{members[0]}_L"]))
+    dt = _gear_timestep(beta, scene, timestep, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
     condim = _condim(friction, settings.friction_model)
-    shoe_contact = f' contype="1" conaffinity="0" condim="{condim}"'
     if scene == "drop":
         frame_origin = geometry.cg
     else:
@@ -658,124 +635,230 @@ def gear_model(
     connections: list[_Connection] = []
     world_bodies: list[str] = []
     for prefix in members:
-        for side in sides:
-            disc = discs[f"{prefix}_{side}"]
-            last = disc.n_bodies - 1
-            end_point = disc.member.points[-1]
-            extra: dict[int, str] = {}
-            end_origin = disc.hinge_points[last - 1]
-            extra_end = f'{{indent}}<site name="{prefix}_{side}_end" pos="{_v(end_point - end_origin)}" size="0.01"/>'
-            if not skids:
-                shoe_half = 0.5 * float(disc.member.outer_diameter_at(disc.member.length))
-                axis = disc.member.plane_normal * max(0.06, 2 * shoe_half)
-                a, b = end_point - end_origin - axis, end_point - end_origin + axis
-                extra_end += (
-                    f'\n{{indent}}<geom name="{prefix}_{side}_shoe" type="capsule" fromto="{_v(a)} {_v(b)}" '
-                    f'size="{shoe_half:.6g}" mass="0" friction="{friction} 0.005 0.0001" rgba="0.2 0.2 0.2 1"{shoe_contact}/>'
-                )
-            extra[last] = extra_end
-            if prefix == "rear" and geometry.damper_top:
-                damper_point = disc.member.point_at(geometry.damper_arc_length)
-                j_damp = disc.body_index_at(geometry.damper_arc_length)
-                damp_origin = disc.hinge_points[j_damp - 1] if j_damp > 0 else disc.member.points[0]
-                extra.setdefault(j_damp, "")
-                extra[j_damp] = (extra[j_damp] + "\n" if extra[j_damp] else "") + (
-                    f'{{indent}}<site name="rear_{side}_damper" pos="{_v(damper_point - damp_origin)}" size="0.012"/>'
-                )
-            if prefix == "fwd":
-                s_root = geometry.fwd_attachment_arc_length
-                root = disc.body_index_at(s_root)
-                root_origin = disc.member.point_at(s_root)
-                fwd_attachment = geometry.attachments["fwd"]
-                pinned = fwd_attachment in ("pinned", "pinned_axially_free")
-                pin = _pinned_joint(f"fwd_{side}_attach", disc.member.plane_normal) if pinned else ""
-                # The central span between the two attachments is a chain of rigid segments:
-                # alone it could not bend without stretching (its chord shortens), so the
-                # welded span would lock and carry spurious axial forces. The tube's axial
-                # compliance over the half span b is lumped here: a slide along the span
-                # with stiffness 1 / ∫₀ᵇ ds / (E A(s)) (E A / b for a uniform span; the two
-                # halves in series give half that), the sleeves and tapers in A(s).
-                # An axially free attachment lets the span slide: no axial stiffness.
-                areas, ds = _span_areas(disc.member, s_root)
-                compliance = float(np.sum(ds / areas)) / disc.member.material.youngs_modulus
-                k_axial = 0.0 if fwd_attachment == "pinned_axially_free" else 1.0 / compliance
-                mass_half_span = disc.member.material.density * float(np.sum(areas * ds))
-                # along the span's chord (the centre straight's direction even where a bend starts
-                # at the attachment: the tangent there jumps to the arc's first chord)
-                span_axis = disc.member.point_at(s_root) - disc.member.points[0]
-                span_axis = span_axis / np.linalg.norm(span_axis)
-                axial = '{indent}' + (
-                    f'<joint name="fwd_{side}_axial" type="slide" axis="{_v(span_axis)}" '
-                    f'stiffness="{k_axial:.6g}" damping="{beta * k_axial:.6g}" armature="{mass_half_span:.6g}"/>'
-                )
-                pin = axial + ("\n" + pin if pin else "")
-                site = f'{{indent}}<site name="fwd_{side}_attach" pos="0 0 0" size="0.012"/>'
-                extra[root] = site + ("\n" + extra[root] if root in extra else "")
-                # half model: the centre segment's mass is shared with the carrier welded to it
-                chain = _share_first_body(disc, 1.0 - SYMMETRY_CARRIER_MASS_FRACTION) if symmetric else disc
-                gear_parts.append(
-                    _root_xml(emitter, chain, f"fwd_{side}", root, root_origin, frame_origin, indent, root_joint=pin, extra=extra)
-                )
-            else:
-                # both rear halves hang from one centre body (their bodies 0 merged)
-                if side == "L":
-                    mirror = None if symmetric else discs["rear_R"]
-                    centre = disc.member.points[0]
-                    # the pin's rotation (about the member-plane normal, x) is antisymmetric
-                    pinned = geometry.attachments["rear"] == "pinned" and not symmetric
-                    pin = _pinned_joint("rear_attach", disc.member.plane_normal) if pinned else ""
-                    site = '{indent}<site name="rear_attach" pos="0 0 0" size="0.012"/>'
-                    left = _chain_xml(emitter, disc, "rear_L", list(range(1, disc.n_bodies)), centre, indent + "    ",
-                                      outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extra)
-                    rear_open = (
-                        f'{indent}<body name="rear_center" pos="{_v(centre - frame_origin)}">\n'
-                        + (pin.format(indent=indent + "  ") + "\n" if pin else "")
-                        + site.format(indent=indent + "  ") + "\n"
-                        + _merged_block(disc, mirror, centre, indent + "  ", rgba="0.6 0.6 0.7 1") + "\n"
-                        + left
-                    )
-                    if symmetric:
-                        gear_parts.append(rear_open + f"\n{indent}</body>")
-                else:
-                    right = _chain_xml(emitter, disc, "rear_R", list(range(1, disc.n_bodies)), disc.member.points[0],
-                                       indent + "  ", outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extra)
-                    gear_parts.append(rear_open + "\n" + right + f"\n{indent}</body>")
-        if prefix == "fwd" and symmetric:
-            left = discs["fwd_L"]
-            centre = left.member.points[0]
-            world_bodies.append(_symmetry_carrier("fwd_sym", left, centre))
-            connections.append(_Connection("fwd_center", "fwd_L_b00", "fwd_sym", centre, centre))
-        elif prefix == "fwd":
-            left, right = discs["fwd_L"], discs["fwd_R"]
-            connections.append(_Connection("fwd_center", "fwd_L_b00", "fwd_R_b00", right.hinge_points[0], left.member.points[0]))
+        extras = {side: _leg_extras(discs[f"{prefix}_{side}"], prefix, side, geometry, skids=skids, friction=friction,
+                                    condim=condim) for side in sides}
+        if prefix == "fwd":
+            gear_parts.extend(_forward_chain(emitter, discs[f"fwd_{side}"], side, extras[side], geometry, frame_origin,
+                                             indent, symmetric=symmetric) for side in sides)
+            carrier, centre_weld = _forward_centre(discs, symmetric)
+            world_bodies.extend(carrier)
+            connections.append(centre_weld)
+        else:
+            gear_parts.append(_rear_chains(emitter, discs, extras, geometry, frame_origin, indent, symmetric=symmetric))
     if skids:
-        for side in sides:
-            disc = discs[f"skid_{side}"]
-            fwd_end = discs[f"fwd_{side}"].member.points[-1]
-            rear_end = discs[f"rear_{side}"].member.points[-1]
-            s_fwd = float(fwd_end[0] - disc.member.points[0][0])
-            s_rear = float(rear_end[0] - disc.member.points[0][0])
-            root = disc.body_index_at(s_fwd)
-            j_rear = disc.body_index_at(s_rear)
-            contact = f' contype="1" conaffinity="0" condim="{condim}" friction="{friction} 0.005 0.0001"'
-            skid_xml = _root_xml(
-                emitter, disc, f"skid_{side}", root, fwd_end, discs[f"fwd_{side}"].hinge_points[-1],
-                "", rgba="0.3 0.3 0.32 1", contact=contact,
-            )
-            # hang the skid under the forward leg's last body (a rigid saddle)
-            fwd_last = f'<body name="fwd_{side}_b{discs[f"fwd_{side}"].n_bodies - 1:02d}"'
-            for i, part in enumerate(gear_parts):
-                if fwd_last in part:
-                    gear_parts[i] = _insert_child(part, fwd_last, skid_xml)
-                    break
-            rear = discs[f"rear_{side}"]
-            connections.append(_Connection(
-                f"rear_saddle_{side}", f"rear_{side}_b{rear.n_bodies - 1:02d}",
-                f"skid_{side}_b{j_rear:02d}", _body_origin(disc, j_rear, root, fwd_end), rear_end,
-            ))
+        gear_parts, saddles = _hang_skids(emitter, discs, sides, gear_parts, friction=friction, condim=condim)
+        connections.extend(saddles)
     gear_xml = "\n".join(gear_parts)
-    equality = "\n".join(_weld(c) for c in connections)
-    fields = {
+    fields = _gear_fields(design, scene, dt, friction, settings, cone, connections)
+    if scene == "drop":
+        fields.update(_drop_fields(design, geometry, members, sides, gear_xml, world_bodies, dampers=dampers,
+                                   symmetric=symmetric))
+    else:
+        fields.update(_gear_pushover_fields(frame_origin, gear_xml))
+    return GeneratedModel(
+        xml=_fill(scene, fields, settings.solver),
+        scene=scene,
+        hinges=_hinge_table(emitter, settings.plastic_zone),
+        timestep=dt,
+        damping_coefficient=beta,
+        discretizations=discs,
+        geometry=geometry,
+        drive=_gear_pushover_drive(members) if scene == "pushover" else None,
+        symmetric=symmetric,
+        ground_friction=float(friction),
+        friction_model=settings.friction_model,
+        friction_point=settings.friction_point,
+        edge_backbones=edge_backbones(discs, method=settings.moment_curvature_method,
+                                      n_points=settings.n_curve_points),
+    )
+
+
+def _check_gear_arguments(scene: str, members: Sequence[str], skids: bool, symmetric: bool) -> None:
+    """Raise ValueError for an unknown scene, members that are not a non-empty subset of
+    ("fwd", "rear"), skids without both members, or a half model of a pushover."""
+    if scene not in SCENES:
+        raise ValueError(f"scene must be one of {', '.join(repr(s) for s in SCENES)}; got {scene!r}.")
+    unknown = sorted(set(members) - {"fwd", "rear"})
+    if unknown or not members:
+        raise ValueError(f"members must be a non-empty subset of ('fwd', 'rear'); got {tuple(members)!r}.")
+    if skids and set(members) != {"fwd", "rear"}:
+        raise ValueError("skids need both cross members; pass skids=False for a single-member model.")
+    if symmetric and scene != "drop":
+        raise ValueError(f"symmetric: the half model is a drop model; got scene {scene!r}.")
+
+
+def _discretize_gear(geometry: GearGeometry, settings: ModelSettings, members: Sequence[str], *, skids: bool,
+                     symmetric: bool) -> dict[str, MemberDiscretization]:
+    """The discretizations of the gear's modelled members, in the geometry's order: the
+    cross members in ``members`` (elements graded at their features), the skids at
+    ``settings.skid_element_length`` [m] if ``skids``, the left half only if ``symmetric``."""
+    discs: dict[str, MemberDiscretization] = {}
+    for name, member in geometry.members.items():
+        if name.endswith("_R") and symmetric:
+            continue
+        if name.startswith("skid"):
+            if skids:
+                discs[name] = discretize(member, settings, element_length=settings.skid_element_length)
+        elif name.split("_")[0] in members:
+            discs[name] = discretize(member, settings, grade_features=True)
+    return discs
+
+
+def _gear_timestep(beta: float, scene: str, timestep: float | None, max_timestep: float | None) -> float:
+    """The gear model's step [s]: ``timestep`` if given, else DROP_STEP_FACTOR β for a drop
+    (at most DROP_MAX_TIMESTEP) or β for a pushover (at most MAX_TIMESTEP); ``max_timestep``
+    [s] overrides either bound."""
+    if timestep is not None:
+        return timestep
+    if scene == "drop":
+        return default_timestep(beta, DROP_MAX_TIMESTEP if max_timestep is None else max_timestep, DROP_STEP_FACTOR)
+    return default_timestep(beta, MAX_TIMESTEP if max_timestep is None else max_timestep)
+
+
+def _leg_extras(disc: MemberDiscretization, prefix: str, side: str, geometry: GearGeometry, *, skids: bool,
+                friction: float, condim: int) -> dict[int, str]:
+    """Extra elements of a cross member's bodies, by body index: the leg end's site (and,
+    without skids, its contact shoe) and, on a rear member with dampers, the damper's site."""
+    last = disc.n_bodies - 1
+    end_point = disc.member.points[-1]
+    end_origin = disc.hinge_points[last - 1]
+    extra_end = f'{{indent}}<site name="{prefix}_{side}_end" pos="{_v(end_point - end_origin)}" size="0.01"/>'
+    if not skids:
+        extra_end += "\n" + _end_shoe(f"{prefix}_{side}_shoe", disc.member, disc.member.plane_normal, end_origin,
+                                      friction=friction, condim=condim, rgba="0.2 0.2 0.2 1")
+    extras = {last: extra_end}
+    if prefix == "rear" and geometry.damper_top:
+        damper_point = disc.member.point_at(geometry.damper_arc_length)
+        j_damp = disc.body_index_at(geometry.damper_arc_length)
+        damp_origin = disc.hinge_points[j_damp - 1] if j_damp > 0 else disc.member.points[0]
+        site = f'{{indent}}<site name="rear_{side}_damper" pos="{_v(damper_point - damp_origin)}" size="0.012"/>'
+        extras[j_damp] = extras[j_damp] + "\n" + site if j_damp in extras else site
+    return extras
+
+
+def _forward_chain(emitter: _Emitter, disc: MemberDiscretization, side: str, extra: dict[int, str],
+                   geometry: GearGeometry, frame_origin: FloatArray, indent: str, *, symmetric: bool) -> str:
+    """One forward half member, rooted at its fuselage attachment: its axial slide along the
+    centre span, its pin (a pinned attachment), the attachment's site and both chains."""
+    s_root = geometry.fwd_attachment_arc_length
+    root = disc.body_index_at(s_root)
+    root_origin = disc.member.point_at(s_root)
+    attachment = geometry.attachments["fwd"]
+    pinned = attachment in ("pinned", "pinned_axially_free")
+    pin = _pinned_joint(f"fwd_{side}_attach", disc.member.plane_normal) if pinned else ""
+    axial = _forward_axial_joint(disc, side, s_root, attachment, emitter.beta)
+    root_joints = axial + ("\n" + pin if pin else "")
+    site = f'{{indent}}<site name="fwd_{side}_attach" pos="0 0 0" size="0.012"/>'
+    extra = {**extra, root: site + ("\n" + extra[root] if root in extra else "")}
+    # half model: the centre segment's mass is shared with the carrier welded to it
+    chain = _share_first_body(disc, 1.0 - SYMMETRY_CARRIER_MASS_FRACTION) if symmetric else disc
+    return _root_xml(emitter, chain, f"fwd_{side}", root, root_origin, frame_origin, indent, root_joint=root_joints,
+                     extra=extra)
+
+
+def _forward_axial_joint(disc: MemberDiscretization, side: str, s_root: float, attachment: str, beta: float) -> str:
+    """The forward half member's axial slide at its attachment (arc length ``s_root`` [m]).
+
+    The central span between the two attachments is a chain of rigid segments: alone it
+    could not bend without stretching (its chord shortens), so the welded span would lock
+    and carry spurious axial forces. The tube's axial compliance over the half span b is
+    lumped here: a slide along the span with stiffness 1 / ∫₀ᵇ ds / (E A(s)) [N/m] (E A / b
+    for a uniform span; the two halves in series give half that), the sleeves and tapers in
+    A(s), damping β k with β [s], and the half span's mass [kg] as armature. An axially free
+    attachment (``pinned_axially_free``) lets the span slide: no axial stiffness. The slide
+    runs along the span's chord (the centre straight's direction even where a bend starts at
+    the attachment: the tangent there jumps to the arc's first chord).
+    """
+    areas, ds = _span_areas(disc.member, s_root)
+    compliance = float(np.sum(ds / areas)) / disc.member.material.youngs_modulus
+    k_axial = 0.0 if attachment == "pinned_axially_free" else 1.0 / compliance
+    mass_half_span = disc.member.material.density * float(np.sum(areas * ds))
+    span_axis = disc.member.point_at(s_root) - disc.member.points[0]
+    span_axis = span_axis / np.linalg.norm(span_axis)
+    return '{indent}' + (
+        f'<joint name="fwd_{side}_axial" type="slide" axis="{_v(span_axis)}" '
+        f'stiffness="{k_axial:.6g}" damping="{beta * k_axial:.6g}" armature="{mass_half_span:.6g}"/>'
+    )
+
+
+def _forward_centre(discs: dict[str, MemberDiscretization], symmetric: bool) -> tuple[list[str], _Connection]:
+    """What closes the forward member at its centre: the weld of the two halves' centre
+    bodies or, in the half model, the plane-of-symmetry carrier ``fwd_sym`` (a world body)
+    and the weld of the left half's centre body to it."""
+    left = discs["fwd_L"]
+    centre = left.member.points[0]
+    if symmetric:
+        return [_symmetry_carrier("fwd_sym", left, centre)], _Connection("fwd_center", "fwd_L_b00", "fwd_sym", centre,
+                                                                         centre)
+    right = discs["fwd_R"]
+    return [], _Connection("fwd_center", "fwd_L_b00", "fwd_R_b00", right.hinge_points[0], centre)
+
+
+def _rear_chains(emitter: _Emitter, discs: dict[str, MemberDiscretization], extras: dict[str, dict[int, str]],
+                 geometry: GearGeometry, frame_origin: FloatArray, indent: str, *, symmetric: bool) -> str:
+    """The rear member: the centre body ``rear_center`` (body 0 of both halves merged, or of
+    the left half alone in the half model) with its pin and site, and the halves' chains
+    hanging from it."""
+    left_disc = discs["rear_L"]
+    mirror = None if symmetric else discs["rear_R"]
+    centre = left_disc.member.points[0]
+    # the pin's rotation (about the member-plane normal, x) is antisymmetric
+    pinned = geometry.attachments["rear"] == "pinned" and not symmetric
+    pin = _pinned_joint("rear_attach", left_disc.member.plane_normal) if pinned else ""
+    site = '{indent}<site name="rear_attach" pos="0 0 0" size="0.012"/>'
+    left = _chain_xml(emitter, left_disc, "rear_L", list(range(1, left_disc.n_bodies)), centre, indent + "    ",
+                      outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extras["L"])
+    rear_open = (
+        f'{indent}<body name="rear_center" pos="{_v(centre - frame_origin)}">\n'
+        + (pin.format(indent=indent + "  ") + "\n" if pin else "")
+        + site.format(indent=indent + "  ") + "\n"
+        + _merged_block(left_disc, mirror, centre, indent + "  ", rgba="0.6 0.6 0.7 1") + "\n"
+        + left
+    )
+    if symmetric:
+        return rear_open + f"\n{indent}</body>"
+    right_disc = discs["rear_R"]
+    right = _chain_xml(emitter, right_disc, "rear_R", list(range(1, right_disc.n_bodies)), right_disc.member.points[0],
+                       indent + "  ", outward=True, rgba="0.75 0.75 0.8 1", contact="", extra=extras["R"])
+    return rear_open + "\n" + right + f"\n{indent}</body>"
+
+
+def _hang_skids(emitter: _Emitter, discs: dict[str, MemberDiscretization], sides: Sequence[str],
+                gear_parts: list[str], *, friction: float, condim: int) -> tuple[list[str], list[_Connection]]:
+    """``gear_parts`` with each skid hung under its forward leg's last body (a rigid saddle),
+    its segments in contact with the ground at ``friction`` [-], and the welds of the rear
+    saddles (each rear leg's last body to the skid body under it)."""
+    parts = list(gear_parts)
+    saddles = []
+    for side in sides:
+        disc = discs[f"skid_{side}"]
+        fwd, rear = discs[f"fwd_{side}"], discs[f"rear_{side}"]
+        fwd_end = fwd.member.points[-1]
+        rear_end = rear.member.points[-1]
+        s_fwd = float(fwd_end[0] - disc.member.points[0][0])
+        s_rear = float(rear_end[0] - disc.member.points[0][0])
+        root = disc.body_index_at(s_fwd)
+        j_rear = disc.body_index_at(s_rear)
+        contact = f' contype="1" conaffinity="0" condim="{condim}" friction="{friction} 0.005 0.0001"'
+        skid_xml = _root_xml(emitter, disc, f"skid_{side}", root, fwd_end, fwd.hinge_points[-1], "",
+                             rgba="0.3 0.3 0.32 1", contact=contact)
+        fwd_last = f'<body name="fwd_{side}_b{fwd.n_bodies - 1:02d}"'
+        for i, part in enumerate(parts):
+            if fwd_last in part:
+                parts[i] = _insert_child(part, fwd_last, skid_xml)
+                break
+        saddles.append(_Connection(
+            f"rear_saddle_{side}", f"rear_{side}_b{rear.n_bodies - 1:02d}",
+            f"skid_{side}_b{j_rear:02d}", _body_origin(disc, j_rear, root, fwd_end), rear_end,
+        ))
+    return parts, saddles
+
+
+def _gear_fields(design: GearDesign, scene: str, dt: float, friction: float, settings: ModelSettings,
+                 cone: str | None, connections: Sequence[_Connection]) -> dict[str, str]:
+    """The template fields that the gear's drop and pushover scenes share: step ``dt`` [s],
+    gravity [m/s²], ground contact, the loop-closing welds, friction solver and cone."""
+    return {
         "model_name": xml_attribute(f"{design.name}-{scene}"),
         "timestep": f"{dt:.6g}",
         "gravity": f"{STANDARD_GRAVITY}",
@@ -785,82 +868,111 @@ def gear_model(
         "contact_solimp": _v(CONTACT_SOLIMP),
         "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
         "weld_solimp": _v(WELD_SOLIMP),
-        "equality": equality,
+        "equality": "\n".join(_weld(c) for c in connections),
         # the drop's sliding is fast: the creep that noslip removes is negligible there
         # (load factor within 0.02 % with and without, 30 % cheaper)
         "noslip_iterations": str(NOSLIP_ITERATIONS if scene == "pushover" else 0),
         "impratio": f"{IMPRATIO:g}",
         "cone": cone or settings.cone or (DROP_CONE if scene == "drop" else "elliptic"),
     }
-    if scene == "drop":
-        fuselage_sites = [f'      <site name="belly_{i}" pos="{_v(p - geometry.cg)}" size="0.02"/>' for i, p in enumerate(geometry.belly_points)]
-        tendon, actuator = [], []
-        if dampers and "rear" in members and geometry.damper_top:
-            for side in sides:
-                top = geometry.damper_top[side]
-                fuselage_sites.append(f'      <site name="damper_top_{side}" pos="{_v(top - geometry.cg)}" size="0.012"/>')
-                tendon.append(
-                    f'    <spatial name="damper_{side}" width="0.012" rgba="0.8 0.5 0.1 1">\n'
-                    f'      <site site="damper_top_{side}"/>\n      <site site="rear_{side}_damper"/>\n    </spatial>'
-                )
-                actuator.append(f'    <motor name="damper_{side}" tendon="damper_{side}" gear="1"/>')
-        half = np.array([design.belly_half_length, design.belly_half_width, 0.25])
-        belly_z = geometry.belly_points[0, 2] - geometry.cg[2]
-        share = 0.5 if symmetric else 1.0
-        fields.update(
-            mass=f"{share * design.mass:.9g}",
-            inertia=_v((share * design.inertia_xx, share * design.inertia_yy, share * design.inertia_zz)),
-            fuselage_joint=_fuselage_joints(symmetric),
-            world_bodies="\n".join(world_bodies),
-            cg=_v(geometry.cg),
-            fuselage_half_size=_v(half),
-            fuselage_box_pos=_v((0.0, 0.0, belly_z + half[2])),
-            fuselage_sites="\n".join(fuselage_sites),
-            gear=gear_xml,
-            tendon="\n".join(tendon),
-            actuator="\n".join(actuator),
-        )
-    else:
-        driver = (
-            f'    <body name="driver" pos="{_v(frame_origin)}">\n'
-            f'      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>\n'
-            f'      <inertial pos="0 0 0" mass="{DRIVER_MASS}" diaginertia="1 1 1"/>\n'
-            f'      <site name="driver" pos="0 0 0" size="0.02"/>\n'
-            + gear_xml
-            + "\n    </body>"
-        )
-        kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
-        fields.update(
-            ground_height="0",
-            worldbody=driver,
-            tendon="",
-            actuator=f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>',
-        )
-    xml = _fill(scene, fields, settings.solver)
-    drive = None
-    if scene == "pushover":
-        ends = tuple(f"{p}_{side}_end" for p in members for side in ("L", "R"))
-        drive = PushoverDrive(
-            actuator="drive", kind="joint", ground_sites=ends, lateral_site=f"{members[0]}_L_end",
-            lateral_direction=np.array([0.0, 1.0, 0.0]),
-        )
-    return GeneratedModel(
-        xml=xml,
-        scene=scene,
-        hinges=_hinge_table(emitter, settings.plastic_zone),
-        timestep=dt,
-        damping_coefficient=beta,
-        discretizations=discs,
-        geometry=geometry,
-        drive=drive,
-        symmetric=symmetric,
-        ground_friction=float(friction),
-        friction_model=settings.friction_model,
-        friction_point=settings.friction_point,
-        edge_backbones=edge_backbones(discs, method=settings.moment_curvature_method,
-                                      n_points=settings.n_curve_points),
+
+
+def _drop_fields(design: GearDesign, geometry: GearGeometry, members: Sequence[str], sides: Sequence[str],
+                 gear_xml: str, world_bodies: Sequence[str], *, dampers: bool, symmetric: bool) -> dict[str, str]:
+    """The drop scene's own fields: the fuselage (mass [kg], inertia [kg·m²], joints, box,
+    belly sites), the world bodies, the gear under it and the rear dampers (tendons driven
+    by motors), half of the mass and inertia in the half model."""
+    fuselage_sites = [f'      <site name="belly_{i}" pos="{_v(p - geometry.cg)}" size="0.02"/>'
+                      for i, p in enumerate(geometry.belly_points)]
+    tendon, actuator = [], []
+    if dampers and "rear" in members and geometry.damper_top:
+        for side in sides:
+            top = geometry.damper_top[side]
+            fuselage_sites.append(f'      <site name="damper_top_{side}" pos="{_v(top - geometry.cg)}" size="0.012"/>')
+            tendon.append(
+                f'    <spatial name="damper_{side}" width="0.012" rgba="0.8 0.5 0.1 1">\n'
+                f'      <site site="damper_top_{side}"/>\n      <site site="rear_{side}_damper"/>\n    </spatial>'
+            )
+            actuator.append(f'    <motor name="damper_{side}" tendon="damper_{side}" gear="1"/>')
+    half = np.array([design.belly_half_length, design.belly_half_width, 0.25])
+    belly_z = geometry.belly_points[0, 2] - geometry.cg[2]
+    share = 0.5 if symmetric else 1.0
+    return dict(
+        mass=f"{share * design.mass:.9g}",
+        inertia=_v((share * design.inertia_xx, share * design.inertia_yy, share * design.inertia_zz)),
+        fuselage_joint=_fuselage_joints(symmetric),
+        world_bodies="\n".join(world_bodies),
+        cg=_v(geometry.cg),
+        fuselage_half_size=_v(half),
+        fuselage_box_pos=_v((0.0, 0.0, belly_z + half[2])),
+        fuselage_sites="\n".join(fuselage_sites),
+        gear=gear_xml,
+        tendon="\n".join(tendon),
+        actuator="\n".join(actuator),
     )
 
+
+def _gear_pushover_fields(frame_origin: FloatArray, gear_xml: str) -> dict[str, str]:
+    """The gear pushover scene's own fields: the gear hung from the driver body at
+    ``frame_origin`` [m] under its position servo, the ground at z = 0."""
+    return dict(
+        ground_height="0",
+        worldbody=_driver_body(frame_origin, gear_xml, mass=f"{DRIVER_MASS}", site_size=0.02),
+        tendon="",
+        actuator=_driver_servo(),
+    )
+
+
+def _gear_pushover_drive(members: Sequence[str]) -> PushoverDrive:
+    """The gear pushover's drive: the driver's slide joint, every leg end a ground site, the
+    first member's left end's travel along y reported."""
+    ends = tuple(f"{p}_{side}_end" for p in members for side in ("L", "R"))
+    return PushoverDrive(
+        actuator="drive", kind="joint", ground_sites=ends, lateral_site=f"{members[0]}_L_end",
+        lateral_direction=np.array([0.0, 1.0, 0.0]),
+    )
+
+
+def _driver_body(pos: FloatArray, children: str, *, mass: str, site_size: float) -> str:
+    """The pushover driver: a world body at ``pos`` [m] on the vertical slide ``drive``
+    (positive down), with a lumped inertial of ``mass`` (the attribute's text [kg]), the
+    site ``driver`` of radius ``site_size`` [m], and ``children`` (its bodies, indented)."""
+    return "\n".join([
+        f'    <body name="driver" pos="{_v(pos)}">',
+        '      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>',
+        f'      <inertial pos="0 0 0" mass="{mass}" diaginertia="1 1 1"/>',
+        f'      <site name="driver" pos="0 0 0" size="{site_size:g}"/>',
+        children,
+        "    </body>",
+    ])
+
+
+def _driver_servo() -> str:
+    """The position servo ``drive`` on the driver's slide: stiffness DRIVER_STIFFNESS [N/m],
+    damping [N·s/m] at 0.7 of critical for DRIVER_MASS."""
+    kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
+    return f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>'
+
+
+def _shoe_radius(member: TubeMember) -> float:
+    """Radius of the contact shoe at the member's end: the tube's outer radius there [m]."""
+    return 0.5 * float(member.outer_diameter_at(member.length))
+
+
+def _end_shoe(name: str, member: TubeMember, normal: FloatArray, end_origin: FloatArray, *, friction: float,
+              condim: int, rgba: str = "") -> str:
+    """A short contact capsule across the member's end (along ``normal``, at least 0.12 m
+    long), its radius :func:`_shoe_radius`, in the frame of the end's body at ``end_origin``
+    [m], with ground ``friction`` [-]."""
+    radius = _shoe_radius(member)
+    axis = normal * max(0.06, 2 * radius)
+    centre = member.points[-1] - end_origin
+    colour = f' rgba="{rgba}"' if rgba else ""
+    return (
+        f'{{indent}}<geom name="{name}" type="capsule" fromto="{_v(centre - axis)} {_v(centre + axis)}" '
+        f'size="{radius:.6g}" mass="0" friction="{friction} 0.005 0.0001"{colour} '
+        f'contype="1" conaffinity="0" condim="{condim}"/>'
+    )
 
 SYMMETRY_CARRIER_MASS_FRACTION = 0.5
 """Share of the forward member's centre segment (body 0) that the half model's plane-of-
@@ -999,10 +1111,7 @@ def member_pushover_model(
     load_arc_length : float, optional
         Dead load applied at this arc length [m] instead of the end.
     """
-    if support not in ("clamped", "pinned"):
-        raise ValueError(f"support must be one of 'clamped', 'pinned'; got {support!r}.")
-    if load not in ("dead", "ground"):
-        raise ValueError(f"load must be one of 'dead', 'ground'; got {load!r}.")
+    _check_member_pushover_arguments(member, support, load, load_arc_length)
     settings = settings or ModelSettings()
     if load_arc_length is not None and 0.0 < float(load_arc_length) < member.length:  # the load on an edge
         member = dataclasses.replace(member, features=tuple(sorted(set(member.features) | {float(load_arc_length)})))
@@ -1010,99 +1119,29 @@ def member_pushover_model(
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
-    start = member.points[0]
-    end = member.points[-1]
-    normal = member.plane_normal
-    end_tangent = disc.hinge_tangents[-1]
-    if load_arc_length is not None:
-        if load != "dead":
-            raise ValueError(f"load_arc_length applies to load='dead' only; got load={load!r}.")
-        check_range(load_arc_length=load_arc_length, low=0.0, low_inclusive=False, high=member.length, unit="m")
     s_load = member.length if load_arc_length is None else float(load_arc_length)
-    load_point = member.point_at(s_load)
     load_tangent = member.tangent_at(min(s_load, member.length - 1e-9))[0]
-    if direction is None:
-        load_direction = np.cross(normal, load_tangent)
-        if load == "dead" and load_direction[2] > 0:  # push down by default
-            load_direction = -load_direction
-    else:
-        load_direction = np.asarray(direction, dtype=float)
-        load_direction = load_direction / np.linalg.norm(load_direction)
-    last = disc.n_bodies - 1
-    end_origin = disc.hinge_points[last - 1]
-    extra = {last: f'{{indent}}<site name="end" pos="{_v(end - end_origin)}" size="0.01"/>'}
-    j_load = disc.body_index_at(s_load)
-    load_origin = start if j_load == 0 else disc.hinge_points[j_load - 1]
-    load_site = f'{{indent}}<site name="load" pos="{_v(load_point - load_origin)}" size="0.01"/>'
-    extra[j_load] = load_site + ("\n" + extra[j_load] if j_load in extra else "")
-    pin = _pinned_joint("support", normal) if support == "pinned" else ""
-    kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
-    tendons = []
+    load_direction = _load_direction(member.plane_normal, load_tangent, direction, load)
+    extra = _load_sites(member, disc, s_load)
+    pin = _pinned_joint("support", member.plane_normal) if support == "pinned" else ""
     if load == "dead":
-        # A tendon to an anchor ANCHOR_DISTANCE ahead along the load pulls the end: the
-        # load keeps its direction to within (end travel)/ANCHOR_DISTANCE.
-        chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra, name=f"{member.name}_b00")
-        anchor = load_point + ANCHOR_DISTANCE * load_direction
-        world = (
-            f'    <site name="anchor" pos="{_v(anchor)}" size="0.02"/>\n'
-            f'    <body name="support" pos="{_v(start)}">\n{chain}\n    </body>'
-        )
-        tendons.append('    <spatial name="load" width="0.004"><site site="load"/><site site="anchor"/></spatial>')
-        servo = DRIVER_STIFFNESS / 2.0
-        actuator = f'    <position name="drive" tendon="load" kp="{servo:.6g}" kv="{TENDON_SERVO_BETA * servo:.6g}"/>'
-        ground_height = float(min(member.points[:, 2].min(), end[2]) - 1.0)
-        drive = PushoverDrive(actuator="drive", kind="tendon", rest_length=ANCHOR_DISTANCE,
-                              lateral_site="load", lateral_direction=load_tangent)
+        loading = _dead_loading(emitter, member, disc, extra, pin, s_load, load_tangent, load_direction)
     else:
-        shoe_radius = 0.5 * float(member.outer_diameter_at(member.length))
-        axis = normal * max(0.06, 2 * shoe_radius)
-        extra[last] += (
-            f'\n{{indent}}<geom name="shoe" type="capsule" fromto="{_v(end - end_origin - axis)} {_v(end - end_origin + axis)}" '
-            f'size="{shoe_radius:.6g}" mass="0" friction="{friction} 0.005 0.0001" contype="1" conaffinity="0" condim="{_condim(friction, settings.friction_model)}"/>'
-        )
-        chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra, name=f"{member.name}_b00")
-        world = (
-            f'    <body name="driver" pos="{_v(start)}">\n'
-            f'      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>\n'
-            f'      <inertial pos="0 0 0" mass="{DRIVER_MASS}" diaginertia="1 1 1"/>\n'
-            f'      <site name="driver" pos="0 0 0" size="0.015"/>\n'
-            + "\n".join("  " + line for line in chain.splitlines())
-            + "\n    </body>"
-        )
-        ground_height = float(end[2] - shoe_radius)
-        actuator = f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>'
-        horizontal = end - start
-        horizontal[2] = 0.0
-        norm = float(np.linalg.norm(horizontal))
-        drive = PushoverDrive(actuator="drive", kind="joint", ground_sites=("end",), lateral_site="end",
-                              lateral_direction=horizontal / norm if norm > 0 else np.array([1.0, 0.0, 0.0]))
-    fields = {
-        "model_name": xml_attribute(f"{member.name}-pushover"),
-        "timestep": f"{dt:.6g}",
-        "friction": f"{friction}",
-        "condim": str(_condim(friction, settings.friction_model)),
-        "contact_solref": _solref(*CONTACT_SOLREF),
-        "contact_solimp": _v(CONTACT_SOLIMP),
-        "ground_height": f"{ground_height:.9g}",
-        "worldbody": world,
-        "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
-        "weld_solimp": _v(WELD_SOLIMP),
-        "equality": "",
-        "noslip_iterations": str(NOSLIP_ITERATIONS),
-        "impratio": f"{IMPRATIO:g}",
-        "cone": "elliptic",
-        "tendon": "\n".join(tendons),
-        "actuator": actuator,
-    }
-    xml = _fill("pushover", fields)
+        loading = _ground_loading(emitter, member, disc, extra, pin, friction=friction,
+                                  condim=_condim(friction, settings.friction_model))
+    fields = _standalone_pushover_fields(
+        f"{member.name}-pushover", dt=dt, friction=friction, friction_model=settings.friction_model,
+        contact_solref=_solref(*CONTACT_SOLREF), ground_height=loading.ground_height, worldbody=loading.world,
+        tendon=loading.tendon, actuator=loading.actuator,
+    )
     return GeneratedModel(
-        xml=xml,
+        xml=_fill("pushover", fields),
         scene="pushover",
         hinges=_hinge_table(emitter, settings.plastic_zone),
         timestep=dt,
         damping_coefficient=beta,
         discretizations={member.name: disc},
-        drive=drive,
+        drive=loading.drive,
         ground_friction=float(friction) if load == "ground" else 0.0,
         friction_model=settings.friction_model,
         friction_point=settings.friction_point,
@@ -1110,6 +1149,135 @@ def member_pushover_model(
                                       n_points=settings.n_curve_points),
     )
 
+
+def _check_member_pushover_arguments(member: TubeMember, support: str, load: str,
+                                     load_arc_length: float | None) -> None:
+    """Raise ValueError for an unknown support or load, or a ``load_arc_length`` [m] with a
+    ground load or outside (0, length]."""
+    if support not in ("clamped", "pinned"):
+        raise ValueError(f"support must be one of 'clamped', 'pinned'; got {support!r}.")
+    if load not in ("dead", "ground"):
+        raise ValueError(f"load must be one of 'dead', 'ground'; got {load!r}.")
+    if load_arc_length is not None:
+        if load != "dead":
+            raise ValueError(f"load_arc_length applies to load='dead' only; got load={load!r}.")
+        check_range(load_arc_length=load_arc_length, low=0.0, low_inclusive=False, high=member.length, unit="m")
+
+
+def _load_direction(normal: FloatArray, load_tangent: FloatArray, direction: Sequence[float] | None,
+                    load: str) -> FloatArray:
+    """Unit direction of a dead load: ``direction`` normalized, or by default in the member
+    plane, perpendicular to the axis at the load point, pointing down."""
+    if direction is None:
+        load_direction = np.cross(normal, load_tangent)
+        if load == "dead" and load_direction[2] > 0:  # push down by default
+            load_direction = -load_direction
+        return load_direction
+    load_direction = np.asarray(direction, dtype=float)
+    return load_direction / np.linalg.norm(load_direction)
+
+
+def _load_sites(member: TubeMember, disc: MemberDiscretization, s_load: float) -> dict[int, str]:
+    """The sites ``end`` (the member's end) and ``load`` (arc length ``s_load`` [m]) by body
+    index, in their bodies' frames of a chain rooted at the start."""
+    start, end = member.points[0], member.points[-1]
+    last = disc.n_bodies - 1
+    end_origin = disc.hinge_points[last - 1]
+    extra = {last: f'{{indent}}<site name="end" pos="{_v(end - end_origin)}" size="0.01"/>'}
+    j_load = disc.body_index_at(s_load)
+    load_origin = start if j_load == 0 else disc.hinge_points[j_load - 1]
+    load_site = f'{{indent}}<site name="load" pos="{_v(member.point_at(s_load) - load_origin)}" size="0.01"/>'
+    extra[j_load] = load_site + ("\n" + extra[j_load] if j_load in extra else "")
+    return extra
+
+
+@dataclass(frozen=True, eq=False)
+class _PushoverLoading:
+    """How a standalone member is held and loaded: its world bodies, tendon, actuator, the
+    ground's height [m] and the drive."""
+
+    world: str
+    tendon: str
+    actuator: str
+    ground_height: float
+    drive: PushoverDrive
+
+
+def _dead_loading(emitter: _Emitter, member: TubeMember, disc: MemberDiscretization, extra: dict[int, str],
+                  pin: str, s_load: float, load_tangent: FloatArray, load_direction: FloatArray) -> _PushoverLoading:
+    """The dead load: the start held by the world body ``support`` (``pin`` its joint), the
+    load point pulled along ``load_direction`` by a tendon under a position servo, the
+    ground a metre below the member."""
+    # A tendon to an anchor ANCHOR_DISTANCE ahead along the load pulls the end: the
+    # load keeps its direction to within (end travel)/ANCHOR_DISTANCE.
+    start, end = member.points[0], member.points[-1]
+    chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra,
+                      name=f"{member.name}_b00")
+    anchor = member.point_at(s_load) + ANCHOR_DISTANCE * load_direction
+    world = (
+        f'    <site name="anchor" pos="{_v(anchor)}" size="0.02"/>\n'
+        f'    <body name="support" pos="{_v(start)}">\n{chain}\n    </body>'
+    )
+    servo = DRIVER_STIFFNESS / 2.0
+    return _PushoverLoading(
+        world=world,
+        tendon='    <spatial name="load" width="0.004"><site site="load"/><site site="anchor"/></spatial>',
+        actuator=f'    <position name="drive" tendon="load" kp="{servo:.6g}" kv="{TENDON_SERVO_BETA * servo:.6g}"/>',
+        ground_height=float(min(member.points[:, 2].min(), end[2]) - 1.0),
+        drive=PushoverDrive(actuator="drive", kind="tendon", rest_length=ANCHOR_DISTANCE,
+                            lateral_site="load", lateral_direction=load_tangent),
+    )
+
+
+def _ground_loading(emitter: _Emitter, member: TubeMember, disc: MemberDiscretization, extra: dict[int, str],
+                    pin: str, *, friction: float, condim: int) -> _PushoverLoading:
+    """The ground load: the end on the ground through a contact shoe with ``friction`` [-],
+    the start hung from the driver body (``pin`` its joint) and driven down by its servo."""
+    start, end = member.points[0], member.points[-1]
+    last = disc.n_bodies - 1
+    shoe = _end_shoe("shoe", member, member.plane_normal, disc.hinge_points[last - 1], friction=friction, condim=condim)
+    extra = {**extra, last: extra[last] + "\n" + shoe}
+    chain = _root_xml(emitter, disc, member.name, 0, start, start, "      ", root_joint=pin, extra=extra,
+                      name=f"{member.name}_b00")
+    world = _driver_body(start, "\n".join("  " + line for line in chain.splitlines()), mass=f"{DRIVER_MASS}",
+                         site_size=0.015)
+    horizontal = end - start
+    horizontal[2] = 0.0
+    norm = float(np.linalg.norm(horizontal))
+    return _PushoverLoading(
+        world=world,
+        tendon="",
+        actuator=_driver_servo(),
+        ground_height=float(end[2] - _shoe_radius(member)),
+        drive=PushoverDrive(actuator="drive", kind="joint", ground_sites=("end",), lateral_site="end",
+                            lateral_direction=horizontal / norm if norm > 0 else np.array([1.0, 0.0, 0.0])),
+    )
+
+
+def _standalone_pushover_fields(model_name: str, *, dt: float, friction: float, friction_model: str,
+                                contact_solref: str, ground_height: float, worldbody: str, equality: str = "",
+                                tendon: str = "", actuator: str = "") -> dict[str, str]:
+    """The pushover template's fields for a standalone member: step ``dt`` [s], ground
+    contact (``friction`` [-], ``contact_solref``, the ground at ``ground_height`` [m]),
+    the world bodies, equalities, tendon and actuator, Coulomb friction on an elliptic cone."""
+    return {
+        "model_name": xml_attribute(model_name),
+        "timestep": f"{dt:.6g}",
+        "friction": f"{friction}",
+        "condim": str(_condim(friction, friction_model)),
+        "contact_solref": contact_solref,
+        "contact_solimp": _v(CONTACT_SOLIMP),
+        "ground_height": f"{ground_height:.9g}",
+        "worldbody": worldbody,
+        "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
+        "weld_solimp": _v(WELD_SOLIMP),
+        "equality": equality,
+        "noslip_iterations": str(NOSLIP_ITERATIONS),
+        "impratio": f"{IMPRATIO:g}",
+        "cone": "elliptic",
+        "tendon": tendon,
+        "actuator": actuator,
+    }
 
 SHOE_TIMECONST_STEPS = 2.0
 """The ground contact's time constant in steps, on a member on supports (both the ground's
@@ -1156,125 +1324,38 @@ def member_support_model(
         A support or the drive point outside the member, two supports at one point, or a
         support holding ``z`` at the drive point (its z is driven).
     """
-    from mjgear.gear.supports import Support
-
     settings = settings or ModelSettings()
-    length = member.length
-    check_range(drive_arc_length=drive_arc_length, low=0.0, high=length, unit="m")
-    supports = list(supports)
-    for support in supports:
-        if not isinstance(support, Support):
-            raise TypeError(f"supports must be Support objects; got {type(support).__name__}.")
-        check_range(support_arc_length=support.arc_length, low=0.0, high=length, unit="m")
-    positions = [s.arc_length for s in supports]
-    if len(set(positions)) != len(positions):
-        raise ValueError(f"two supports at one arc length: {sorted(positions)} m; give one Support per point.")
-    at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
-    if at_drive and "z" in at_drive[0].dofs:
-        raise ValueError(f"the support at the drive point (arc length {drive_arc_length:g} m) holds z, which the "
-                         "drive moves: hold x or rot there, or drive another point.")
-    features = tuple(sorted(set(member.features) | set(positions) | {float(drive_arc_length)}))
-    member = dataclasses.replace(member, features=features)
-    normal = member.plane_normal / np.linalg.norm(member.plane_normal)
-    start, end = member.points[0], member.points[-1]
-    horizontal = np.cross(normal, np.array([0.0, 0.0, 1.0]))
-    if np.linalg.norm(horizontal) < 1e-9:
-        raise ValueError("the member's plane is horizontal: its in-plane dofs have no vertical.")
-    horizontal /= np.linalg.norm(horizontal)
-    if float((end - start) @ horizontal) < 0.0:
-        horizontal = -horizontal  # x points from the start towards the end
+    supports = _checked_supports(member, supports, drive_arc_length)
+    positions = {s.arc_length for s in supports}
+    member = dataclasses.replace(member, features=tuple(sorted(set(member.features) | positions
+                                                               | {float(drive_arc_length)})))
+    normal, horizontal = _in_plane_axes(member)
     supports = _with_axial_compliance(member, supports, horizontal)
     at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
     disc = discretize(member, settings, grade_features=True, grade_start=True)
     beta = damping_coefficient(damping_ratio, first_mode_frequency(disc))
-    # (short elements no longer shorten the step: with the armature floor, ARMATURE_FLOOR_LENGTH,
-    # a support's weld to a light segment is stable and accurate at the default step; before it,
-    # the step was cut by (l / 8 cm)² with a jointed support and (l / 5 cm)² with a welded one:
-    # 233 s for the arched half member at 2 cm elements, now 15 s, its curve within 0.13 %)
+    # short elements do not shorten the step: with the armature floor (ARMATURE_FLOOR_LENGTH)
+    # a support's weld to a light segment is stable and accurate at the default step
     dt = timestep if timestep is not None else default_timestep(beta, max_timestep)
     emitter = _Emitter(beta=beta, settings=settings)
-
     root = disc.body_index_at(drive_arc_length)
-    root_origin = start if root == 0 else disc.hinge_points[root - 1]
-
-    def body_of(s: float) -> tuple[str, FloatArray]:
-        j = disc.body_index_at(s)
-        return f"{member.name}_b{j:02d}", _body_origin(disc, j, root, root_origin)
-
-    def joints(prefix: str, free: Sequence[str], springs: dict[str, float], pos: FloatArray = np.zeros(3)) -> list[str]:
-        """Joints for the dofs left free or elastic, about the point ``pos`` of their body."""
-        out = []
-        for dof in ("x", "z", "rot"):
-            if dof in free or dof in springs:
-                kind, axis = ("slide", horizontal) if dof == "x" else ("slide", np.array([0.0, 0.0, 1.0])) \
-                    if dof == "z" else ("hinge", normal)
-                out.append(f'        <joint name="{prefix}_{dof}" type="{kind}" pos="{_v(pos)}" axis="{_v(axis)}" '
-                           f'stiffness="{springs.get(dof, 0.0):.9g}" damping="0" armature="0.01"/>')
-        return out
-
-    last = disc.n_bodies - 1
-    end_origin = _body_origin(disc, last, root, root_origin)
-    shoe_radius = 0.5 * float(member.outer_diameter_at(length))
-    axis = normal * max(0.06, 2 * shoe_radius)
-    extra = {last: (f'{{indent}}<site name="end" pos="{_v(end - end_origin)}" size="0.01"/>\n'
-                    f'{{indent}}<geom name="shoe" type="capsule" fromto="{_v(end - end_origin - axis)} '
-                    f'{_v(end - end_origin + axis)}" size="{shoe_radius:.6g}" mass="0" friction="{friction} 0.005 0.0001" '
-                    f'contype="1" conaffinity="0" condim="{_condim(friction, settings.friction_model)}"/>')}
-    # the member hangs from the driver: its body at the drive point is the root of its chain,
-    # on the driver's vertical slide, with joints for the dofs left free there (x, rot)
-    drive_point = member.point_at(drive_arc_length)
-    held = at_drive[0] if at_drive else None
-    free = [d for d in ("x", "rot") if held is None or d not in held.dofs]
-    springs = {} if held is None else {d: held.stiffness_of(d) for d in held.dofs if held.stiffness_of(d) is not None}
-    # the root's joints turn about the drive point, not about the body's origin (a hinge
-    # there would move the load half an element towards it)
-    root_joints = "\n".join("{indent}" + line.strip()
-                             for line in joints("driver", free, springs, pos=drive_point - root_origin))
-    chain = _root_xml(emitter, disc, member.name, root, root_origin, drive_point, "      ", root_joint=root_joints,
-                      extra=extra, name=f"{member.name}_b{root:02d}")
-    world = ["\n".join([
-        f'    <body name="driver" pos="{_v(drive_point)}">',
-        '      <joint name="drive" type="slide" axis="0 0 -1" stiffness="0" damping="0"/>',
-        f'      <inertial pos="0 0 0" mass="{driver_mass:.9g}" diaginertia="1 1 1"/>',
-        '      <site name="driver" pos="0 0 0" size="0.015"/>', chain, "    </body>"])]
+    driven = _DrivenMember(member=member, disc=disc, root=root,
+                           root_origin=member.points[0] if root == 0 else disc.hinge_points[root - 1],
+                           normal=normal, horizontal=horizontal)
+    chain = _driven_chain(emitter, driven, drive_arc_length, at_drive[0] if at_drive else None, friction=friction,
+                          condim=_condim(friction, settings.friction_model))
+    world = [_driver_body(member.point_at(drive_arc_length), chain, mass=f"{driver_mass:.9g}", site_size=0.015)]
     welds = []
     for i, support in enumerate(s for s in supports if s not in at_drive):
-        point = member.point_at(support.arc_length)
-        free_here = [d for d in ("x", "z") if d not in support.dofs]  # a free rot is the connect's
-        springs_here = {d: support.stiffness_of(d) for d in support.dofs if support.stiffness_of(d) is not None}
-        body = [f'    <body name="support_{i}" pos="{_v(point)}">',
-                f'      <inertial pos="0 0 0" mass="{SUPPORT_MASS}" diaginertia="1e-4 1e-4 1e-4"/>',
-                *[line[2:] for line in joints(f"support_{i}", free_here, springs_here)],
-                f'      <site name="support_{i}" pos="0 0 0" size="0.012"/>', "    </body>"]
-        world.append("\n".join(body))
-        name, origin = body_of(support.arc_length)
-        # rot free: a connect (a ball joint: the translations held, the rotations free; the
-        # out-of-plane ones are held by the rest of the member); rot held: a weld. A hinge
-        # on the support body welded to a light segment went unstable at elements of 5 cm.
-        # (MuJoCo takes a weld's anchor in body2's frame, a connect's in body1's)
-        if "rot" in support.dofs:
-            welds.append(f'    <weld name="support_{i}" body1="support_{i}" body2="{name}" anchor="{_v(point - origin)}"/>')
-        else:
-            welds.append(f'    <connect name="support_{i}" body1="support_{i}" body2="{name}" anchor="0 0 0"/>')
-    kv = 2.0 * 0.7 * math.sqrt(DRIVER_STIFFNESS * DRIVER_MASS)
-    fields = {
-        "model_name": xml_attribute(f"{member.name}-supported-pushover"),
-        "timestep": f"{dt:.6g}",
-        "friction": f"{friction}",
-        "condim": str(_condim(friction, settings.friction_model)),
-        "contact_solref": _solref(SHOE_TIMECONST_STEPS * dt),  # the ground and the shoe (MuJoCo mixes the two)
-        "contact_solimp": _v(CONTACT_SOLIMP),
-        "ground_height": f"{float(end[2] - shoe_radius):.9g}",
-        "worldbody": "\n".join(world),
-        "weld_solref": _solref(WELD_TIMECONST_STEPS * dt),
-        "weld_solimp": _v(WELD_SOLIMP),
-        "equality": "\n".join(welds),
-        "noslip_iterations": str(NOSLIP_ITERATIONS),
-        "impratio": f"{IMPRATIO:g}",
-        "cone": "elliptic",
-        "tendon": "",
-        "actuator": f'    <position name="drive" joint="drive" kp="{DRIVER_STIFFNESS:.6g}" kv="{kv:.6g}"/>' if servo else "",
-    }
+        body, weld = _support_body(driven, i, support)
+        world.append(body)
+        welds.append(weld)
+    fields = _standalone_pushover_fields(
+        f"{member.name}-supported-pushover", dt=dt, friction=friction, friction_model=settings.friction_model,
+        contact_solref=_solref(SHOE_TIMECONST_STEPS * dt),  # the ground and the shoe (MuJoCo mixes the two)
+        ground_height=float(member.points[-1][2] - _shoe_radius(member)), worldbody="\n".join(world),
+        equality="\n".join(welds), actuator=_driver_servo() if servo else "",
+    )
     return GeneratedModel(
         xml=_fill("pushover", fields),
         scene="pushover",
@@ -1291,3 +1372,118 @@ def member_support_model(
         edge_backbones=edge_backbones({member.name: disc}, method=settings.moment_curvature_method,
                                       n_points=settings.n_curve_points),
     )
+
+
+def _checked_supports(member: TubeMember, supports: Sequence, drive_arc_length: float) -> list:
+    """``supports`` as a list, checked against the member and the drive point (arc lengths [m]).
+
+    Raises TypeError for an item that is not a :class:`mjgear.gear.supports.Support`, and
+    ValueError for a support or the drive point outside the member, two supports at one
+    point, or a support holding ``z`` at the drive point.
+    """
+    from mjgear.gear.supports import Support
+
+    length = member.length
+    check_range(drive_arc_length=drive_arc_length, low=0.0, high=length, unit="m")
+    supports = list(supports)
+    for support in supports:
+        if not isinstance(support, Support):
+            raise TypeError(f"supports must be Support objects; got {type(support).__name__}.")
+        check_range(support_arc_length=support.arc_length, low=0.0, high=length, unit="m")
+    positions = [s.arc_length for s in supports]
+    if len(set(positions)) != len(positions):
+        raise ValueError(f"two supports at one arc length: {sorted(positions)} m; give one Support per point.")
+    at_drive = [s for s in supports if abs(s.arc_length - drive_arc_length) < 1e-12]
+    if at_drive and "z" in at_drive[0].dofs:
+        raise ValueError(f"the support at the drive point (arc length {drive_arc_length:g} m) holds z, which the "
+                         "drive moves: hold x or rot there, or drive another point.")
+    return supports
+
+
+def _in_plane_axes(member: TubeMember) -> tuple[FloatArray, FloatArray]:
+    """The member plane's unit normal and its horizontal in-plane axis ``x``, pointing from
+    the start towards the end; ValueError for a horizontal plane."""
+    normal = member.plane_normal / np.linalg.norm(member.plane_normal)
+    start, end = member.points[0], member.points[-1]
+    horizontal = np.cross(normal, np.array([0.0, 0.0, 1.0]))
+    if np.linalg.norm(horizontal) < 1e-9:
+        raise ValueError("the member's plane is horizontal: its in-plane dofs have no vertical.")
+    horizontal /= np.linalg.norm(horizontal)
+    if float((end - start) @ horizontal) < 0.0:
+        horizontal = -horizontal  # x points from the start towards the end
+    return normal, horizontal
+
+
+@dataclass(frozen=True, eq=False)
+class _DrivenMember:
+    """A standalone member whose chain is rooted at the drive point's body ``root`` (frame
+    origin ``root_origin`` [m]), with its plane's unit ``normal`` and in-plane ``horizontal``."""
+
+    member: TubeMember
+    disc: MemberDiscretization
+    root: int
+    root_origin: FloatArray
+    normal: FloatArray
+    horizontal: FloatArray
+
+    def body_at(self, s: float) -> tuple[str, FloatArray]:
+        """Name and frame origin [m] of the body containing arc length ``s`` [m]."""
+        j = self.disc.body_index_at(s)
+        return f"{self.member.name}_b{j:02d}", _body_origin(self.disc, j, self.root, self.root_origin)
+
+
+def _dof_joints(driven: _DrivenMember, prefix: str, free: Sequence[str], springs: dict[str, float],
+                pos: FloatArray | None = None) -> list[str]:
+    """Joints ``{prefix}_{dof}`` for the in-plane dofs left free or elastic (stiffness
+    ``springs`` [N/m or N·m/rad]), about the point ``pos`` [m] of their body."""
+    pos = np.zeros(3) if pos is None else pos
+    out = []
+    for dof in ("x", "z", "rot"):
+        if dof in free or dof in springs:
+            kind, axis = ("slide", driven.horizontal) if dof == "x" else ("slide", np.array([0.0, 0.0, 1.0])) \
+                if dof == "z" else ("hinge", driven.normal)
+            out.append(f'        <joint name="{prefix}_{dof}" type="{kind}" pos="{_v(pos)}" axis="{_v(axis)}" '
+                       f'stiffness="{springs.get(dof, 0.0):.9g}" damping="0" armature="0.01"/>')
+    return out
+
+
+def _driven_chain(emitter: _Emitter, driven: _DrivenMember, drive_arc_length: float, held, *, friction: float,
+                  condim: int) -> str:
+    """The member hung from the driver: its body at the drive point is the root of its chain,
+    on the driver's vertical slide, with joints for the dofs left free there (x, rot) or held
+    elastically by the support ``held`` there (None: none); its end's site and contact shoe."""
+    member, disc, root, root_origin = driven.member, driven.disc, driven.root, driven.root_origin
+    last = disc.n_bodies - 1
+    end_origin = _body_origin(disc, last, root, root_origin)
+    extra = {last: (f'{{indent}}<site name="end" pos="{_v(member.points[-1] - end_origin)}" size="0.01"/>\n'
+                    + _end_shoe("shoe", member, driven.normal, end_origin, friction=friction, condim=condim))}
+    drive_point = member.point_at(drive_arc_length)
+    free = [d for d in ("x", "rot") if held is None or d not in held.dofs]
+    springs = {} if held is None else {d: held.stiffness_of(d) for d in held.dofs if held.stiffness_of(d) is not None}
+    # the root's joints turn about the drive point, not about the body's origin (a hinge
+    # there would move the load half an element towards it)
+    root_joints = "\n".join("{indent}" + line.strip()
+                            for line in _dof_joints(driven, "driver", free, springs, pos=drive_point - root_origin))
+    return _root_xml(emitter, disc, member.name, root, root_origin, drive_point, "      ", root_joint=root_joints,
+                     extra=extra, name=f"{member.name}_b{root:02d}")
+
+
+def _support_body(driven: _DrivenMember, i: int, support) -> tuple[str, str]:
+    """Support ``i``: a world body ``support_{i}`` at its point [m] (mass SUPPORT_MASS [kg])
+    with joints for the x and z it leaves free or holds elastically, and its equality to the
+    member: a weld if it holds the rotation, else a connect (rotations free)."""
+    point = driven.member.point_at(support.arc_length)
+    free_here = [d for d in ("x", "z") if d not in support.dofs]  # a free rot is the connect's
+    springs_here = {d: support.stiffness_of(d) for d in support.dofs if support.stiffness_of(d) is not None}
+    body = "\n".join([f'    <body name="support_{i}" pos="{_v(point)}">',
+                      f'      <inertial pos="0 0 0" mass="{SUPPORT_MASS}" diaginertia="1e-4 1e-4 1e-4"/>',
+                      *[line[2:] for line in _dof_joints(driven, f"support_{i}", free_here, springs_here)],
+                      f'      <site name="support_{i}" pos="0 0 0" size="0.012"/>', "    </body>"])
+    name, origin = driven.body_at(support.arc_length)
+    # rot free: a connect (a ball joint: the translations held, the rotations free; the
+    # out-of-plane ones are held by the rest of the member); rot held: a weld. A hinge
+    # on the support body welded to a light segment went unstable at elements of 5 cm.
+    # (MuJoCo takes a weld's anchor in body2's frame, a connect's in body1's)
+    if "rot" in support.dofs:
+        return body, f'    <weld name="support_{i}" body1="support_{i}" body2="{name}" anchor="{_v(point - origin)}"/>'
+    return body, f'    <connect name="support_{i}" body1="support_{i}" body2="{name}" anchor="0 0 0"/>'

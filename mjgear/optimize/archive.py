@@ -90,6 +90,8 @@ class Evaluation:
         if not self.ok or self.metrics is None:
             return math.nan
         v = self.metrics.get(metric)
+        if v is None:  # a registered metric (mjgear.simulation.metrics.register_metric)
+            v = (self.metrics.get("derived") or {}).get(metric)
         return math.nan if v is None else float(v)
 
 

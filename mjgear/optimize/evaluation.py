@@ -26,7 +26,7 @@ from mjgear.optimize.archive import Archive, Evaluation, evaluation_key
 from mjgear.gear.deck import gear_from_dict
 from mjgear.gear.design import GearDesign
 from mjgear.gear.geometry import ModelSettings, validate_design
-from mjgear.simulation.metrics import METRICS_VERSION
+from mjgear.simulation.metrics import METRICS_VERSION, MetricDefinition, metrics_registered, registered_metrics
 from mjgear.optimize.problem import Problem
 from mjgear.simulation.cases import DropCase
 from mjgear.errors import SimulationError
@@ -99,18 +99,22 @@ MODEL_FUNCTIONS: dict[str, Callable[[GearDesign, DropCase, ModelSettings], dict[
 }
 
 
-def run_evaluation(model: str, design: dict, case: dict, settings: dict) -> dict[str, Any]:
+def run_evaluation(model: str, design: dict, case: dict, settings: dict,
+                   derived: tuple[MetricDefinition, ...] = ()) -> dict[str, Any]:
     """Evaluate one design in one case (runs in a worker).
 
+    ``derived``: the metrics the submitting process registered
+    (:func:`mjgear.simulation.metrics.register_metric`), registered here for the evaluation.
     Returns ``{"status": "ok"|"failed", "message", "metrics", "wall_time"}``. A diverging
     simulation (SimulationError) or a design whose geometry cannot be built (ValueError)
     is a failed evaluation, not an exception.
     """
     start = time.perf_counter()
     try:
-        metrics = MODEL_FUNCTIONS[model](
-            gear_from_dict(design), DropCase.from_dict(case), ModelSettings(**settings)
-        )
+        with metrics_registered(derived):
+            metrics = MODEL_FUNCTIONS[model](
+                gear_from_dict(design), DropCase.from_dict(case), ModelSettings(**settings)
+            )
         status, message = "ok", ""
     except (SimulationError, ValueError) as error:
         metrics, status, message = None, "failed", f"{type(error).__name__}: {error}"
@@ -122,9 +126,14 @@ def archive_key(model: str, design: dict, case: dict, settings: dict) -> str:
 
     Everything that determines a result: the evaluation model, the design, the drop case,
     the model settings and the version of the metric definitions (``METRICS_VERSION``), so
-    that archived metrics are never reused after the definitions change.
+    that archived metrics are never reused after the definitions change, and the names of
+    the registered metrics where there are any (a drop archived without one is run again).
     """
-    return evaluation_key(model, design, case, {**settings, "metrics_version": METRICS_VERSION})
+    extra = {"metrics_version": METRICS_VERSION}
+    names = [d.name for d in registered_metrics()]
+    if names:
+        extra["registered_metrics"] = names
+    return evaluation_key(model, design, case, {**settings, **extra})
 
 
 # --------------------------------------------------------------------------- results per design
@@ -315,7 +324,8 @@ class Evaluator:
         if not missing:
             return
         version = _version()
-        args = [(self.problem.model, design, case, self._settings) for _, _, design, case in missing]
+        derived = registered_metrics()
+        args = [(self.problem.model, design, case, self._settings, derived) for _, _, design, case in missing]
         if self.executor is None:
             outputs = (run_evaluation(*a) for a in args)
         else:

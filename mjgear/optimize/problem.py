@@ -50,13 +50,15 @@ from mjgear._validation import check_range
 from mjgear.gear.deck import GearDeck, load_gear
 from mjgear.gear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
 from mjgear.gear.geometry import ModelSettings, validate_design
-from mjgear.simulation.metrics import DropMetrics
+from mjgear.simulation.metrics import DropMetrics, metric_names
 from mjgear.simulation.cases import DropCase
 
 FloatArray = npt.NDArray[np.float64]
 
 METRICS: tuple[str, ...] = DropMetrics.SCALARS
-"""Metric names usable as objective or constraint (docs/design.md §5)."""
+"""The built-in metric names usable as objective or constraint (docs/design.md §5); a
+registered metric (:func:`mjgear.simulation.metrics.register_metric`) is usable too
+(:func:`mjgear.simulation.metrics.metric_names`)."""
 MODELS: tuple[str, ...] = ("drop", "analytic")
 FORMULATIONS: tuple[str, ...] = ("n_min", "strain_uniformity")
 DEFAULT_N_MAX = 3.5
@@ -328,8 +330,9 @@ def evaluate_expression(expression: str, design: GearDesign | GearDeck) -> float
 
 
 def _check_metric(key: str, name: str) -> None:
-    if name not in METRICS:
-        raise ValueError(f"{key}: unknown metric {name!r}; valid metrics are {', '.join(METRICS)}.")
+    names = metric_names()
+    if name not in names:
+        raise ValueError(f"{key}: unknown metric {name!r}; valid metrics are {', '.join(names)}.")
 
 
 # --------------------------------------------------------------------------- formulations

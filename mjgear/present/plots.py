@@ -132,22 +132,18 @@ def _finish_strain_figure(figure, axes, names, ylabel: str, path) -> Path:
     return _save(figure, path)
 
 
-def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
-    """The drop report's figures (PNG) in ``directory``: load, deflection, dampers, strain, energy."""
-    from mjgear.simulation.history import CORNERS
-    from mjgear.simulation.metrics import corner_deflections, filtered_ground_force
-    from mjgear.units import KN_PER_N, MICROSTRAIN_PER_STRAIN, MM_PER_M
+def _drop_title(result) -> str:
+    """The report's figure title: design name, mass [kg], sink speed [m/s] and lift ratio [-]."""
+    return f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s, L = {result.case.lift_ratio:.2f}"
 
-    directory = Path(directory)
-    h = result.history
-    m = result.metrics
-    t = h.time * 1e3
-    impact = h.phase == 0
-    paths = []
-    title = f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s, L = {result.case.lift_ratio:.2f}"
 
+def _plot_load_factor(t: np.ndarray, history, metrics, force: np.ndarray, title: str, directory: Path) -> Path:
+    """load_factor.png: the ground reaction [kN] (raw, CFC 60 ``force`` [N], left skid) and the
+    load factor [-] against time ``t`` [ms]."""
+    from mjgear.units import KN_PER_N
+
+    h, m = history, metrics
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
-    force = filtered_ground_force(h)
     top.plot(t, h.ground_force * KN_PER_N, color="0.75", lw=0.8, label="F_z raw")
     top.plot(t, force * KN_PER_N, color="C0", label="F_z CFC 60")
     top.plot(t, h.ground_force_left * KN_PER_N, color="C1", lw=0.8, ls="--", label="left skid (raw)")
@@ -161,8 +157,17 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     bottom.legend()
     for axis in (top, bottom):
         axis.grid(True, alpha=0.3)
-    paths.append(_save(figure, directory / "load_factor.png"))
+    return _save(figure, directory / "load_factor.png")
 
+
+def _plot_deflection(t: np.ndarray, history, metrics, impact: np.ndarray, title: str, directory: Path) -> Path:
+    """deflection.png: the gear compression at each corner [mm] (one per member when the drop
+    is symmetric) and the CG travel [mm] against time ``t`` [ms], the permanent set marked."""
+    from mjgear.simulation.history import CORNERS
+    from mjgear.simulation.metrics import corner_deflections
+    from mjgear.units import MM_PER_M
+
+    h, m = history, metrics
     figure, axis = plt.subplots(figsize=(8, 4.6))
     compression = corner_deflections(h)
     symmetric = np.allclose(compression[:, 0], compression[:, 1], rtol=0.0, atol=1e-5) and \
@@ -190,53 +195,90 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     axis.set_title(f"{title}\nattachment height above the skid lost since touchdown, fuselage frame", fontsize=10)
     axis.grid(True, alpha=0.3)
     axis.legend(fontsize=8)
-    paths.append(_save(figure, directory / "deflection.png"))
+    return _save(figure, directory / "deflection.png")
 
-    forces = -h.damper_force * KN_PER_N
-    if forces.shape[1] > 0:  # a gear deck may have no dampers
-        paths.append(_plot_dampers(t, forces, result.design.damper_cutoff_force * KN_PER_N, title, directory))
 
+def _plot_member_strain(axis, kind: str, name: str, history, metrics, impact: np.ndarray,
+                        instants: list[tuple[int, str]]) -> None:
+    """One panel of strain.png: a cross member's (``kind`` "fwd" or "rear") outer-fibre strain
+    [µε] along its arc length [mm], its maximum over time at hinges and edges, and on the
+    governing side the hinge strains at the ``instants`` (record index, label)."""
+    from mjgear.units import MM_PER_M
+
+    h, m = history, metrics
+    left, right = m.strain_distributions[f"{kind}_L"], m.strain_distributions[f"{kind}_R"]
+    same = left[0].shape == right[0].shape and np.allclose(left[1], right[1], rtol=1e-6, atol=1e-9)
+    sides = (("L", "left = right" if h.half_model or same else "left", "C0", "-"),) if same else \
+        (("L", "left", "C0", "-"), ("R", "right", "C2", "--"))
+    governing = "R" if not same and right[1].max(initial=0.0) > left[1].max(initial=0.0) else "L"
+    for side, side_name, color, style in sides:
+        s_peak, strain_peak = m.strain_distributions[f"{kind}_{side}"]
+        axis.plot(s_peak * MM_PER_M, strain_peak * MICROSTRAIN_PER_STRAIN, ls=style, color=color,
+                  label=f"max over time, {side_name} (hinges and element edges)")
+        member = f"{kind}_{side}" if (h.hinge_member == f"{kind}_{side}").any() else f"{kind}_L"
+        mask = h.hinge_member == member
+        s_h = h.hinge_arc_length[mask]
+        order = np.argsort(s_h)
+        axis.plot(s_h[order] * MM_PER_M, h.strain[impact][:, mask].max(axis=0)[order] * MICROSTRAIN_PER_STRAIN,
+                  "o", color=color, ms=4, mfc="none" if side == "R" else color,
+                  label=f"  at hinges, {side_name} (element mean)")
+        if side == governing:
+            for index, label in instants:
+                axis.plot(s_h[order] * MM_PER_M, h.strain[index, mask][order] * MICROSTRAIN_PER_STRAIN, ".:",
+                          lw=0.9, label=f"{label}, {side_name}")
+    axis.axhline(m.strain_average * MICROSTRAIN_PER_STRAIN, color="0.5", ls=":", label="ε_AVE (both members)")
+    axis.set_title(f"{name} member" + (f" (governing: {m.governing_member}, {m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε)"
+                                        if m.governing_member.startswith(kind) else ""), fontsize=10)
+
+
+def _plot_strain(t: np.ndarray, history, metrics, impact: np.ndarray, force: np.ndarray, directory: Path) -> Path:
+    """strain.png: both cross members' strain distributions [µε], with the hinge strains at
+    the peak of the filtered ground ``force`` [N] and at the end of the impact."""
     figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     peak = int(np.argmax(np.where(impact, force, -np.inf)))
     instants = [(peak, f"at peak load, {t[peak]:.0f} ms"), (int(np.flatnonzero(impact)[-1]), "end of impact")]
     for axis, kind, name in zip(axes, ("fwd", "rear"), ("forward", "rear")):
-        left, right = m.strain_distributions[f"{kind}_L"], m.strain_distributions[f"{kind}_R"]
-        same = left[0].shape == right[0].shape and np.allclose(left[1], right[1], rtol=1e-6, atol=1e-9)
-        sides = (("L", "left = right" if h.half_model or same else "left", "C0", "-"),) if same else \
-            (("L", "left", "C0", "-"), ("R", "right", "C2", "--"))
-        governing = "R" if not same and right[1].max(initial=0.0) > left[1].max(initial=0.0) else "L"
-        for side, side_name, color, style in sides:
-            s_peak, strain_peak = m.strain_distributions[f"{kind}_{side}"]
-            axis.plot(s_peak * MM_PER_M, strain_peak * MICROSTRAIN_PER_STRAIN, ls=style, color=color,
-                      label=f"max over time, {side_name} (hinges and element edges)")
-            member = f"{kind}_{side}" if (h.hinge_member == f"{kind}_{side}").any() else f"{kind}_L"
-            mask = h.hinge_member == member
-            s_h = h.hinge_arc_length[mask]
-            order = np.argsort(s_h)
-            axis.plot(s_h[order] * MM_PER_M, h.strain[impact][:, mask].max(axis=0)[order] * MICROSTRAIN_PER_STRAIN,
-                      "o", color=color, ms=4, mfc="none" if side == "R" else color,
-                      label=f"  at hinges, {side_name} (element mean)")
-            if side == governing:
-                for index, label in instants:
-                    axis.plot(s_h[order] * MM_PER_M, h.strain[index, mask][order] * MICROSTRAIN_PER_STRAIN, ".:",
-                              lw=0.9, label=f"{label}, {side_name}")
-        axis.axhline(m.strain_average * MICROSTRAIN_PER_STRAIN, color="0.5", ls=":", label="ε_AVE (both members)")
-        axis.set_title(f"{name} member" + (f" (governing: {m.governing_member}, {m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε)"
-                                            if m.governing_member.startswith(kind) else ""), fontsize=10)
-    paths.append(_finish_strain_figure(figure, axes, ("forward", "rear"), "outer-fibre bending strain [µε]",
-                                       directory / "strain.png"))
+        _plot_member_strain(axis, kind, name, history, metrics, impact, instants)
+    return _finish_strain_figure(figure, axes, ("forward", "rear"), "outer-fibre bending strain [µε]",
+                                 directory / "strain.png")
 
+
+def _plot_energy(t: np.ndarray, history, metrics, title: str, directory: Path) -> Path:
+    """energy.png: the energy terms stacked [J] and the input energy against time ``t`` [ms]."""
     figure, axis = plt.subplots(figsize=(8, 4.6))
-    e = h.energy
+    e = history.energy
     parts = list(ENERGY_TERMS)
     axis.stackplot(t, *[e[p] for p in parts], labels=parts, alpha=0.8)
-    axis.plot(t, e["input"], "k", lw=1.5, label=f"input (error {100 * m.energy_error:.2f} %)")
+    axis.plot(t, e["input"], "k", lw=1.5, label=f"input (error {100 * metrics.energy_error:.2f} %)")
     axis.set_xlabel("time [ms]")
     axis.set_ylabel("energy [J]")
     axis.set_title(title)
     axis.legend(loc="upper left", fontsize=8)
     axis.grid(True, alpha=0.3)
-    paths.append(_save(figure, directory / "energy.png"))
+    return _save(figure, directory / "energy.png")
+
+
+def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
+    """The drop report's figures (PNG) in ``directory``: load, deflection, dampers, strain, energy."""
+    from mjgear.simulation.metrics import filtered_ground_force
+    from mjgear.units import KN_PER_N
+
+    directory = Path(directory)
+    h = result.history
+    m = result.metrics
+    t = h.time * 1e3
+    impact = h.phase == 0
+    title = _drop_title(result)
+    force = filtered_ground_force(h)
+    paths = [
+        _plot_load_factor(t, h, m, force, title, directory),
+        _plot_deflection(t, h, m, impact, title, directory),
+    ]
+    forces = -h.damper_force * KN_PER_N
+    if forces.shape[1] > 0:  # a gear deck may have no dampers
+        paths.append(_plot_dampers(t, forces, result.design.damper_cutoff_force * KN_PER_N, title, directory))
+    paths.append(_plot_strain(t, h, m, impact, force, directory))
+    paths.append(_plot_energy(t, h, m, title, directory))
     return paths
 
 

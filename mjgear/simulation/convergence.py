@@ -36,7 +36,8 @@ CONVERGENCE_METRICS: tuple[str, ...] = (
     "load_factor", "deflection_fwd", "deflection_rear", "delta_deflection", "clearance", "max_strain",
     "strain_variation", "residual_deflection_fwd", "residual_deflection_rear",
 )
-"""The metrics a mesh study reports (the figures a design is judged by)."""
+"""The metrics a mesh study reports (the figures a design is judged by), and every registered
+one after them (:func:`mjgear.simulation.metrics.register_metric`)."""
 
 SAFETY_FACTOR_THREE_GRIDS = 1.25
 """Roache's F_s for a three-grid study with an observed order (Celik et al. 2008)."""
@@ -209,9 +210,9 @@ def convergence(design, case=None, *, settings=None, refinement_ratio: float = 2
     if progress is not None:
         progress(total, total, "done")
     metrics = {}
-    for name in CONVERGENCE_METRICS:
-        values = [float(getattr(d.metrics, name)) for d in drops[:3]]
-        metrics[name] = grid_convergence(name, values, r, half_step_value=float(getattr(drops[3].metrics, name)))
+    for name in CONVERGENCE_METRICS + tuple(drops[0].metrics.derived):
+        values = [d.metrics.value(name) for d in drops[:3]]
+        metrics[name] = grid_convergence(name, values, r, half_step_value=drops[3].metrics.value(name))
     return ConvergenceResult(
         element_lengths=tuple(base.element_length / m.subdivision for m in meshes),
         refinement_ratio=r,

@@ -8,7 +8,9 @@ crash-test practice for structural loads; the raw histories stay in the history.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -22,16 +24,8 @@ FloatArray = npt.NDArray[np.float64]
 
 METRICS_VERSION = 10
 """Version of the metric definitions, part of an optimization archive's keys so that drops
-archived under an older definition are not reused (2: max_strain and the strain
-distributions include the strains recovered at element edges; 3: lines through
-two hinges never cross a point load, free ends left out; 4: the energy balance takes each
-force's work with the step's mean velocity and counts the welds' work on its own; 5: the
-drop of issue #12; 6: the energy error relative to the largest input, and the landing's
-failure: a design whose landing fails is infeasible; 7: deflections are the gear's compression
-per corner in the fuselage frame, Δδ per side, the strains of all four half members; 8: the
-drop of issue #25: graded load points, edge strains on each edge's own section; 9: the
-plastic rotation integrated under each element's moment gradient, mjgear.structure.plastic_zone; 10: its
-incremental rule, and an element edge at its table's end is a landing failure)."""
+archived under another definition are not reused. It goes up whenever a metric's definition,
+or the drop that produces it, changes (CHANGELOG.md says what each version changed)."""
 GROUND_LOAD_CFC = 60.0
 """SAE J211 channel frequency class of the ground-load filter [Hz]."""
 
@@ -130,6 +124,9 @@ class DropMetrics:
         past that point (a tube beyond its failure strain, a fuselage below the ground).
     failure_time : float
         When it failed [s] (nan if it did not).
+    derived : dict of str -> float
+        The metrics registered with :func:`register_metric`, by name (SI; empty unless one
+        is registered).
     """
 
     ground_load_factor: float
@@ -169,6 +166,7 @@ class DropMetrics:
     strain_distributions: dict[str, tuple[FloatArray, FloatArray]] = field(repr=False)
     failure: str = ""
     failure_time: float = math.nan
+    derived: dict[str, float] = field(default_factory=dict, repr=False)
 
     SCALARS = (
         "ground_load_factor", "load_factor", "deflection_fwd", "deflection_rear",
@@ -193,6 +191,8 @@ class DropMetrics:
                                         for member, (s, e) in self.strain_distributions.items()}
         data["failure"] = self.failure
         data["failure_time"] = self.failure_time if math.isfinite(self.failure_time) else None
+        if self.derived:
+            data["derived"] = {k: (float(v) if math.isfinite(v) else None) for k, v in self.derived.items()}
         return data
 
     @property
@@ -200,16 +200,24 @@ class DropMetrics:
         """Whether the landing failed (``failure``)."""
         return bool(self.failure)
 
+    def value(self, name: str) -> float:
+        """A scalar metric by name: one of :attr:`SCALARS` or a registered one (:func:`register_metric`)."""
+        if name in self.SCALARS:
+            return float(getattr(self, name))
+        if name in self.derived:
+            return float(self.derived[name])
+        raise KeyError(f"no metric {name!r} in these metrics; valid metrics are {', '.join(metric_names())}.")
+
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> DropMetrics:
         """Inverse of :meth:`to_dict`; unknown keys are an error."""
         known = set(cls.SCALARS) | {"strain_fwd", "strain_rear", "strain_fwd_arc_length", "strain_rear_arc_length",
                                     "schema_version", "failure", "failure_time", "governing_member",
-                                    "strain_distributions"}
+                                    "strain_distributions", "derived"}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"unknown metric keys {unknown}; valid keys are {sorted(known)}.")
-        missing = sorted(known - {"schema_version", "failure", "failure_time"} - set(data))
+        missing = sorted(known - {"schema_version", "failure", "failure_time", "derived"} - set(data))
         if missing:
             raise ValueError(f"metric keys {missing} are missing (metrics written before schema 3 lack them).")
         values = {k: (math.nan if data[k] is None else float(data[k])) for k in cls.SCALARS}
@@ -217,9 +225,109 @@ class DropMetrics:
         distributions = {str(member): (np.array(d["arc_length"], dtype=float), np.array(d["strain"], dtype=float))
                          for member, d in data["strain_distributions"].items()}
         failure_time = data.get("failure_time")
+        derived = {str(k): (math.nan if v is None else float(v)) for k, v in (data.get("derived") or {}).items()}
         return cls(**values, **arrays, governing_member=str(data["governing_member"]),
                    strain_distributions=distributions, failure=str(data.get("failure", "")),
-                   failure_time=math.nan if failure_time is None else float(failure_time))
+                   failure_time=math.nan if failure_time is None else float(failure_time), derived=derived)
+
+
+# --------------------------------------------------------------------------- the extension point
+@dataclass(frozen=True)
+class MetricDefinition:
+    """A metric of a drop beyond :class:`DropMetrics`' own: a function of the drop's history
+    and its built-in metrics.
+
+    Attributes
+    ----------
+    name : str
+        Its name, as problems and the CLI use it (a Python identifier, not one of
+        ``DropMetrics.SCALARS``).
+    compute : callable (DropHistory, DropMetrics) -> float
+        Its value [SI]. A module-level function, so that worker processes can run it (it
+        travels with each evaluation, pickled by reference).
+    unit : str
+        Its SI unit ("-" for none), for the tables and plots.
+    description : str
+        What it is, in a line.
+    """
+
+    name: str
+    compute: Callable[[DropHistory, DropMetrics], float]
+    unit: str = "-"
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier():
+            raise ValueError(f"name must be a Python identifier; got {self.name!r}.")
+        if self.name in DropMetrics.SCALARS:
+            raise ValueError(f"name {self.name!r} is a built-in metric; choose another.")
+        if not callable(self.compute):
+            raise ValueError(f"compute of metric {self.name!r} must be callable; got {self.compute!r}.")
+
+
+_REGISTERED: dict[str, MetricDefinition] = {}
+
+
+def register_metric(definition: MetricDefinition) -> MetricDefinition:
+    """Add a metric to every drop from now on: :func:`compute_metrics` evaluates it into
+    ``DropMetrics.derived``, problems may minimize or constrain it by name, the archive keys
+    name it (so drops archived without it are run again), and the CLI's tables show it.
+    Registering the same definition twice is a no-op; another under a taken name is an error."""
+    if not isinstance(definition, MetricDefinition):
+        raise TypeError(f"definition must be a MetricDefinition; got {type(definition).__name__}.")
+    existing = _REGISTERED.get(definition.name)
+    if existing is not None and existing != definition:
+        raise ValueError(f"a metric {definition.name!r} is registered already ({existing.description or existing.compute}); "
+                         "unregister it first.")
+    _REGISTERED[definition.name] = definition
+    return definition
+
+
+def unregister_metric(name: str) -> None:
+    """Remove a registered metric (no-op if there is none of that name)."""
+    _REGISTERED.pop(name, None)
+
+
+def registered_metrics() -> tuple[MetricDefinition, ...]:
+    """The registered metrics, in the order of registration."""
+    return tuple(_REGISTERED.values())
+
+
+@contextmanager
+def metrics_registered(definitions: tuple[MetricDefinition, ...]) -> Iterator[None]:
+    """``definitions`` registered for the block (a worker process running an evaluation
+    of a process that registered them), the registry put back after."""
+    before = dict(_REGISTERED)
+    try:
+        for d in definitions:
+            register_metric(d)
+        yield
+    finally:
+        _REGISTERED.clear()
+        _REGISTERED.update(before)
+
+
+def metric_names() -> tuple[str, ...]:
+    """Every scalar metric a problem may use: ``DropMetrics.SCALARS`` and the registered ones."""
+    return DropMetrics.SCALARS + tuple(_REGISTERED)
+
+
+def _with_registered(history: DropHistory, metrics: DropMetrics) -> DropMetrics:
+    """``metrics`` with every registered metric evaluated (a metric that raises is nan, and
+    the error's text is its warning)."""
+    if not _REGISTERED:
+        return metrics
+    import warnings
+
+    derived = {}
+    for d in _REGISTERED.values():
+        try:
+            derived[d.name] = float(d.compute(history, metrics))
+        except Exception as error:  # a user's function: its failure is its metric's, not the drop's
+            warnings.warn(f"metric {d.name!r} could not be computed ({type(error).__name__}: {error}); it is nan.",
+                          RuntimeWarning, stacklevel=3)
+            derived[d.name] = math.nan
+    return replace(metrics, derived=derived)
 
 
 def _member_mask(history: DropHistory, prefix: str) -> npt.NDArray[np.bool_]:
@@ -565,8 +673,9 @@ def _largest_strain(history: DropHistory, edges: EdgeStrains, peak_strain: Float
 
 def compute_metrics(history: DropHistory, *, failure_deflection: float = math.nan,
                     belly_ground: bool = True) -> DropMetrics:
-    """All drop metrics of a history; ``failure_deflection`` δ_U [m] (from a pushover) gives MS;
-    ``belly_ground`` as :func:`landing_failure`."""
+    """All drop metrics of a history, the registered ones (:func:`register_metric`) in
+    ``derived``; ``failure_deflection`` δ_U [m] (from a pushover) gives MS; ``belly_ground``
+    as :func:`landing_failure`."""
     impact = history.phase == 0
     force = filtered_ground_force(history)
     peak_index = int(np.argmax(np.where(impact, force, -np.inf)))
@@ -596,7 +705,7 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     failure, failure_time = landing_failure(history, belly_ground=belly_ground)
     corner = dict(zip(CORNERS, peak_deflection.tolist()))
     set_ = dict(zip(CORNERS, residual.tolist()))
-    return DropMetrics(
+    metrics = DropMetrics(
         ground_load_factor=ground_load_factor,
         load_factor=ground_load_factor + history.lift_ratio,
         deflection_fwd=max(corner["fwd_left"], corner["fwd_right"]),
@@ -630,6 +739,7 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         failure=failure,
         failure_time=failure_time,
     )
+    return _with_registered(history, metrics)
 
 
 @dataclass(frozen=True, eq=False)

@@ -221,8 +221,8 @@ def start_drop(model: mujoco.MjModel, data: mujoco.MjData, generated: GeneratedM
     # Touchdown half a step of sink travel above the ground: a level skid's segments, whose
     # lowest points lie within round-off of each other, then all make contact in the first
     # step, half a step deep. On the ground itself each segment's first contact would fall
-    # on the first or the second step by round-off, and a 1e-9 change of the design moved
-    # the load factor by 3e-5 through the first impulse (issue #12).
+    # on the first or the second step by round-off, and a 1e-9 change of the design would
+    # move the load factor by 3e-5 through the first impulse.
     gap = 0.5 * case.sink_speed * float(model.opt.timestep)
     initial_pose(model, data, pitch=case.pitch, roll=case.roll, gap=gap)
     sensors = DropSensors(model, generated, controller)
@@ -246,7 +246,7 @@ class EnergyLedger:
     for each force f of the step (exactly for a constant mass matrix; its change and
     Coriolis are 0.03 J over the reference drop), so that is the work each force does.
     With f·v_{n+1} instead, the stiff contact forces, whose impulse changes the light
-    skids' velocity a lot in one step, were under-counted by ≈ h² fᵀM⁻¹f/2 a step. The
+    skids' velocity a lot in one step, would be under-counted by ≈ h² fᵀM⁻¹f/2 a step. The
     structural damping is implicit: its force is −D v_{n+1} (D = dof_damping, the only
     velocity derivative of these models: checked here).
 
