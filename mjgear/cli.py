@@ -25,7 +25,8 @@ import numpy as np  # noqa: E402
 
 from mjgear import __version__
 from mjgear.structure.library import get_material, material_names
-from mjgear.structure.section import DEFAULT_N_POINTS, TubeSection, moment_curvature
+from mjgear.structure.materials import Material
+from mjgear.structure.section import DEFAULT_N_POINTS, MomentCurvature, TubeSection, moment_curvature
 from mjgear.errors import SimulationError
 from mjgear.optimize.problem import METHODS
 from mjgear.simulation.metrics import member_title
@@ -44,19 +45,31 @@ def _table(rows: list[tuple[str, ...]], out: TextIO) -> None:
 
 
 def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
-    from mjgear import io
-    from mjgear.present import plots
-
     material = get_material(args.material)
+    section = _tube_section(args)
+    fiber = moment_curvature(section, material, "fiber", n_points=args.points)
+    cozzone = moment_curvature(section, material, "cozzone", n_points=args.points)
+    _write_section_heading(section, material, out)
+    _table(_section_properties(section, material, fiber), out)
+    out.write("\n")
+    _table(_section_moments(section, material, fiber, cozzone), out)
+    if args.output is not None:
+        csv_path, plot_path = _write_moment_curvature(Path(args.output), section, material, fiber, cozzone)
+        out.write(f"\nwrote {csv_path}\nwrote {plot_path}\n")
+    return 0
+
+
+def _tube_section(args: argparse.Namespace) -> TubeSection:
+    """The section ``mjgear section`` describes: by --inner or by --wall (default 0.00635 m)."""
     if args.wall is not None and args.inner is not None:
         raise ValueError("give --wall or --inner, not both.")
     if args.inner is not None:
-        section = TubeSection(args.outer, args.inner, args.sleeve)
-    else:
-        section = TubeSection.from_wall(args.outer, args.wall if args.wall is not None else 0.00635, sleeve_thickness=args.sleeve)
-    fiber = moment_curvature(section, material, "fiber", n_points=args.points)
-    cozzone = moment_curvature(section, material, "cozzone", n_points=args.points)
+        return TubeSection(args.outer, args.inner, args.sleeve)
+    return TubeSection.from_wall(args.outer, args.wall if args.wall is not None else 0.00635, sleeve_thickness=args.sleeve)
 
+
+def _write_section_heading(section: TubeSection, material: Material, out: TextIO) -> None:
+    """The title line and the line saying the tube, its sleeve and its material."""
     out.write(f"mjgear {__version__} — tube section\n")
     out.write(
         # the bare tube (its own diameter and wall), then the sleeve over it
@@ -68,7 +81,11 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
         f"Fty {material.yield_stress / 1e6:.0f} MPa, Ftu {material.ultimate_stress / 1e6:.0f} MPa, "
         f"n {material.ramberg_osgood_n:.1f}, failure strain {material.failure_strain * MICROSTRAIN_PER_STRAIN:.0f} µε\n\n"
     )
-    props = [
+
+
+def _section_properties(section: TubeSection, material: Material, fiber: MomentCurvature) -> list[tuple[str, ...]]:
+    """The rows of the section-property table."""
+    return [
         ("property", "value", "unit"),
         ("area A", f"{section.area * 1e6:.1f}", "mm²"),
         ("second moment I", f"{section.second_moment * 1e12 / 1e4:.2f}", "10⁴ mm⁴"),
@@ -80,9 +97,12 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
         ("mass per length", f"{section.mass_per_length(material.density):.3f}", "kg/m"),
         ("bending stiffness EI", f"{fiber.bending_stiffness / 1e3:.2f}", "kN·m²"),
     ]
-    _table(props, out)
-    out.write("\n")
 
+
+def _section_moments(section: TubeSection, material: Material, fiber: MomentCurvature,
+                     cozzone: MomentCurvature) -> list[tuple[str, ...]]:
+    """The rows of the moment table: both methods' characteristic moments, then their
+    moments at the tabulated strains below the failure strain."""
     def diff(a: float, b: float) -> str:
         return f"{100.0 * (a / b - 1.0):+.2f}"
 
@@ -97,35 +117,39 @@ def _cmd_section(args: argparse.Namespace, out: TextIO) -> int:
             kappa = strain / section.outer_radius
             mf, mc = float(fiber.moment_at(kappa)), float(cozzone.moment_at(kappa))
             moments.append((f"at {strain * MICROSTRAIN_PER_STRAIN:,.0f} µε", f"{mf * KNM_PER_NM:.3f}", f"{mc * KNM_PER_NM:.3f}", diff(mc, mf)))
-    _table(moments, out)
+    return moments
 
-    if args.output is not None:
-        directory = Path(args.output)
-        directory.mkdir(parents=True, exist_ok=True)
-        strain = fiber.outer_strain(fiber.curvature)
-        m_c = cozzone.moment_at(fiber.curvature)
-        rows = [
-            (float(k), float(e), float(mf), float(mc), float(mc / mf - 1.0) if mf > 0 else 0.0)
-            for k, e, mf, mc in zip(fiber.curvature, strain, fiber.moment, m_c)
-        ]
-        csv_path = io.write_csv(
-            directory / "moment_curvature.csv",
-            ("curvature_1_per_m", "outer_strain", "moment_fiber_Nm", "moment_cozzone_Nm", "relative_difference"),
-            rows,
-            comments=(
-                f"mjgear {__version__} moment-curvature, SI units",
-                f"tube outer_diameter={section.outer_diameter} m inner_diameter={section.inner_diameter} m "
-                f"sleeve_thickness={section.sleeve_thickness} m material={material.name}",
-            ),
-        )
-        plot_path = plots.plot_moment_curvature(
-            [fiber, cozzone],
-            directory / "moment_curvature.png",
-            title=f"{section.outer_diameter * MM_PER_M:.1f} × {section.wall_thickness * MM_PER_M:.2f} mm {material.name}",
-            max_outer_strain=min(0.04, material.failure_strain),
-        )
-        out.write(f"\nwrote {csv_path}\nwrote {plot_path}\n")
-    return 0
+
+def _write_moment_curvature(directory: Path, section: TubeSection, material: Material, fiber: MomentCurvature,
+                            cozzone: MomentCurvature) -> tuple[Path, Path]:
+    """``mjgear section -o``: the moment–curvature CSV and plot in ``directory``."""
+    from mjgear import io
+    from mjgear.present import plots
+
+    directory.mkdir(parents=True, exist_ok=True)
+    strain = fiber.outer_strain(fiber.curvature)
+    m_c = cozzone.moment_at(fiber.curvature)
+    rows = [
+        (float(k), float(e), float(mf), float(mc), float(mc / mf - 1.0) if mf > 0 else 0.0)
+        for k, e, mf, mc in zip(fiber.curvature, strain, fiber.moment, m_c)
+    ]
+    csv_path = io.write_csv(
+        directory / "moment_curvature.csv",
+        ("curvature_1_per_m", "outer_strain", "moment_fiber_Nm", "moment_cozzone_Nm", "relative_difference"),
+        rows,
+        comments=(
+            f"mjgear {__version__} moment-curvature, SI units",
+            f"tube outer_diameter={section.outer_diameter} m inner_diameter={section.inner_diameter} m "
+            f"sleeve_thickness={section.sleeve_thickness} m material={material.name}",
+        ),
+    )
+    plot_path = plots.plot_moment_curvature(
+        [fiber, cozzone],
+        directory / "moment_curvature.png",
+        title=f"{section.outer_diameter * MM_PER_M:.1f} × {section.wall_thickness * MM_PER_M:.2f} mm {material.name}",
+        max_outer_strain=min(0.04, material.failure_strain),
+    )
+    return csv_path, plot_path
 
 
 def _load_design(path: str | None):
@@ -297,28 +321,60 @@ def _design_with_mass(args: argparse.Namespace):
 
 def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.simulation.drop import drop
-    from mjgear.analyses.pushover import gear_failure_deflection
 
     design = _design_with_mass(args)
     case = _drop_case(args)
+    level = case.pitch == 0.0 and case.roll == 0.0 and case.forward_speed == 0.0
+    notes = _drop_notes(case, level)
+    failure_deflection, margin_note = _drop_failure_deflection(args, design, case)
+    result = drop(design, case, failure_deflection=failure_deflection)
+    m = result.metrics
+    rows = _drop_rows(design, result, level, failure_deflection, margin_note)
+    _write_drop_heading(args, design, case, out)
+    for note in notes:
+        out.write(f"note: {note}\n")
+    if m.failed:
+        out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
+    _table(rows, out)
+    study = _check_mesh(design, case, result, out) if args.check_mesh else None
+    if args.output:
+        from mjgear.present.report import save_report
+
+        written = save_report(result, args.output, convergence=study)
+        out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
+    return 1 if m.failed else 0
+
+
+def _drop_notes(case, level: bool) -> list[str]:
+    """The notes ``mjgear drop`` prints above its table: a lift of the whole weight, an attitude."""
     notes = []
     if case.lift_ratio >= 1.0:
         notes.append("lift = W: the rotor carries the whole weight, so the gear absorbs only the kinetic energy "
                      "and the helicopter does not come back down after the rebound (FAR 27.727's largest lift).")
-    level = case.pitch == 0.0 and case.roll == 0.0 and case.forward_speed == 0.0
     if not level:
         notes.append("the paper's limits (clearance, Δδ, strain) are for its level drop: at this attitude they are "
                      "shown for reference, without a verdict (mjgear certify applies each rule's own).")
+    return notes
+
+
+def _drop_failure_deflection(args: argparse.Namespace, design, case) -> tuple[float, str]:
+    """The gear's failure deflection for the margin of safety (NaN with --no-margin), and the
+    note the margin's row shows instead of it ("" when there is none)."""
+    from mjgear.analyses.pushover import gear_failure_deflection
+
     if args.no_margin:
-        failure_deflection = math.nan
-        margin_note = "not computed (--no-margin): it needs a pushover of the gear to failure, about 4 s"
-    else:
-        _stage("drop", "pushover of the gear to its failure strain, for the margin of safety (about 4 s) ...")
-        failure_deflection = gear_failure_deflection(design, friction=case.friction)
-        margin_note = "" if np.isfinite(failure_deflection) else (
-            f"no tube reaches its failure strain before the attachments come down by the gear's height "
-            f"({design.height * MM_PER_M:.0f} mm): the margin is unbounded by failure")
-    result = drop(design, case, failure_deflection=failure_deflection)
+        return math.nan, "not computed (--no-margin): it needs a pushover of the gear to failure, about 4 s"
+    _stage("drop", "pushover of the gear to its failure strain, for the margin of safety (about 4 s) ...")
+    failure_deflection = gear_failure_deflection(design, friction=case.friction)
+    margin_note = "" if np.isfinite(failure_deflection) else (
+        f"no tube reaches its failure strain before the attachments come down by the gear's height "
+        f"({design.height * MM_PER_M:.0f} mm): the margin is unbounded by failure")
+    return failure_deflection, margin_note
+
+
+def _drop_rows(design, result, level: bool, failure_deflection: float, margin_note: str) -> list[tuple[str, ...]]:
+    """The rows of ``mjgear drop``'s table: each metric, with the paper's limit on a level
+    drop (else a note)."""
     m = result.metrics
 
     def mm(x: float) -> str:
@@ -339,7 +395,7 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
         return "" if abs(left - right) < 1e-6 else f"left {mm(left)}, right {mm(right)}"
 
     margin = f"{m.margin_of_safety:.2f}" if np.isfinite(m.margin_of_safety) else "n/a"
-    rows = [
+    return [
         ("metric", "value", "unit", "paper limit" if level else "note"),
         ("load factor n_LG", f"{m.load_factor:.3f}", "g", ""),
         ("ground load factor", f"{m.ground_load_factor:.3f}", "g", ""),
@@ -364,23 +420,15 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
         ("energy error", f"{100 * m.energy_error:.2f}", "%", ""),
         ("wall time", f"{result.history.wall_time:.1f}", "s", f"{result.history.n_steps} steps"),
     ]
+
+
+def _write_drop_heading(args: argparse.Namespace, design, case, out: TextIO) -> None:
+    """The title line of ``mjgear drop``: the design, its mass and the drop case."""
     height = f" (drop height {args.drop_height:g} m = {drop_height_rule(args.drop_height)})" if args.drop_height else ""
     out.write(
         f"mjgear {__version__} — drop of {design.name}: {design.mass:.0f} kg, sink {case.sink_speed:.3f} m/s{height}, "
         f"lift {case.lift_ratio:.3f} W, friction {case.friction}, pitch {args.pitch}°, roll {args.roll}°\n"
     )
-    for note in notes:
-        out.write(f"note: {note}\n")
-    if m.failed:
-        out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
-    _table(rows, out)
-    study = _check_mesh(design, case, result, out) if args.check_mesh else None
-    if args.output:
-        from mjgear.present.report import save_report
-
-        written = save_report(result, args.output, convergence=study)
-        out.write("\n" + "\n".join(f"wrote {p}" for p in written) + "\n")
-    return 1 if m.failed else 0
 
 
 MESH_STUDY_UNITS = {"load_factor": (1.0, "g", ".4f"), "max_strain": (1e6, "µε", ",.0f"),
@@ -750,7 +798,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"mjgear {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
     commands = parser.add_subparsers(dest="command", required=True)
+    for add_command_parser in (_add_section_parser, _add_geometry_parser, _add_deck_parser, _add_template_parser,
+                               _add_curve_parser, _add_drop_parser, _add_certify_parser, _add_animate_parser,
+                               _add_view_parser, _add_optimize_parser, _add_verify_parser):
+        add_command_parser(commands)
+    return parser
 
+
+def _add_section_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear section``: its options."""
     section = commands.add_parser("section", help="tube section properties and moment–curvature curves")
     section.add_argument("--outer", type=float, default=0.0762, help="outer diameter [m] (default 0.0762)")
     section.add_argument("--wall", type=float, default=None, help="wall thickness [m] (default 0.00635)")
@@ -761,17 +817,26 @@ def build_parser() -> argparse.ArgumentParser:
     section.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
     section.set_defaults(handler=_cmd_section)
 
+
+def _add_geometry_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear geometry``: its options."""
     geometry = commands.add_parser("geometry", help="dimensioned front and side drawing of a design or deck")
     geometry.add_argument("design", nargs="?", default=None,
                           help="design TOML or gear deck (default: the reference prototype)")
     geometry.add_argument("-o", "--output", default="gear.png", help="image to write (default gear.png; .svg, .pdf work)")
     geometry.set_defaults(handler=_cmd_geometry)
 
+
+def _add_deck_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear deck``: its options."""
     deck = commands.add_parser("deck", help="write a design as a gear deck (members, sections, attachments)")
     deck.add_argument("design", nargs="?", default=None, help="design TOML (default: the reference prototype)")
     deck.add_argument("-o", "--output", default=None, help="deck TOML to write (default: stdout)")
     deck.set_defaults(handler=_cmd_deck)
 
+
+def _add_template_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear template``: its options."""
     template = commands.add_parser("template", help="write the MJCF of a gear for a scene")
     template.add_argument("--design", default=None, help="design TOML or gear deck (default: the reference prototype)")
     template.add_argument("--scene", default="drop", choices=("drop", "pushover"))
@@ -779,6 +844,9 @@ def build_parser() -> argparse.ArgumentParser:
     template.add_argument("--list", action="store_true", help="list the scenes")
     template.set_defaults(handler=_cmd_template)
 
+
+def _add_curve_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear curve``: its options."""
     curve = commands.add_parser("curve", help="static pushover curve of a member or the gear (Fig. 8)")
     curve.add_argument("--design", default=None, help="design TOML or gear deck (default: the reference prototype)")
     curve.add_argument("--member", default="forward", choices=("forward", "rear", "gear"))
@@ -787,6 +855,9 @@ def build_parser() -> argparse.ArgumentParser:
     curve.add_argument("-o", "--output", default=None, help="folder for the CSV and the plot")
     curve.set_defaults(handler=_cmd_curve)
 
+
+def _add_drop_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear drop``: the drop options and its own."""
     drop = commands.add_parser("drop", help="drop test of a gear: metrics, histories and plots")
     _add_drop_options(drop)
     drop.add_argument("-o", "--output", default=None,
@@ -798,6 +869,9 @@ def build_parser() -> argparse.ArgumentParser:
                            "each metric's discretization error (grid convergence index)")
     drop.set_defaults(handler=_cmd_drop)
 
+
+def _add_certify_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear certify``: its options."""
     certify_parser = commands.add_parser(
         "certify", help="every FAR 27 landing condition of a skid gear (27.725, 27.727, 27.501), one report")
     certify_parser.add_argument("design", nargs="?", default=None,
@@ -822,6 +896,9 @@ def build_parser() -> argparse.ArgumentParser:
                                      "and judge its limits on each (mesh_study.json; exit 1 if a verdict changes)")
     certify_parser.set_defaults(handler=_cmd_certify)
 
+
+def _add_animate_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear animate``: the drop options and its own."""
     animate = commands.add_parser("animate", help="animation of a drop (front and side views, strain colours)")
     _add_drop_options(animate)
     animate.add_argument("-o", "--output", default="drop.gif", help="drop.gif (or .mp4 where ffmpeg exists)")
@@ -831,10 +908,16 @@ def build_parser() -> argparse.ArgumentParser:
                          help="MuJoCo's off-screen renderer where OpenGL (MUJOCO_GL=egl|osmesa) works, else matplotlib")
     animate.set_defaults(handler=_cmd_animate)
 
+
+def _add_view_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear view``: the drop options."""
     view = commands.add_parser("view", help="MuJoCo's interactive viewer running the drop (needs a display)")
     _add_drop_options(view)
     view.set_defaults(handler=_cmd_view)
 
+
+def _add_optimize_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear optimize``: its options."""
     optimize = commands.add_parser("optimize", help="optimize a design problem on real drops (GP trust region by default)")
     optimize.add_argument("problem", nargs="?", default=None, help="problem TOML (see data/problems/)")
     optimize.add_argument("-o", "--output", default=None, help="run directory (default out/optimize/<problem>)")
@@ -852,10 +935,12 @@ def build_parser() -> argparse.ArgumentParser:
                                "metric's discretization error and whether each constraint holds on every mesh")
     optimize.set_defaults(handler=_cmd_optimize)
 
+
+def _add_verify_parser(commands: argparse._SubParsersAction) -> None:
+    """``mjgear verify``: its options."""
     verify = commands.add_parser("verify", help="run the verification suite")
     verify.add_argument("--case", action="append", choices=("1", "2", "3"), help="run only this case (repeatable)")
     verify.set_defaults(handler=_cmd_verify)
-    return parser
 
 
 def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None) -> int:

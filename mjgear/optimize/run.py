@@ -423,78 +423,14 @@ def _gp_gradient(model: Surrogate, u: FloatArray, h: float = 0.02) -> FloatArray
 
 def _sqp(run: _Run, u0: FloatArray, step: float, *, phase: str) -> Any:
     """SLSQP on the real simulation; ``phase`` "feasibility" minimizes the violation."""
-    problem = run.problem
-    d = problem.dimension
-    cache: dict[tuple, tuple[float, FloatArray]] = {}
     start = run.evaluate([u0])[0]
-    scale = abs(start.objective) if math.isfinite(start.objective) and start.objective != 0 else 1.0
-    last_good = {"f": 1.0, "m": None}
-
-    def values(result: DesignEvaluation) -> tuple[float, FloatArray]:
-        if not result.ok:  # a failed drop: worse than anything seen, every constraint violated
-            m = last_good["m"] if last_good["m"] is not None else np.zeros(len(start.margins))
-            return last_good["f"] + 1.0, m - 1.0
-        margins = result.margins
-        if phase == "feasibility":
-            return float(np.sum(np.minimum(margins, 0.0) ** 2)), margins
-        f = result.objective / scale
-        last_good.update(f=f, m=margins)
-        return f, margins
-
-    failed: set[tuple] = set()
-
-    def point(u: FloatArray) -> tuple[float, FloatArray]:
-        key = tuple(np.round(np.clip(u, 0, 1), 12))
-        if key not in cache:
-            result = run.evaluate([np.array(key)])[0]
-            cache[key] = values(result)
-            if not result.ok:
-                failed.add(key)
-        return cache[key]
-
-    def run_batch(points: list[FloatArray]) -> None:
-        todo = [tuple(np.round(p, 12)) for p in points]
-        todo = [k for k in dict.fromkeys(todo) if k not in cache]
-        for key, result in zip(todo, run.evaluate([np.array(k) for k in todo]) if todo else []):
-            cache[key] = values(result)
-            if not result.ok:
-                failed.add(key)
-
-    def gradients(u: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Forward differences (backward at the upper bound); a component whose perturbed
-        drop fails is taken from the other side, or set to 0 if both fail."""
-        base = np.clip(u, 0.0, 1.0)
-        f0, m0 = point(base)
-        signs = np.where(base + step <= 1.0, 1.0, -1.0)
-        perturbed = [base + signs[i] * step * np.eye(d)[i] for i in range(d)]
-        run_batch(perturbed)
-        retry = [i for i, p in enumerate(perturbed) if tuple(np.round(p, 12)) in failed]
-        for i in retry:
-            signs[i] = -signs[i]
-            perturbed[i] = np.clip(base + signs[i] * step * np.eye(d)[i], 0.0, 1.0)
-        run_batch([perturbed[i] for i in retry])
-        grad_f = np.zeros(d)
-        grad_m = np.zeros((len(m0), d))
-        for i, p in enumerate(perturbed):
-            key = tuple(np.round(p, 12))
-            if key in failed or abs(p[i] - base[i]) < 1e-12:
-                continue
-            fi, mi = cache[key]
-            grad_f[i] = (fi - f0) / (p[i] - base[i])
-            grad_m[:, i] = (mi - m0) / (p[i] - base[i])
-        return grad_f, grad_m
-
+    functions = _SimulationFunctions(run, start, step, phase)
     # SLSQP stops when the objective changes less than ftol: not below the noise
-    noise = run.noise.get(f"{problem.objective}_noise", 0.0) / scale if phase == "objective" else 0.0
+    noise = run.noise.get(f"{run.problem.objective}_noise", 0.0) / functions.scale if phase == "objective" else 0.0
     ftol = max(run.settings.sqp_tolerance, noise)
     constraints = [] if phase == "feasibility" else [
-        {"type": "ineq", "fun": lambda u: point(u)[1], "jac": lambda u: gradients(u)[1]}
+        {"type": "ineq", "fun": lambda u: functions.point(u)[1], "jac": lambda u: functions.gradients(u)[1]}
     ]
-
-    def merit(u: FloatArray) -> float:
-        f, m = point(u)
-        return f + (0.0 if phase == "feasibility" else MERIT_PENALTY * float(np.sum(np.maximum(0.0, -m))))
-
     # SLSQP has no trust region: on a noisy simulation its first steps can leap across the
     # box. Each SLSQP call is confined to a box of ±TRUST_RADIUS around its start; when it
     # stops on that box with a better merit, the next call starts there.
@@ -503,31 +439,124 @@ def _sqp(run: _Run, u0: FloatArray, step: float, *, phase: str) -> Any:
     result: Any = None
     while left > 0:
         lower, upper = np.maximum(0.0, u - TRUST_RADIUS), np.minimum(1.0, u + TRUST_RADIUS)
-        done = {"n": 0}
-
-        def on_iteration(x: FloatArray) -> None:
-            done["n"] += 1
-            run.nit += 1
-            run.notify()
-            if phase == "feasibility" and point(x)[0] <= 0.0:
-                raise _Feasible(x)
-
         try:
-            result = minimize(
-                lambda x: point(x)[0], u, jac=lambda x: gradients(x)[0], method="SLSQP",
-                bounds=list(zip(lower, upper)), constraints=constraints, callback=on_iteration,
-                options={"maxiter": left, "ftol": ftol},
-            )
+            result, iterations = _slsqp_in_box(run, functions, u, lower, upper, constraints, left, ftol)
         except _Feasible as found:
             return found
-        left -= max(1, done["n"])
+        left -= max(1, iterations)
         u_new = np.clip(result.x, lower, upper)
-        on_box = bool(np.any((np.abs(u_new - lower) < 1e-6) & (lower > 0.0))
-                      or np.any((np.abs(u_new - upper) < 1e-6) & (upper < 1.0)))
-        if not (on_box and merit(u_new) < merit(u)):
+        if not (_on_inner_edge(u_new, lower, upper) and functions.merit(u_new) < functions.merit(u)):
             break
         u = u_new
     return result
+
+
+class _SimulationFunctions:
+    """What SLSQP sees of the real simulation in one phase of :func:`_sqp`: the scaled
+    objective (or, in the feasibility phase, the squared violation) and the margins at a
+    unit point, their finite-difference gradients and the L1 merit. Every drop is kept by
+    its unit point rounded to 1e-12, so that no point is run twice."""
+
+    def __init__(self, run: _Run, start: DesignEvaluation, step: float, phase: str) -> None:
+        self.run = run
+        self.dimension = run.problem.dimension
+        self.start = start
+        self.step = step
+        self.phase = phase
+        self.scale = abs(start.objective) if math.isfinite(start.objective) and start.objective != 0 else 1.0
+        self.cache: dict[tuple, tuple[float, FloatArray]] = {}
+        self.failed: set[tuple] = set()
+        self.last_good: dict[str, Any] = {"f": 1.0, "m": None}
+
+    def values(self, result: DesignEvaluation) -> tuple[float, FloatArray]:
+        """The function value and the margins SLSQP sees for one evaluated design."""
+        last_good = self.last_good
+        if not result.ok:  # a failed drop: worse than anything seen, every constraint violated
+            m = last_good["m"] if last_good["m"] is not None else np.zeros(len(self.start.margins))
+            return last_good["f"] + 1.0, m - 1.0
+        margins = result.margins
+        if self.phase == "feasibility":
+            return float(np.sum(np.minimum(margins, 0.0) ** 2)), margins
+        f = result.objective / self.scale
+        last_good.update(f=f, m=margins)
+        return f, margins
+
+    def point(self, u: FloatArray) -> tuple[float, FloatArray]:
+        """The function value and the margins at unit point ``u`` (clipped to the box)."""
+        key = tuple(np.round(np.clip(u, 0, 1), 12))
+        if key not in self.cache:
+            result = self.run.evaluate([np.array(key)])[0]
+            self.cache[key] = self.values(result)
+            if not result.ok:
+                self.failed.add(key)
+        return self.cache[key]
+
+    def run_batch(self, points: list[FloatArray]) -> None:
+        """Evaluate the points not yet kept, in one batch (their drops run in parallel)."""
+        todo = [tuple(np.round(p, 12)) for p in points]
+        todo = [k for k in dict.fromkeys(todo) if k not in self.cache]
+        for key, result in zip(todo, self.run.evaluate([np.array(k) for k in todo]) if todo else []):
+            self.cache[key] = self.values(result)
+            if not result.ok:
+                self.failed.add(key)
+
+    def gradients(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Forward differences (backward at the upper bound); a component whose perturbed
+        drop fails is taken from the other side, or set to 0 if both fail."""
+        d, step = self.dimension, self.step
+        base = np.clip(u, 0.0, 1.0)
+        f0, m0 = self.point(base)
+        signs = np.where(base + step <= 1.0, 1.0, -1.0)
+        perturbed = [base + signs[i] * step * np.eye(d)[i] for i in range(d)]
+        self.run_batch(perturbed)
+        retry = [i for i, p in enumerate(perturbed) if tuple(np.round(p, 12)) in self.failed]
+        for i in retry:
+            signs[i] = -signs[i]
+            perturbed[i] = np.clip(base + signs[i] * step * np.eye(d)[i], 0.0, 1.0)
+        self.run_batch([perturbed[i] for i in retry])
+        grad_f = np.zeros(d)
+        grad_m = np.zeros((len(m0), d))
+        for i, p in enumerate(perturbed):
+            key = tuple(np.round(p, 12))
+            if key in self.failed or abs(p[i] - base[i]) < 1e-12:
+                continue
+            fi, mi = self.cache[key]
+            grad_f[i] = (fi - f0) / (p[i] - base[i])
+            grad_m[:, i] = (mi - m0) / (p[i] - base[i])
+        return grad_f, grad_m
+
+    def merit(self, u: FloatArray) -> float:
+        """The function value plus, in the objective phase, MERIT_PENALTY × the violation."""
+        f, m = self.point(u)
+        return f + (0.0 if self.phase == "feasibility" else MERIT_PENALTY * float(np.sum(np.maximum(0.0, -m))))
+
+
+def _slsqp_in_box(run: _Run, functions: _SimulationFunctions, u: FloatArray, lower: FloatArray, upper: FloatArray,
+                  constraints: list[dict[str, Any]], left: int, ftol: float) -> tuple[Any, int]:
+    """One SLSQP call from ``u`` confined to [lower, upper], of at most ``left`` iterations:
+    its result and the iterations it took. Each iteration counts in ``run.nit`` and is
+    notified; in the feasibility phase, the first feasible iterate ends it (:class:`_Feasible`)."""
+    done = {"n": 0}
+
+    def on_iteration(x: FloatArray) -> None:
+        done["n"] += 1
+        run.nit += 1
+        run.notify()
+        if functions.phase == "feasibility" and functions.point(x)[0] <= 0.0:
+            raise _Feasible(x)
+
+    result = minimize(
+        lambda x: functions.point(x)[0], u, jac=lambda x: functions.gradients(x)[0], method="SLSQP",
+        bounds=list(zip(lower, upper)), constraints=constraints, callback=on_iteration,
+        options={"maxiter": left, "ftol": ftol},
+    )
+    return result, done["n"]
+
+
+def _on_inner_edge(u: FloatArray, lower: FloatArray, upper: FloatArray) -> bool:
+    """``u`` lies on a side of the box [lower, upper] that is not a side of the unit box."""
+    return bool(np.any((np.abs(u - lower) < 1e-6) & (lower > 0.0))
+                or np.any((np.abs(u - upper) < 1e-6) & (upper < 1.0)))
 
 
 class _Feasible(Exception):
@@ -589,48 +618,26 @@ def optimize(
     progress : bool or Progress
         Show a progress bar on stderr.
     """
-    import tempfile
     import time
 
     start_time = time.perf_counter()
-    if run_dir is None:
-        run_dir = tempfile.mkdtemp(prefix="mjgear-opt-")
-    run_dir = Path(run_dir)
-    read_only = run_dir.is_dir() and not writable(run_dir)
+    run_dir, read_only = _open_run_dir(run_dir)
     if read_only:
         # a finished run in a read-only folder is re-read: every drop from the archive,
         # none new (budget 0), nothing written
         budget = 0
-    else:
-        run_dir.mkdir(parents=True, exist_ok=True)
     bar = progress if isinstance(progress, Progress) else (
         Progress(planned_evaluations(problem), problem.objective) if progress else None)
+    lock, archive = _lock_and_open_archive(run_dir, read_only)
     own_pool = None
-    lock = None if read_only else RunLock(run_dir)  # one optimization per run directory at a time
-    try:
-        archive = Archive(run_dir / "archive.sqlite", read_only=read_only)
-    except BaseException:
-        if lock is not None:
-            lock.release()
-        raise
     if executor is None and not read_only:
-        workers = default_workers() if workers is None else workers
-        if workers > 1:
-            own_pool = concurrent.futures.ProcessPoolExecutor(
-                max_workers=workers, mp_context=multiprocessing.get_context("forkserver"),
-                initializer=end_with_parent, initargs=(os.getpid(),))
-            executor = own_pool
+        own_pool = _worker_pool(default_workers() if workers is None else workers)
+        executor = own_pool
     evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar)
     run = _Run(problem, evaluator, callback)
     run.planned_budget = not read_only  # a read-only re-read replays the run as it was planned
-    message, finished = "", False
     try:
-        _pipeline(run)
-        message, finished = run.message, True
-    except BudgetExhausted as stop:
-        message = f"stopped: {stop}"
-    except StopRequested as stop:
-        message = f"stopped: {stop}"
+        message, finished = _run_pipeline(run)
     finally:
         if own_pool is not None:
             own_pool.shutdown(wait=True, cancel_futures=True)
@@ -639,6 +646,65 @@ def optimize(
         archive.close()
         if lock is not None:
             lock.release()
+    return _assemble_result(run, message, finished, run_dir, read_only, start_time)
+
+
+def _open_run_dir(run_dir: str | Path | None) -> tuple[Path, bool]:
+    """The run directory (a new temporary one for None) and whether it is read-only; a
+    writable one is created."""
+    import tempfile
+
+    if run_dir is None:
+        run_dir = tempfile.mkdtemp(prefix="mjgear-opt-")
+    run_dir = Path(run_dir)
+    read_only = run_dir.is_dir() and not writable(run_dir)
+    if not read_only:
+        run_dir.mkdir(parents=True, exist_ok=True)
+    return run_dir, read_only
+
+
+def _lock_and_open_archive(run_dir: Path, read_only: bool) -> tuple[RunLock | None, Archive]:
+    """The run directory's lock (none for a read-only one) and its archive; the lock is
+    released again when the archive cannot be opened."""
+    lock = None if read_only else RunLock(run_dir)  # one optimization per run directory at a time
+    try:
+        archive = Archive(run_dir / "archive.sqlite", read_only=read_only)
+    except BaseException:
+        if lock is not None:
+            lock.release()
+        raise
+    return lock, archive
+
+
+def _worker_pool(workers: int) -> concurrent.futures.ProcessPoolExecutor | None:
+    """A pool of ``workers`` local processes that end with this one; None for one worker
+    (the drops then run in-process)."""
+    if workers <= 1:
+        return None
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers, mp_context=multiprocessing.get_context("forkserver"),
+        initializer=end_with_parent, initargs=(os.getpid(),))
+
+
+def _run_pipeline(run: _Run) -> tuple[str, bool]:
+    """Run the method: its message and whether it ended normally (not by the budget or the
+    callback)."""
+    try:
+        _pipeline(run)
+    except BudgetExhausted as stop:
+        return f"stopped: {stop}", False
+    except StopRequested as stop:
+        return f"stopped: {stop}", False
+    return run.message, True
+
+
+def _assemble_result(run: _Run, message: str, finished: bool, run_dir: Path, read_only: bool,
+                     start_time: float) -> OptimizationResult:
+    """The :class:`OptimizationResult` of a run that has ended; ``start_time`` is the
+    ``time.perf_counter()`` it started at."""
+    import time
+
+    problem, evaluator = run.problem, run.evaluator
     best = evaluator.best
     verification = None
     if run.recommended is not None:  # the trust-region method's re-verified recommendation

@@ -322,6 +322,46 @@ def _run_stencil(run: _Run, centre: FloatArray, radius: float, reserve: int, mod
 
 def trust_region(run: _Run) -> None:
     """Run the method on ``run`` (mjgear.optimize.run's state); sets ``run.recommended``."""
+    region = _start(run)
+    while True:
+        converged = _convergence(run, region)
+        if converged:
+            if region.restarts >= MAX_RESTARTS:
+                run.message = f"converged: {converged}" + (f" ({region.restarts} restarts)" if region.restarts else "")
+                break
+            _restart(run, region)
+        left = drops_allowed(run) - drops_used(run) - region.reserve
+        if left < region.cases:
+            break
+        _iterate(run, region, left)
+    _finish(run, region.models)
+
+
+@dataclass
+class _Region:
+    """The state of the trust region between iterations."""
+
+    scale: float
+    """|f₀| of the start design, the objective's scale in the merit (1 if it is 0 or failed)."""
+    cases: int
+    """Drop cases per design."""
+    reserve: int
+    """Drops kept for the re-verification of the recommended design."""
+    centre: FloatArray
+    centre_merit: float
+    radius: float
+    models: _Models | None = None
+    iteration: int = 0
+    last_step: float = math.inf
+    """Length (∞-norm, unit box) of the last step the models proposed."""
+    restarts: int = 0
+    improved: bool = True
+    """A step was taken since the last restart."""
+
+
+def _start(run: _Run) -> _Region:
+    """The start design, then a coordinate stencil of ``initial_radius`` around it; the
+    region is centred on the best of them by the real merit."""
     problem, settings = run.problem, run.settings
     cases = len(problem.cases)
     reserve = REPLICATES * cases
@@ -335,71 +375,84 @@ def trust_region(run: _Run) -> None:
     _run_stencil(run, centre, radius, reserve)
     run.notify()
     best = min((d for d in run.evaluator.history), key=lambda d: _real_merit(d, scale))
-    centre, centre_merit = problem.to_unit(best.x), _real_merit(best, scale)
-    models: _Models | None = None
-    iteration, last_step = 0, math.inf
     run.message = "drops spent"
-    restarts, improved = 0, True
-    while True:
-        converged = ""
-        if radius < settings.min_radius:
-            converged = f"the trust region ({radius:.2g}) is below min_radius {settings.min_radius:g}"
-        elif models is not None and last_step < settings.min_radius:
-            converged = f"the models' best step ({last_step:.2g}) is below min_radius {settings.min_radius:g}"
-        if converged:
-            # converged: while drops are left, restart from the best design with the first
-            # radius (the models keep every drop, so a restart sees more than the last one)
-            if restarts >= MAX_RESTARTS:
-                run.message = f"converged: {converged}" + (f" ({restarts} restarts)" if restarts else "")
-                break
-            restarts, radius, last_step = restarts + 1, settings.initial_radius, math.inf
-            run.set_stage(f"restart {restarts}")
-            if not improved:
-                # the last restart took no step: the models are wrong around the best
-                # design; make them right there first, with a stencil of the first radius
-                # halved at each restart (the criticality step of derivative-free trust
-                # regions, Conn, Scheinberg & Vicente 2009, §10.3)
-                _run_stencil(run, centre, settings.initial_radius * 0.5**restarts, reserve, _Models(run, models))
-                best = min(run.evaluator.history, key=lambda d: _real_merit(d, scale))
-                if _real_merit(best, scale) < centre_merit:
-                    centre, centre_merit = problem.to_unit(best.x), _real_merit(best, scale)
-                run.notify()
-            improved = False
-        left = drops_allowed(run) - drops_used(run) - reserve
-        if left < cases:
-            break
-        iteration += 1
-        run.set_stage(f"tr {iteration}")
-        run.nit = iteration
-        models = _Models(run, models)
-        step, predicted, centre_model = _subproblem(models, centre, radius, scale)
-        predicted_decrease = centre_model - predicted
-        if not math.isfinite(predicted) or predicted_decrease <= 1e-12 * max(1.0, abs(centre_model)):
-            radius *= 0.5  # the models see no better point here: look closer
-            continue
-        step = on_grid(problem, step)  # every design run is one best_design.toml can hold
-        last_step = float(np.max(np.abs(step - centre)))
-        if last_step < settings.min_radius:
-            continue
-        points = [step]
-        f_std = float(models.predict(step[None, :])["f_std"][0]) / scale
-        midpoint = on_grid(problem, 0.5 * (centre + step))
-        if f_std > UNSURE * predicted_decrease and left >= 2 * cases:
-            points.append(midpoint)
-        results = _evaluate_on_grid(run, points)
+    return _Region(scale=scale, cases=cases, reserve=reserve, centre=problem.to_unit(best.x),
+                   centre_merit=_real_merit(best, scale), radius=radius)
+
+
+def _convergence(run: _Run, region: _Region) -> str:
+    """Why the region has converged (its radius, or the models' last step, below
+    ``min_radius``); "" while it has not."""
+    min_radius = run.settings.min_radius
+    if region.radius < min_radius:
+        return f"the trust region ({region.radius:.2g}) is below min_radius {min_radius:g}"
+    if region.models is not None and region.last_step < min_radius:
+        return f"the models' best step ({region.last_step:.2g}) is below min_radius {min_radius:g}"
+    return ""
+
+
+def _restart(run: _Run, region: _Region) -> None:
+    """After convergence, while drops are left: restart from the best design with the first
+    radius (the models keep every drop, so a restart sees more than the last one)."""
+    problem, settings, scale = run.problem, run.settings, region.scale
+    region.restarts, region.radius, region.last_step = region.restarts + 1, settings.initial_radius, math.inf
+    run.set_stage(f"restart {region.restarts}")
+    if not region.improved:
+        # the last restart took no step: the models are wrong around the best
+        # design; make them right there first, with a stencil of the first radius
+        # halved at each restart (the criticality step of derivative-free trust
+        # regions, Conn, Scheinberg & Vicente 2009, §10.3)
+        _run_stencil(run, region.centre, settings.initial_radius * 0.5**region.restarts, region.reserve,
+                     _Models(run, region.models))
+        best = min(run.evaluator.history, key=lambda d: _real_merit(d, scale))
+        if _real_merit(best, scale) < region.centre_merit:
+            region.centre, region.centre_merit = problem.to_unit(best.x), _real_merit(best, scale)
         run.notify()
-        merits = [_real_merit(r, scale) for r in results]
-        k = int(np.argmin(merits))
-        predicted_at = predicted if k == 0 else model_merit(models, midpoint, scale)
-        decrease = centre_model - predicted_at
-        ratio = (centre_merit - merits[k]) / decrease if decrease > 0 else -math.inf
-        on_edge = np.max(np.abs(points[k] - centre)) >= 0.99 * radius
-        if ratio >= ACCEPT_RATIO:
-            centre, centre_merit, improved = points[k], merits[k], True
-        if ratio >= GOOD_RATIO and on_edge:
-            radius = min(2.0 * radius, MAX_RADIUS)
-        elif ratio < POOR_RATIO:
-            radius = SHRINK * radius
+    region.improved = False
+
+
+def _iterate(run: _Run, region: _Region, left: int) -> None:
+    """One iteration, with ``left`` drops to spend: refit the models, solve the subproblem,
+    verify its step by real drops (the midpoint too where the objective's GP is unsure),
+    then move the centre and resize the region by the ratio of actual to predicted decrease."""
+    problem, settings, scale, cases = run.problem, run.settings, region.scale, region.cases
+    centre, radius = region.centre, region.radius
+    region.iteration += 1
+    run.set_stage(f"tr {region.iteration}")
+    run.nit = region.iteration
+    models = region.models = _Models(run, region.models)
+    step, predicted, centre_model = _subproblem(models, centre, radius, scale)
+    predicted_decrease = centre_model - predicted
+    if not math.isfinite(predicted) or predicted_decrease <= 1e-12 * max(1.0, abs(centre_model)):
+        region.radius = radius * 0.5  # the models see no better point here: look closer
+        return
+    step = on_grid(problem, step)  # every design run is one best_design.toml can hold
+    region.last_step = float(np.max(np.abs(step - centre)))
+    if region.last_step < settings.min_radius:
+        return
+    points = [step]
+    f_std = float(models.predict(step[None, :])["f_std"][0]) / scale
+    midpoint = on_grid(problem, 0.5 * (centre + step))
+    if f_std > UNSURE * predicted_decrease and left >= 2 * cases:
+        points.append(midpoint)
+    results = _evaluate_on_grid(run, points)
+    run.notify()
+    merits = [_real_merit(r, scale) for r in results]
+    k = int(np.argmin(merits))
+    predicted_at = predicted if k == 0 else model_merit(models, midpoint, scale)
+    decrease = centre_model - predicted_at
+    ratio = (region.centre_merit - merits[k]) / decrease if decrease > 0 else -math.inf
+    on_edge = np.max(np.abs(points[k] - centre)) >= 0.99 * radius
+    if ratio >= ACCEPT_RATIO:
+        region.centre, region.centre_merit, region.improved = points[k], merits[k], True
+    if ratio >= GOOD_RATIO and on_edge:
+        region.radius = min(2.0 * radius, MAX_RADIUS)
+    elif ratio < POOR_RATIO:
+        region.radius = SHRINK * radius
+
+
+def _finish(run: _Run, models: _Models | None) -> None:
+    """The last models' accuracy for the report, then the recommended design re-verified."""
     if models is not None:  # the accuracy of the last models, for the report
         for name, model in zip(run.outputs(), models.outputs):
             run.accuracy[name] = model.loo()
