@@ -1,6 +1,8 @@
 """The package's extension points (issue #26), each used as a user would: a metric added in one
 place (:func:`mjgear.simulation.metrics.register_metric`) reaches the drop's metrics, their
-files, the mesh study, a problem's constraints and the archive's keys."""
+files, the mesh study, a problem's constraints and the archive's keys; an optimization method
+added in one place (:func:`mjgear.optimize.methods.register_method`) runs through
+:func:`mjgear.optimize.run.optimize` with its archive, budget, progress and result."""
 
 from __future__ import annotations
 
@@ -117,3 +119,49 @@ def test_a_registered_metric_travels_to_worker_processes(toy_metric, tmp_path):
         local = Evaluator(problem, archive).evaluate([problem.x0])[0]
     assert pooled.ok, pooled.message
     assert pooled.evaluations[0].value("peak_force_per_mass") == local.evaluations[0].value("peak_force_per_mass")
+
+
+# --------------------------------------------------------------------------- a method of one's own
+def random_search(run) -> None:
+    """The toy method: the start, then uniform random points of the unit box until the budget ends it."""
+    rng = np.random.default_rng(run.problem.optimizer.seed)
+    run.set_stage("start")
+    run.evaluate([run.problem.to_unit(run.problem.x0)])
+    run.set_stage("random")
+    while True:
+        run.evaluate([rng.random(run.problem.dimension)])
+        run.notify()
+
+
+def test_a_registered_method_runs_through_optimize(tmp_path):
+    """The toy method, entered once in the table, is named by the problem and run by
+    ``optimize``: it spends the budget (its plan), the archive holds its drops, and the
+    result is the best feasible design it evaluated (the analytic stand-in: feasible iff
+    height ≥ 0.37 m and tread × height ≤ 1 m²)."""
+    from mjgear.optimize.methods import Method, method_names, register_method, unregister_method
+    from mjgear.optimize.problem import problem_from_dict
+    from mjgear.optimize.run import optimize, planned_evaluations
+
+    register_method(Method("random", random_search, lambda problem: problem.optimizer.max_drops, "toy random search"))
+    try:
+        assert "random" in method_names()
+        problem = problem_from_dict({"name": "toy", "model": "analytic", "formulation": "n_min",
+                                     "variables": {"names": ["tread", "height"]},
+                                     "optimizer": {"method": "random", "max_drops": 25, "seed": 3}})
+        assert planned_evaluations(problem) == 25
+        result = optimize(problem, run_dir=tmp_path, workers=1, budget=25)
+        assert result.nfev == 25 and "budget" in result.message
+        with Archive(tmp_path / "archive.sqlite") as archive:
+            assert len(archive) == 25
+        feasible = [r for r in result.history if r.feasible]
+        assert feasible and result.fun == min(r.objective for r in feasible)
+        height = result.x[list(problem.variables).index("height")]
+        tread = result.x[list(problem.variables).index("tread")]
+        assert height >= 0.37 - 1e-9 and tread * height <= 1.0 + 1e-9
+    finally:
+        unregister_method("random")
+    with pytest.raises(ValueError, match="optimizer.method must be one of"):
+        problem_from_dict({"name": "toy", "model": "analytic", "formulation": "n_min",
+                           "variables": {"names": ["tread", "height"]}, "optimizer": {"method": "random"}})
+    with pytest.raises(ValueError, match="built-in"):
+        unregister_method("sqp")

@@ -24,7 +24,7 @@ FLOORS: dict[str, tuple[str, ...]] = {
     "simulation": ("cases", "drop", "runner", "controller", "friction", "unloading", "history", "metrics",
                    "convergence"),
     "analyses": ("pushover", "member_drop", "strain_reading", "verification", "elastica"),
-    "optimize": ("problem", "archive", "evaluation", "surrogate", "trust_region", "run"),
+    "optimize": ("methods", "problem", "archive", "evaluation", "surrogate", "trust_region", "run"),
     "certify": ("certification", "mesh_check"),
     "present": ("plots", "drawing", "render", "animation", "report", "certification_report"),
     "cli": ("cli", "__main__"),

@@ -50,6 +50,7 @@ from mjgear._validation import check_range
 from mjgear.gear.deck import GearDeck, load_gear
 from mjgear.gear.design import DESIGN_BOUNDS, PAPER_VARIABLE_BOUNDS, PARAMETER_TABLE, GearDesign, paper_design_variables
 from mjgear.gear.geometry import ModelSettings, validate_design
+from mjgear.optimize.methods import BUILTIN_METHODS, method_names
 from mjgear.simulation.metrics import DropMetrics, metric_names
 from mjgear.simulation.cases import DropCase
 
@@ -62,8 +63,9 @@ registered metric (:func:`mjgear.simulation.metrics.register_metric`) is usable 
 MODELS: tuple[str, ...] = ("drop", "analytic")
 FORMULATIONS: tuple[str, ...] = ("n_min", "strain_uniformity")
 DEFAULT_N_MAX = 3.5
-METHODS: tuple[str, ...] = ("trust-region", "paper", "sqp")
-"""Optimization methods (``[optimizer] method``, ``mjgear optimize --method``)."""
+METHODS: tuple[str, ...] = BUILTIN_METHODS
+"""The built-in optimization methods (``[optimizer] method``, ``mjgear optimize --method``);
+a registered one (:func:`mjgear.optimize.methods.register_method`) may be named too."""
 
 
 @dataclass(frozen=True)
@@ -167,8 +169,8 @@ class OptimizerSettings:
     def __post_init__(self) -> None:
         from mjgear._validation import check_integer, check_range
 
-        if self.method not in METHODS:
-            raise ValueError(f"optimizer.method must be one of {', '.join(repr(m) for m in METHODS)}; "
+        if self.method not in method_names():
+            raise ValueError(f"optimizer.method must be one of {', '.join(repr(m) for m in method_names())}; "
                              f"got {self.method!r}.")
         check_integer(max_drops=self.max_drops, low=1, high=1_000_000)
         check_range(initial_radius=self.initial_radius, low=1e-4, high=0.5)

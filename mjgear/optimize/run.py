@@ -45,6 +45,7 @@ from mjgear.optimize.archive import Archive
 from mjgear.gear.deck import load_gear
 from mjgear.gear.design import GearDesign
 from mjgear.io import writable
+from mjgear.optimize.methods import Method, method_named, register_method
 from mjgear.optimize.evaluation import BudgetExhausted, DesignEvaluation, Evaluator, Progress, default_workers
 from mjgear.simulation.metrics import DropMetrics
 from mjgear.optimize.problem import Problem
@@ -215,8 +216,14 @@ def constraint_table(problem: Problem, evaluation: DesignEvaluation) -> dict[str
 
 
 # --------------------------------------------------------------------------- the run
-class _Run:
-    """State of one optimization (the stages below share it)."""
+class OptimizationRun:
+    """State of one optimization: what a method (:mod:`mjgear.optimize.methods`) works on.
+
+    A method evaluates designs with :meth:`evaluate` (unit-box points) or :meth:`evaluate_x`
+    (variable values [SI]), which go through the run's archive, budget and progress; it may
+    name its stages (:meth:`set_stage`), call the user's callback (:meth:`notify`), fit GP
+    surrogates of the outputs (:meth:`fit`), set ``message`` and, if it re-verifies its own
+    recommendation, ``recommended``."""
 
     def __init__(self, problem: Problem, evaluator: Evaluator, callback: Callable | None) -> None:
         self.problem = problem
@@ -318,7 +325,7 @@ def _design_of_experiments(problem: Problem, n: int, seed: int, start: FloatArra
     return np.array(picked)
 
 
-def _screen(run: _Run, models: list[Surrogate], known: FloatArray) -> list[FloatArray]:
+def _screen(run: OptimizationRun, models: list[Surrogate], known: FloatArray) -> list[FloatArray]:
     """Candidates from multi-start SLSQP on the GP means (distinct from ``known``)."""
     problem, settings = run.problem, run.settings
     sigma = settings.feasibility_sigma
@@ -375,7 +382,7 @@ def _screen(run: _Run, models: list[Surrogate], known: FloatArray) -> list[Float
     return chosen
 
 
-def _measure_noise(run: _Run, u0: FloatArray, models: list[Surrogate] | None) -> float:
+def _measure_noise(run: OptimizationRun, u0: FloatArray, models: list[Surrogate] | None) -> float:
     """Measure the simulation's numerical noise and choose the finite-difference step.
 
     The outputs are probed at u0 and at ±1, ±2 NOISE_SPACING along a random direction; the
@@ -421,7 +428,7 @@ def _gp_gradient(model: Surrogate, u: FloatArray, h: float = 0.02) -> FloatArray
     return (mean[:d] - mean[d:]) / np.maximum(np.diag(spans), 1e-12)
 
 
-def _sqp(run: _Run, u0: FloatArray, step: float, *, phase: str) -> Any:
+def _sqp(run: OptimizationRun, u0: FloatArray, step: float, *, phase: str) -> Any:
     """SLSQP on the real simulation; ``phase`` "feasibility" minimizes the violation."""
     start = run.evaluate([u0])[0]
     functions = _SimulationFunctions(run, start, step, phase)
@@ -457,7 +464,7 @@ class _SimulationFunctions:
     unit point, their finite-difference gradients and the L1 merit. Every drop is kept by
     its unit point rounded to 1e-12, so that no point is run twice."""
 
-    def __init__(self, run: _Run, start: DesignEvaluation, step: float, phase: str) -> None:
+    def __init__(self, run: OptimizationRun, start: DesignEvaluation, step: float, phase: str) -> None:
         self.run = run
         self.dimension = run.problem.dimension
         self.start = start
@@ -531,7 +538,7 @@ class _SimulationFunctions:
         return f + (0.0 if self.phase == "feasibility" else MERIT_PENALTY * float(np.sum(np.maximum(0.0, -m))))
 
 
-def _slsqp_in_box(run: _Run, functions: _SimulationFunctions, u: FloatArray, lower: FloatArray, upper: FloatArray,
+def _slsqp_in_box(run: OptimizationRun, functions: _SimulationFunctions, u: FloatArray, lower: FloatArray, upper: FloatArray,
                   constraints: list[dict[str, Any]], left: int, ftol: float) -> tuple[Any, int]:
     """One SLSQP call from ``u`` confined to [lower, upper], of at most ``left`` iterations:
     its result and the iterations it took. Each iteration counts in ``run.nit`` and is
@@ -567,7 +574,7 @@ class _Feasible(Exception):
         self.message = "feasible point found"
 
 
-def _sqp_start(run: _Run) -> DesignEvaluation:
+def _sqp_start(run: OptimizationRun) -> DesignEvaluation:
     """The evaluated design with the best L1 merit (objective scaled by the start's, plus
     MERIT_PENALTY times the normalized violation)."""
     ok = [d for d in run.evaluator.history if d.ok]
@@ -576,11 +583,14 @@ def _sqp_start(run: _Run) -> DesignEvaluation:
 
 
 def planned_evaluations(problem: Problem) -> int:
-    """Drops the pipeline plans (for the progress bar): DOE, infill, noise probe, SQP."""
+    """Drops the problem's method plans (for the progress bar): its table entry's ``planned_drops``."""
+    return method_named(problem.optimizer.method).planned_drops(problem)
+
+
+def _planned_sqp_drops(problem: Problem) -> int:
+    """Drops the paper's pipeline or plain SQP plans: DOE, infill, noise probe, SQP."""
     s = problem.optimizer
     d = problem.dimension
-    if s.method == "trust-region":
-        return s.max_drops
     surrogate = s.method == "paper"
     doe = (s.doe_size if s.doe_size is not None else 2 * d + 4) if surrogate else 0
     infill = s.infill_rounds * s.infill_per_round if surrogate else 0
@@ -634,7 +644,7 @@ def optimize(
         own_pool = _worker_pool(default_workers() if workers is None else workers)
         executor = own_pool
     evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar)
-    run = _Run(problem, evaluator, callback)
+    run = OptimizationRun(problem, evaluator, callback)
     run.planned_budget = not read_only  # a read-only re-read replays the run as it was planned
     try:
         message, finished = _run_pipeline(run)
@@ -686,7 +696,7 @@ def _worker_pool(workers: int) -> concurrent.futures.ProcessPoolExecutor | None:
         initializer=end_with_parent, initargs=(os.getpid(),))
 
 
-def _run_pipeline(run: _Run) -> tuple[str, bool]:
+def _run_pipeline(run: OptimizationRun) -> tuple[str, bool]:
     """Run the method: its message and whether it ended normally (not by the budget or the
     callback)."""
     try:
@@ -698,7 +708,7 @@ def _run_pipeline(run: _Run) -> tuple[str, bool]:
     return run.message, True
 
 
-def _assemble_result(run: _Run, message: str, finished: bool, run_dir: Path, read_only: bool,
+def _assemble_result(run: OptimizationRun, message: str, finished: bool, run_dir: Path, read_only: bool,
                      start_time: float) -> OptimizationResult:
     """The :class:`OptimizationResult` of a run that has ended; ``start_time`` is the
     ``time.perf_counter()`` it started at."""
@@ -738,14 +748,23 @@ def _assemble_result(run: _Run, message: str, finished: bool, run_dir: Path, rea
     )
 
 
-def _pipeline(run: _Run) -> None:
-    problem, settings = run.problem, run.settings
+def _pipeline(run: OptimizationRun) -> None:
+    """Run the problem's method (its entry in :mod:`mjgear.optimize.methods`)."""
     run.message = ""
-    if settings.method == "trust-region":
-        from mjgear.optimize.trust_region import trust_region
+    method_named(run.settings.method).solve(run)
 
-        trust_region(run)
-        return
+
+def _solve_trust_region(run: OptimizationRun) -> None:
+    """The ``trust-region`` method (:func:`mjgear.optimize.trust_region.trust_region`)."""
+    from mjgear.optimize.trust_region import trust_region
+
+    trust_region(run)
+
+
+def _solve_sqp(run: OptimizationRun) -> None:
+    """The ``paper`` method (design of experiments → GP screening → SQP) and plain ``sqp``
+    (SQP on the real drops from the start design), then the best design re-verified."""
+    problem, settings = run.problem, run.settings
     run.set_stage("start")
     u_start = problem.to_unit(problem.x0)
     run.evaluate([u_start])
@@ -931,3 +950,11 @@ def save_result(result: OptimizationResult, problem: Problem, run_dir: str | Pat
                                f"feasible = {result.best.feasible}")
     out = write_json(run_dir / "result.json", {"problem": problem.to_dict(), "result": result.to_dict(problem)})
     return [best, out]
+
+
+register_method(Method("trust-region", _solve_trust_region, lambda problem: problem.optimizer.max_drops,
+                       "model-managed trust region on GP surrogates (the default)"))
+register_method(Method("paper", _solve_sqp, _planned_sqp_drops,
+                       "the paper's pipeline: design of experiments, GP screening, SQP on real drops"))
+register_method(Method("sqp", _solve_sqp, _planned_sqp_drops, "finite-difference SLSQP on the real drops"))
+

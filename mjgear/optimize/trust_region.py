@@ -44,12 +44,10 @@ from scipy.optimize import minimize
 from mjgear.optimize.evaluation import FEASIBILITY_TOLERANCE, DesignEvaluation
 from mjgear.optimize.surrogate import Surrogate
 
+from mjgear.optimize.methods import MethodRun as OptimizationRun
+
 if TYPE_CHECKING:
     from mjgear.optimize.problem import Problem
-
-_Run = Any
-"""The state of one optimization, ``mjgear.optimize.run._Run`` (its evaluator, settings, stage
-and records); not imported, so that the two modules do not import each other."""
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -123,7 +121,7 @@ class Verification:
 class _Models:
     """The GPs of one iteration: objective, metric constraints, viability."""
 
-    def __init__(self, run: _Run, previous: _Models | None) -> None:
+    def __init__(self, run: OptimizationRun, previous: _Models | None) -> None:
         problem = run.problem
         self.problem = problem
         history = run.evaluator.history
@@ -264,7 +262,7 @@ def model_merit(models: _Models, u: FloatArray, scale: float) -> float:
 
 
 # --------------------------------------------------------------------------- the method
-def _stencil(run: _Run, centre: FloatArray, radius: float, models: _Models | None = None) -> list[FloatArray]:
+def _stencil(run: OptimizationRun, centre: FloatArray, radius: float, models: _Models | None = None) -> list[FloatArray]:
     """Coordinate stencil around ``centre``: one point per variable, +radius (−radius at
     the upper bound, where the + side cannot be built, or where the viability model of
     ``models`` says it would fail)."""
@@ -282,12 +280,12 @@ def _stencil(run: _Run, centre: FloatArray, radius: float, models: _Models | Non
     return points
 
 
-def drops_used(run: _Run) -> int:
+def drops_used(run: OptimizationRun) -> int:
     """Drops of the run so far (new and from the archive), each design in every case."""
     return sum(len(d.evaluations) for d in run.evaluator.history)
 
 
-def drops_allowed(run: _Run) -> int:
+def drops_allowed(run: OptimizationRun) -> int:
     """The run's drops: ``max_drops``, or fewer when ``--budget`` leaves fewer new ones."""
     allowed = run.settings.max_drops
     evaluator = run.evaluator
@@ -296,7 +294,7 @@ def drops_allowed(run: _Run) -> int:
     return allowed
 
 
-def _run_stencil(run: _Run, centre: FloatArray, radius: float, reserve: int, models: _Models | None = None) -> None:
+def _run_stencil(run: OptimizationRun, centre: FloatArray, radius: float, reserve: int, models: _Models | None = None) -> None:
     """The stencil's drops (as many as the budget leaves beyond ``reserve``). A stencil
     drop that fails tells the models nothing about its variable: the other side, or half
     the step, instead (once)."""
@@ -320,7 +318,7 @@ def _run_stencil(run: _Run, centre: FloatArray, radius: float, reserve: int, mod
         _evaluate_on_grid(run, retry[:room])
 
 
-def trust_region(run: _Run) -> None:
+def trust_region(run: OptimizationRun) -> None:
     """Run the method on ``run`` (mjgear.optimize.run's state); sets ``run.recommended``."""
     region = _start(run)
     while True:
@@ -359,7 +357,7 @@ class _Region:
     """A step was taken since the last restart."""
 
 
-def _start(run: _Run) -> _Region:
+def _start(run: OptimizationRun) -> _Region:
     """The start design, then a coordinate stencil of ``initial_radius`` around it; the
     region is centred on the best of them by the real merit."""
     problem, settings = run.problem, run.settings
@@ -380,7 +378,7 @@ def _start(run: _Run) -> _Region:
                    centre_merit=_real_merit(best, scale), radius=radius)
 
 
-def _convergence(run: _Run, region: _Region) -> str:
+def _convergence(run: OptimizationRun, region: _Region) -> str:
     """Why the region has converged (its radius, or the models' last step, below
     ``min_radius``); "" while it has not."""
     min_radius = run.settings.min_radius
@@ -391,7 +389,7 @@ def _convergence(run: _Run, region: _Region) -> str:
     return ""
 
 
-def _restart(run: _Run, region: _Region) -> None:
+def _restart(run: OptimizationRun, region: _Region) -> None:
     """After convergence, while drops are left: restart from the best design with the first
     radius (the models keep every drop, so a restart sees more than the last one)."""
     problem, settings, scale = run.problem, run.settings, region.scale
@@ -411,7 +409,7 @@ def _restart(run: _Run, region: _Region) -> None:
     region.improved = False
 
 
-def _iterate(run: _Run, region: _Region, left: int) -> None:
+def _iterate(run: OptimizationRun, region: _Region, left: int) -> None:
     """One iteration, with ``left`` drops to spend: refit the models, solve the subproblem,
     verify its step by real drops (the midpoint too where the objective's GP is unsure),
     then move the centre and resize the region by the ratio of actual to predicted decrease."""
@@ -451,7 +449,7 @@ def _iterate(run: _Run, region: _Region, left: int) -> None:
         region.radius = SHRINK * radius
 
 
-def _finish(run: _Run, models: _Models | None) -> None:
+def _finish(run: OptimizationRun, models: _Models | None) -> None:
     """The last models' accuracy for the report, then the recommended design re-verified."""
     if models is not None:  # the accuracy of the last models, for the report
         for name, model in zip(run.outputs(), models.outputs):
@@ -508,7 +506,7 @@ def on_grid(problem: Problem, u: FloatArray) -> FloatArray:
     return problem.to_unit(round_design(problem, problem.from_unit(u)))
 
 
-def _evaluate_on_grid(run: _Run, units: list[FloatArray]) -> list[DesignEvaluation]:
+def _evaluate_on_grid(run: OptimizationRun, units: list[FloatArray]) -> list[DesignEvaluation]:
     """Evaluate grid points with their exact grid values [SI] (the unit box's round trip
     would move them by an ulp, and the re-verification of the same design would then be a
     new drop)."""
@@ -538,7 +536,7 @@ def candidates_by_posterior_mean(problem: Problem, history: list[DesignEvaluatio
     return [feasible[i] for i in order]
 
 
-def verify(run: _Run, x: FloatArray) -> tuple[Verification, list[DesignEvaluation]]:
+def verify(run: OptimizationRun, x: FloatArray) -> tuple[Verification, list[DesignEvaluation]]:
     """Re-verify design ``x`` (already rounded): REPLICATES real drops, all but the first
     with a JITTER relative change of every variable (seeded)."""
     problem = run.problem
@@ -559,7 +557,7 @@ MAX_CANDIDATES = 3
 """Candidates tried, best posterior mean first, until one is re-verified feasible."""
 
 
-def recommend_and_verify(run: _Run) -> tuple[DesignEvaluation, Verification] | None:
+def recommend_and_verify(run: OptimizationRun) -> tuple[DesignEvaluation, Verification] | None:
     """The recommended design and its re-verification (:func:`candidates_by_posterior_mean`,
     rounded, :func:`verify`); the next candidate when the replicates' mean is infeasible,
     while the budget lasts. None when nothing ran."""
