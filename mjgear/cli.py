@@ -419,7 +419,15 @@ def _drop_rows(design, result, level: bool, failure_deflection: float, margin_no
         ("peak skid penetration", f"{m.peak_penetration * 1e3:.2f}", "mm", ""),
         ("energy error", f"{100 * m.energy_error:.2f}", "%", ""),
         ("wall time", f"{result.history.wall_time:.1f}", "s", f"{result.history.n_steps} steps"),
-    ]
+    ] + _registered_rows(m)
+
+
+def _registered_rows(m) -> list[tuple[str, ...]]:
+    """A row for each metric registered with mjgear.simulation.metrics.register_metric (SI)."""
+    from mjgear.simulation.metrics import registered_metrics
+
+    units = {d.name: d.unit for d in registered_metrics()}
+    return [(name, f"{value:.6g}", units.get(name, "-"), "registered") for name, value in m.derived.items()]
 
 
 def _write_drop_heading(args: argparse.Namespace, design, case, out: TextIO) -> None:

@@ -43,14 +43,13 @@ MAX_TIMESTEP = 1.0e-4
 is β, half the 2β stability limit of stiffness-proportional damping (physics-references.md)."""
 DROP_STEP_FACTOR = 1.0
 """A drop's default step is this many β (the stability limit is 2β; β = 74 µs on the
-reference gear). Since the drop is smooth (issue #12: touchdown half a step above the
-ground, the callback's friction) the step barely sets its accuracy: against β/2, β moves
-the load factor, deflections and max strain by ≤ 0.03 %, ≤ 0.08 %, ≤ 0.09 %, and 1.5β by
-≤ 0.12 %, ≤ 0.23 %, ≤ 0.17 % (the reference drop and roll 5°; before, 1.5β moved the max
-strain by 2.8 %). 1.5β is not the default: with elements half as long, the welds between
-the lightest segments (the forward centre's carrier, at a weld time constant of two steps)
-pumped energy in and the drop failed; four steps cured it at 1.5β but moved the reference
-drop's deflections by 0.6 % and its residual by 0.47 mm."""
+reference gear). The drop is smooth (touchdown half a step above the ground, the
+callback's friction), so the step barely sets its accuracy: against β/2, β moves the load
+factor, deflections and max strain by ≤ 0.03 %, ≤ 0.08 %, ≤ 0.09 %, and 1.5β by ≤ 0.12 %,
+≤ 0.23 %, ≤ 0.17 % (the reference drop and roll 5°). 1.5β is not the default: with elements
+half as long, the welds between the lightest segments (the forward centre's carrier, at a
+weld time constant of two steps) pump energy in and the drop fails; four steps cure it at
+1.5β but move the reference drop's deflections by 0.6 % and its residual by 0.47 mm."""
 DROP_MAX_TIMESTEP = 1.0e-4
 """Upper bound of a drop's default step [s]."""
 CONTACT_SOLREF = (0.004, 1.0)
@@ -73,13 +72,13 @@ the hinges of elements shorter than this [m] get the armature (bending and torsi
 this long. It is a length, not a fraction of the mesh's, so that refining the mesh does not
 shrink the step the model needs. The hinge stiffness EI/l grows as the elements shorten, and
 without the floor the loop-closing welds (the forward centre's carrier, the rear saddles)
-pumped energy in at the default step on refined meshes: the prototype's drop at 0.03 m
-elements diverged at β and again at β/2 (accepted then with a 9 % energy error and 241,000 µε)
-and ran at β/4 in 45 s. With the floor it runs at β in 4.4 s (0.058 %), its load factor
-within 0.05 % and its max strain within 0.04 % of the β/4 run without it. The armature adds
-rotational inertia to the hinge dofs only (no static result changes, and with armature already
-ARMATURE_FACTOR × the segments' own, only the highest modes move); the default mesh's drop moves
-by ≤ 0.01 % against the floor at half this length it had before. A sleeve ending 18–44 mm from
+pump energy in at the default step on refined meshes: without it the prototype's drop at
+0.03 m elements diverges at β and at β/2 and runs at β/4 in 45 s; with it, it runs at β in
+4.4 s (energy error 0.058 %), its load factor within 0.05 % and its max strain within 0.04 %
+of that β/4 run. The armature adds rotational inertia to the hinge dofs only (no static
+result changes, and with armature already ARMATURE_FACTOR × the segments' own, only the
+highest modes move); the default mesh's drop moves by ≤ 0.01 % against a floor at half this
+length. A sleeve ending 18–44 mm from
 a leg end leaves a light last segment between its stiff hinge and the rear saddle's weld: the
 floor is what lets it run too."""
 WELD_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
@@ -93,7 +92,7 @@ normal one, plus NOSLIP_ITERATIONS of the noslip post-processing, give Coulomb
 sliding: an arch pushed with friction 0.35 matches the linear frame solution with
 sliding friction to 2 % (mjgear.analyses.verification)."""
 DROP_CONE = "pyramidal"
-"""Friction cone of the drop scene (issue #12: 25 % cheaper per step than elliptic;
+"""Friction cone of the drop scene (25 % cheaper per step than elliptic;
 its effect on the reference drop is measured in README.md, Performance)."""
 WELD_TIMECONST_STEPS = 2.0
 """Weld solref time constant in time steps (MuJoCo's safe minimum)."""

@@ -387,7 +387,7 @@ def _measure_noise(run: OptimizationRun, u0: FloatArray, models: list[Surrogate]
 
     The outputs are probed at u0 and at ±1, ±2 NOISE_SPACING along a random direction; the
     scatter about a parabola through them is the noise σ of each output (a drop with
-    MuJoCo's skid friction was chaotic at the 0.5 % level; the drop is smooth since issue #12). The step
+    MuJoCo's skid friction is chaotic at the 0.5 % level; the controller's friction law is smooth). The step
     h (unit box) is then chosen so that a forward difference moves each output by
     FD_SIGNAL_TO_NOISE σ: h = FD_SIGNAL_TO_NOISE σ / |∇μ| with the gradient of the GP mean
     at u0 (the median over the variables), the largest over the outputs, clipped to

@@ -1,4 +1,5 @@
-"""Plots. The only module that imports matplotlib (non-interactive Agg backend).
+"""Plots of results (matplotlib, non-interactive Agg backend; the design drawings are
+:mod:`mjgear.present.drawing`'s).
 
 Every function takes results (SI) and a path, converts to engineering units for
 the axes, writes the figure atomically and returns the path.
