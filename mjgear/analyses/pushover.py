@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear._validation import check_range
-from mjgear.gear.deck import GearDeck
+from mjgear.gear.deck import GearDeck, as_deck
 from mjgear.gear.design import GearDesign
 from mjgear.gear.geometry import ModelSettings, TubeMember
 from mjgear.model.mjcf import (
@@ -297,7 +297,7 @@ def pushover(
             raise ValueError(f"member must be one of {', '.join(repr(m) for m in MEMBERS)}; got {member!r}.")
         prefixes = _MEMBER_PREFIX[member]
         generated = gear_model(
-            target, scene="pushover", settings=settings, friction=0.35 if friction is None else friction,
+            as_deck(target), scene="pushover", settings=settings, friction=0.35 if friction is None else friction,
             members=prefixes, skids=(member == "gear"), dampers=False,
             damping_ratio=PUSHOVER_DAMPING_RATIO, max_timestep=PUSHOVER_MAX_TIMESTEP,
         )

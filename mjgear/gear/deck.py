@@ -410,6 +410,13 @@ def gear_from_dict(data: Mapping[str, Any], *, source: str = "gear") -> GearDesi
     return GearDesign.from_dict(dict(data), source=source)
 
 
+def as_deck(gear: GearDesign | GearDeck) -> GearDeck:
+    """The one gear description everything downstream of the API sees: a deck as it is, a
+    parametric design as its deck (:meth:`GearDeck.from_design`, the same members to the last
+    bit). ``mjgear.drop`` and the pushovers call it on the way in."""
+    return gear if isinstance(gear, GearDeck) else GearDeck.from_design(gear)
+
+
 def load_gear(path: str | Path) -> GearDesign | GearDeck:
     """Read a design file or a gear deck (``kind = "gear-deck"``)."""
     from mjgear.io import read_toml

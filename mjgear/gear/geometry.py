@@ -762,8 +762,10 @@ def _belly_points(deck: GearDeck, attachment_height: float) -> FloatArray:
 
 
 def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
-    """Members and reference points of a :class:`~mjgear.gear.design.GearDesign` or a
-    :class:`~mjgear.gear.deck.GearDeck` (a design is built through its deck).
+    """Members and reference points of a :class:`~mjgear.gear.deck.GearDeck` (the API's
+    entries, ``mjgear.drop`` and the pushovers, pass the deck :func:`~mjgear.gear.deck.as_deck`
+    makes of a parametric design; a :class:`~mjgear.gear.design.GearDesign` given here is
+    converted the same way).
 
     Raises
     ------

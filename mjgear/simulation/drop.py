@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from mjgear.gear.deck import as_deck
 from mjgear.gear.design import GearDesign
 from mjgear.gear.geometry import ModelSettings
 from mjgear.simulation.metrics import DropMetrics, compute_metrics
@@ -66,9 +67,10 @@ def drop(
         If the run diverges.
     """
     case = case or DropCase()
-    generated = gear_model(design, scene="drop", settings=settings, friction=case.friction, timestep=case.timestep,
+    gear = as_deck(design)  # the one gear description downstream (a design becomes its deck here)
+    generated = gear_model(gear, scene="drop", settings=settings, friction=case.friction, timestep=case.timestep,
                            symmetric=case.half_model)
-    history = run_drop(design, case, generated)
+    history = run_drop(gear, case, generated)
     return DropResult(
         design=design,
         case=case,
