@@ -316,7 +316,7 @@ MUTANTS = (
            ("tests/test_supports.py",)),
     Mutant("stress_beyond_ultimate 'continue' still capped", "mjgear/structure/materials.py",
            '        if self.stress_beyond_ultimate == "cap":',
-           "    if True:",
+           "        if True:",
            ("tests/test_materials.py",)),
     Mutant("n alone: no warning that the curve ends at ε_u", "mjgear/structure/materials.py",
            "            warnings.warn(",

@@ -165,3 +165,180 @@ def test_a_registered_method_runs_through_optimize(tmp_path):
                            "variables": {"names": ["tread", "height"]}, "optimizer": {"method": "random"}})
     with pytest.raises(ValueError, match="built-in"):
         unregister_method("sqp")
+
+
+# --------------------------------------------------------------------------- a material law of one's own
+def bilinear_strain(material, stress):
+    """The toy law's ε(|σ|) [-]: σ/E to Fty, then Fty/E + (σ − Fty)/H (|σ| [Pa])."""
+    e, fty, h = material.youngs_modulus, material.yield_stress, material.law_parameter("hardening_modulus")
+    return np.where(stress <= fty, stress / e, fty / e + (stress - fty) / h)
+
+
+def bilinear_stress(material, strain):
+    """The toy law's σ(|ε|) [Pa]: elastic–linear hardening, E ε to ε_y = Fty/E, then Fty + H (ε − ε_y)."""
+    e, fty, h = material.youngs_modulus, material.yield_stress, material.law_parameter("hardening_modulus")
+    return np.where(strain <= fty / e, e * strain, fty + h * (strain - fty / e))
+
+
+def bilinear_material(name, *, youngs_modulus, yield_stress, hardening_modulus, failure_strain,
+                      poisson_ratio=0.33, density=2810.0, basis="", source=""):
+    """A material of the toy law [SI]: Ftu is the stress at the failure strain, n the one-point
+    Ramberg–Osgood estimate through it (reported, not used)."""
+    from mjgear.structure.materials import Material, ramberg_osgood_exponent
+
+    ultimate = yield_stress + hardening_modulus * (failure_strain - yield_stress / youngs_modulus)
+    n = ramberg_osgood_exponent(youngs_modulus=youngs_modulus, yield_stress=yield_stress,
+                                ultimate_stress=ultimate, ultimate_strain=failure_strain)
+    return Material(name, youngs_modulus, poisson_ratio, density, yield_stress, ultimate, min(n, 1000.0),
+                    failure_strain, basis, source, law="bilinear", law_parameters={"hardening_modulus": hardening_modulus})
+
+
+def read_bilinear(entry):
+    """The toy law's table in a deck or the library: E, Fty, H (stresses), ε_f, ν, ρ."""
+    return bilinear_material(entry.name, youngs_modulus=entry.stress("youngs_modulus"),
+                             yield_stress=entry.stress("yield_stress"),
+                             hardening_modulus=entry.stress("hardening_modulus"),
+                             failure_strain=entry.value("failure_strain"), poisson_ratio=entry.value("poisson_ratio"),
+                             density=entry.value("density"), basis=entry.text("basis", ""),
+                             source=entry.text("source", entry.default_source))
+
+
+def check_bilinear(material):
+    """The toy law's own check: 0 < H < E."""
+    if not 0.0 < material.law_parameter("hardening_modulus") < material.youngs_modulus:
+        raise ValueError("hardening_modulus must lie in (0, youngs_modulus).")
+
+
+@pytest.fixture
+def bilinear_law():
+    from mjgear.structure.materials import MaterialLaw, register_material_law, unregister_material_law
+
+    law = MaterialLaw("bilinear", bilinear_strain, bilinear_stress, read_bilinear,
+                      keys=("youngs_modulus", "yield_stress", "hardening_modulus", "failure_strain", "poisson_ratio",
+                            "density", "basis", "source"),
+                      parameters=("hardening_modulus",), check=check_bilinear, description="elastic–linear hardening")
+    register_material_law(law)
+    try:
+        yield law
+    finally:
+        unregister_material_law("bilinear")
+
+
+def bilinear_moment(section, material, curvature):
+    """Closed form of the toy law's M(κ) = ∫ σ(κ y) y dA over the annulus [N·m], once the
+    elastic band |y| < c = ε_y/κ lies inside the bore's radius (κ ≥ ε_y/r_i).
+
+    σ(ε) = H ε + (E − H) clip(ε, ±ε_y), so M = H κ I + (E − H) [ε_y Z − ∫_{|y|<c} (ε_y |y| − κ y²) dA]
+    with Z = ∫|y| dA = (D³ − d³)/6 (the fully plastic section modulus) and the band's wall, of
+    width 2 (√(R² − y²) − √(r² − y²)), integrated in closed form.
+    """
+    big_r, r = section.outer_radius, section.inner_radius
+    e, fty, h = material.youngs_modulus, material.yield_stress, material.law_parameter("hardening_modulus")
+    yield_strain = fty / e
+    c = yield_strain / curvature
+    assert c <= r
+
+    def first(radius):  # ∫_0^c y √(R² − y²) dy
+        return (radius**3 - (radius**2 - c**2) ** 1.5) / 3.0
+
+    def second(radius):  # ∫_0^c y² √(R² − y²) dy
+        return (c * (2.0 * c**2 - radius**2) * np.sqrt(radius**2 - c**2) + radius**4 * np.arcsin(c / radius)) / 8.0
+
+    plastic_modulus = 4.0 / 3.0 * (big_r**3 - r**3)
+    band = 4.0 * (yield_strain * (first(big_r) - first(r)) - curvature * (second(big_r) - second(r)))
+    return h * curvature * section.second_moment + (e - h) * (yield_strain * plastic_modulus - band)
+
+
+def test_a_registered_material_law_is_a_material_with_its_curve_and_moment(bilinear_law):
+    """The toy law, entered once in the table: a material of it follows its closed form both
+    ways (odd, to round-off), its dict names the law and reads back, it pickles with its law,
+    and the fibre-integrated moment of a thin tube at the failure curvature is the closed form
+    of the law's (nearly) fully plastic section."""
+    import pickle
+
+    from mjgear.structure.materials import (Material, MaterialEntry, law_names, material_table, read_material,
+                                            unregister_material_law)
+    from mjgear.structure.section import TubeSection, moment_curvature
+
+    assert law_names() == ("ramberg_osgood", "tabulated", "bilinear")
+    m = bilinear_material("toy", youngs_modulus=71.0e9, yield_stress=500.0e6, hardening_modulus=1.0e9,
+                          failure_strain=0.10)
+    strain = np.linspace(-0.12, 0.12, 2401)
+    closed = np.where(np.abs(strain) <= 500e6 / 71e9, 71e9 * strain,
+                      np.sign(strain) * (500e6 + 1.0e9 * (np.abs(strain) - 500e6 / 71e9)))
+    np.testing.assert_allclose(m.stress(strain), closed, rtol=1e-15, atol=1e-6)
+    np.testing.assert_allclose(m.strain(m.stress(strain)), strain, rtol=1e-12, atol=1e-18)
+    assert m.ultimate_stress == pytest.approx(500e6 + 1.0e9 * (0.10 - 500e6 / 71e9), rel=1e-15)
+    assert m.yield_strain == pytest.approx(500e6 / 71e9, rel=1e-15)
+    data = m.to_dict()
+    assert data["law"] == "bilinear" and data["law_parameters"] == {"hardening_modulus": 1.0e9}
+    assert Material.from_dict(data) == m
+    with pytest.raises(ValueError, match=r"hardening_modulus must lie in \(0, youngs_modulus\)"):
+        Material.from_dict({**data, "law_parameters": {"hardening_modulus": 80.0e9}})  # the law's own check
+    with pytest.raises(ValueError, match=r"material law 'bilinear' takes the parameters \(hardening_modulus\); got \(\)"):
+        Material.from_dict({k: v for k, v in data.items() if k != "law_parameters"})
+
+    section = TubeSection(0.0762, 0.0730)  # 76.2 × 1.6 mm
+    curve = moment_curvature(section, m, "fiber")
+    kappa = curve.failure_curvature
+    # Tolerance 2e-5: the ring function integrates σ(e sin φ) with 96 Gauss–Legendre points in
+    # φ across the kink at sin φ = ε_y/e (the derivative jumps there, so the rule converges
+    # algebraically, not spectrally: 4e-6 here); the 4097-point spline in e and the 24-point
+    # rule across the wall add far less.
+    assert curve.ultimate_moment == pytest.approx(bilinear_moment(section, m, kappa), rel=2e-5)
+    assert float(curve.moment_at(0.5 * kappa)) == pytest.approx(bilinear_moment(section, m, 0.5 * kappa), rel=2e-5)
+    # the closed form itself: at large curvature the wall is fully plastic, (1 − H/E) Fty (D³ − d³)/6
+    # plus the hardening's H κ I, less the elastic band's ≈ (ε_y/ε_f)²/6 of the plastic moment
+    fully_plastic = (1.0 - 1.0e9 / 71e9) * 500e6 * (0.0762**3 - 0.0730**3) / 6.0 + 1.0e9 * kappa * section.second_moment
+    deficit = 1.0 - bilinear_moment(section, m, kappa) / fully_plastic
+    assert 0.0 < deficit < (500e6 / 71e9 / 0.10) ** 2 / 6.0 * 1.1
+
+    table = material_table(m)  # what a deck written from code gives it (SI), read back by the law
+    assert table == {"youngs_modulus": 71.0e9, "yield_stress": 500.0e6, "hardening_modulus": 1.0e9, "failure_strain": 0.10,
+                     "poisson_ratio": 0.33, "density": 2810.0, "basis": "", "source": "", "law": "bilinear"}
+    assert read_material(MaterialEntry("toy", table, where="materials.toy")) == m
+
+    pickled = pickle.dumps(m)  # the law travels with the material (to a process that lacks it)
+    unregister_material_law("bilinear")
+    again = pickle.loads(pickled)  # entered again by the unpickling
+    assert again == m and "bilinear" in law_names()
+    assert again.stress(0.05) == m.stress(0.05)
+
+
+def test_a_deck_and_the_library_read_a_registered_law_by_its_name(bilinear_law, tmp_path):
+    """``law = "bilinear"`` in a deck's [materials] (stresses in its MPa) and in a library file
+    (SI) reads the toy law's keys; an unknown law is an error naming the known ones; a key of
+    the toy law without its name is refused by the default law."""
+    from mjgear.gear.deck import gear_from_dict
+    from mjgear.io import read_toml, resource_path
+    from mjgear.structure.library import load_material_library
+
+    data = read_toml(resource_path("data", "decks", "straight-leg-2700kg.toml"))
+    toy = {"law": "bilinear", "youngs_modulus": 71000.0, "yield_stress": 435.0, "hardening_modulus": 700.0,
+           "failure_strain": 0.10, "poisson_ratio": 0.33, "density": 2810.0}
+    data["materials"]["Al7075-T73"] = toy
+    deck = gear_from_dict(data, source="toy deck")
+    m = deck.fwd.material
+    assert m.law == "bilinear" and m.law_parameter("hardening_modulus") == 700.0e6
+    assert m.yield_stress == 435.0e6 and m.source == "toy deck"
+    assert float(m.stress(0.05)) == pytest.approx(435e6 + 700e6 * (0.05 - 435e6 / 71e9), rel=1e-15)
+
+    data["materials"]["Al7075-T73"] = {**toy, "law": "trilinear"}
+    with pytest.raises(ValueError, match=r"toy deck: materials\.Al7075-T73: unknown material law 'trilinear'; "
+                                         r"known laws: ramberg_osgood, tabulated, bilinear\."):
+        gear_from_dict(data, source="toy deck")
+    data["materials"]["Al7075-T73"] = {k: v for k, v in toy.items() if k != "law"} | {"ultimate_stress": 505.0}
+    with pytest.raises(ValueError, match=r"the 'ramberg_osgood' law takes no hardening_modulus"):
+        gear_from_dict(data, source="toy deck")
+
+    library = tmp_path / "materials.toml"
+    library.write_text('["toy"]\nlaw = "bilinear"\nyoungs_modulus = 71.0e9\nyield_stress = 435.0e6\n'
+                       'hardening_modulus = 0.7e9\nfailure_strain = 0.10\npoisson_ratio = 0.33\ndensity = 2810.0\n',
+                       encoding="utf-8")
+    toy_library = load_material_library(library)["toy"]
+    assert toy_library.law == "bilinear" and toy_library.law_parameter("hardening_modulus") == 0.7e9
+    assert float(toy_library.stress(0.05)) == float(m.stress(0.05))
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text(library.read_text(encoding="utf-8").replace('"bilinear"', '"trilinear"'), encoding="utf-8")
+    with pytest.raises(ValueError, match=r"unknown material law 'trilinear'; known laws: ramberg_osgood, tabulated, bilinear"):
+        load_material_library(unknown)

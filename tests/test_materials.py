@@ -364,3 +364,65 @@ def test_a_law_given_by_n_alone_says_where_its_curve_ends_and_can_be_continued()
     assert m_cap / m_flat - 1.0 > 0.05  # 9.4 % at 3 % strain for this law
     with pytest.raises(ValueError, match=r"stress_beyond_ultimate must be one of 'cap', 'continue'; got 'extend'"):
         Material.ramberg_osgood("x", ramberg_osgood_n=10.0, failure_strain=0.03, stress_beyond_ultimate="extend", **props)
+
+
+# --------------------------------------------------------------------------- the laws' table
+def test_the_built_in_laws_are_entries_of_the_table():
+    """The two built-in laws are entered in the laws' table: a material names its law (by
+    default "tabulated" with a table, else "ramberg_osgood"), the same whether named or not, and
+    its dict is as it always was (no law keys); the table guards its entries."""
+    from mjgear.structure.materials import (BUILTIN_LAWS, MaterialEntry, MaterialLaw, law_names, material_law,
+                                            material_table, read_material, register_material_law,
+                                            unregister_material_law)
+
+    assert law_names()[:2] == BUILTIN_LAWS == ("ramberg_osgood", "tabulated")
+    ro = Material(**BASE)
+    table = Material.from_table("c", [0.0, 0.004, 0.006, 0.01], [0.0, 280e6, 290e6, 300e6], **COUPON)
+    assert (ro.law, table.law) == ("ramberg_osgood", "tabulated")
+    assert Material(**BASE, law="ramberg_osgood") == ro and ro.law_parameters == ()
+    assert Material.from_dict({**table.to_dict(), "law": "tabulated"}) == table
+    assert not {"law", "law_parameters"} & (set(ro.to_dict()) | set(table.to_dict()))
+    # a deck written from code: the keys it has always had, read back to the same material
+    assert list(material_table(ro)) == ["youngs_modulus", "poisson_ratio", "density", "yield_stress", "ultimate_stress",
+                                        "ramberg_osgood_n", "failure_strain", "basis", "source"]
+    assert list(material_table(table)) == ["table_strain", "table_stress", "poisson_ratio", "density", "basis", "source"]
+    for m in (ro, table, get_material("Al7075-T6")):
+        assert read_material(MaterialEntry(m.name, material_table(m), where="m")) == m
+    assert material_law("tabulated").allows_plateau and not material_law("ramberg_osgood").allows_plateau
+    with pytest.raises(ValueError, match=exactly("unknown material law 'bilinear'; known laws: ramberg_osgood, tabulated.")):
+        Material(**BASE, law="bilinear")
+    with pytest.raises(ValueError, match=exactly("the 'tabulated' law needs table_strain and table_stress.")):
+        Material(**BASE, law="tabulated")
+    with pytest.raises(ValueError, match="a Ramberg–Osgood material has no table_strain and table_stress"):
+        Material(**BASE, table_strain=(0.0, 0.004, 0.01), table_stress=(0.0, 280e6, 480e6), law="ramberg_osgood")
+    with pytest.raises(ValueError, match=r"material law 'ramberg_osgood' takes the parameters \(\); got \(h\)"):
+        Material(**BASE, law_parameters={"h": 1.0})
+    with pytest.raises(ValueError, match="is a built-in material law; it stays"):
+        unregister_material_law("tabulated")
+    law = material_law("ramberg_osgood")
+    assert register_material_law(law) is law  # the same entry twice: a no-op
+    with pytest.raises(ValueError, match="a material law 'ramberg_osgood' is registered already"):
+        register_material_law(MaterialLaw("ramberg_osgood", law.strain, law.stress, law.read, keys=law.keys))
+    with pytest.raises(TypeError, match="law must be a MaterialLaw"):
+        register_material_law("bilinear")
+    with pytest.raises(ValueError, match="a material law's name is letters"):
+        MaterialLaw("bi linear", law.strain, law.stress, law.read, keys=())
+    with pytest.raises(ValueError, match="'law' names the law"):
+        MaterialLaw("x", law.strain, law.stress, law.read, keys=("law",))
+
+
+def test_the_library_reads_a_tabulated_curve_by_its_law(tmp_path):
+    """The library reads any law of the table by its keys: a tabulated entry (SI) is the
+    material of :meth:`Material.from_table`; a key of no law is an error listing them."""
+    from mjgear.structure.library import load_material_library
+
+    path = tmp_path / "materials.toml"
+    path.write_text('["coupon"]\ntable_strain = [0.0, 0.004, 0.006, 0.01]\ntable_stress = [0.0, 280e6, 290e6, 300e6]\n'
+                    'poisson_ratio = 0.3\ndensity = 2800.0\nsource = "a test"\n', encoding="utf-8")
+    coupon = load_material_library(path)["coupon"]
+    assert coupon == Material.from_table("coupon", [0.0, 0.004, 0.006, 0.01], [0.0, 280e6, 290e6, 300e6],
+                                         source="a test", **COUPON)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(path.read_text(encoding="utf-8") + "colour = 'red'\n", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"material 'coupon' has unknown keys \['colour'\]; valid keys: \[.*'law'.*\]"):
+        load_material_library(bad)

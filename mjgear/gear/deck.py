@@ -44,7 +44,7 @@ import numpy.typing as npt
 from mjgear._expressions import evaluate
 from mjgear._validation import check_choice, check_range
 from mjgear.gear.design import MIN_WALL_THICKNESS, PARAMETER_TABLE, GearDesign
-from mjgear.structure.materials import Material
+from mjgear.structure.materials import Material, MaterialEntry, material_keys, material_table, read_material
 from mjgear.units import INCH
 
 FloatArray = npt.NDArray[np.float64]
@@ -69,6 +69,8 @@ _TOP_KEYS = ("kind", "schema_version", "name", "notes", "unit", "angle_unit", "s
 _MEMBER_KEYS = ("x", "inclination", "axis", "outer_diameter", "inner_diameter", "sleeves", "material", "attachment")
 _MATERIAL_KEYS = ("youngs_modulus", "poisson_ratio", "density", "yield_stress", "ultimate_stress", "ramberg_osgood_n",
                   "failure_strain", "table_strain", "table_stress", "stress_beyond_ultimate", "basis", "source")
+"""The built-in laws' keys of a [materials.name] table, in the order messages list them (then
+``law`` and the keys of the registered laws: :func:`mjgear.structure.materials.material_keys`)."""
 
 
 # --------------------------------------------------------------------------- the deck
@@ -334,13 +336,7 @@ def _deck_data(deck: GearDeck) -> dict[str, Any]:
     def material(m: Material) -> str:
         if m.name in material_names() and get_material(m.name) == m:
             return m.name
-        if m.is_tabulated:  # the table defines E, Fty, Ftu and the failure strain itself
-            keys = ("table_strain", "table_stress", "poisson_ratio", "density", "basis", "source")
-        else:
-            keys = ("youngs_modulus", "poisson_ratio", "density", "yield_stress", "ultimate_stress",
-                    "ramberg_osgood_n", "failure_strain", "stress_beyond_ultimate", "basis", "source")
-        data = m.to_dict()
-        materials[m.name] = {k: data[k] for k in keys if k in data}
+        materials[m.name] = material_table(m)  # the law's own keys (mjgear.structure.materials)
         return m.name
 
     def member(m: MemberDeck) -> dict[str, Any]:
@@ -624,70 +620,29 @@ def _read_materials(deck: _DeckContext) -> dict[str, Material]:
 
 
 def _read_material(deck: _DeckContext, name: str, entry: Any) -> Material:
-    """One ``[materials.name]``: a tabulated σ–ε curve or Ramberg–Osgood properties; every
+    """One ``[materials.name]`` by its law (``law = "<name>"``, any registered one; by default a
+    tabulated σ–ε curve where a table is given, else Ramberg–Osgood properties): numbers as
+    written or expressions of the deck's parameters, stresses in its ``stress_unit`` → Pa; every
     message of the material's own checks names it."""
     where = f"materials.{name}"
     if not isinstance(entry, Mapping):
         raise ValueError(f"{deck.source}: {where} must be a table of properties.")
-    unknown = sorted(set(entry) - set(_MATERIAL_KEYS))
+    keys = _MATERIAL_KEYS + tuple(k for k in material_keys() if k not in _MATERIAL_KEYS)
+    unknown = sorted(set(entry) - set(keys))
     if unknown:
         raise ValueError(f"{deck.source}: {where} has unknown keys {unknown}; valid keys are "
-                         f"{', '.join(_MATERIAL_KEYS)}.")
+                         f"{', '.join(keys)}.")
     if deck.stress_factor is None:
         raise ValueError(f"{deck.source}: {where} gives stresses: say their unit with stress_unit = "
                          f"{' | '.join(repr(u) for u in STRESS_UNITS)} at the top of the deck.")
     try:
-        if "table_strain" in entry or "table_stress" in entry:
-            return _tabulated_material(deck, name, entry, where, deck.stress_factor)
-        return _ramberg_osgood_material(deck, name, entry, where, deck.stress_factor)
+        return read_material(MaterialEntry(
+            name, entry, where, default_source=deck.source, stress_factor=deck.stress_factor,
+            number=lambda value, at: deck.number(value, at, deck.parameters),
+            require=lambda key: deck.required(entry, key, where)))
     except (TypeError, ValueError) as error:
         text = str(error)
         raise type(error)(f"{deck.source}: {text if text.startswith(where) else f'{where}: {text}'}") from error
-
-
-def _material_property(deck: _DeckContext, entry: Mapping[str, Any], key: str, where: str) -> float:
-    """A material's property ``key`` as written (deck stress units for stresses; kg/m³, -)."""
-    return deck.number(deck.required(entry, key, where), f"{where}.{key}", deck.parameters)
-
-
-def _tabulated_material(deck: _DeckContext, name: str, entry: Mapping[str, Any], where: str,
-                        stress_factor: float) -> Material:
-    """A material by its tabulated σ–ε curve (strain [-], stress [deck stress units] → Pa),
-    which defines E, Fty, Ftu and the failure strain itself."""
-    strain = [deck.number(v, f"{where}.table_strain[{k}]", deck.parameters)
-              for k, v in enumerate(deck.required(entry, "table_strain", where))]
-    stress = [deck.number(v, f"{where}.table_stress[{k}]", deck.parameters) * stress_factor
-              for k, v in enumerate(deck.required(entry, "table_stress", where))]
-    clash = sorted(set(entry) & {"youngs_modulus", "yield_stress", "ultimate_stress", "ramberg_osgood_n",
-                                 "failure_strain"})
-    clash += ["stress_beyond_ultimate"] if "stress_beyond_ultimate" in entry else []
-    if clash:
-        raise ValueError(f"{where}: a tabulated curve defines {', '.join(clash)} itself; remove them.")
-    return Material.from_table(
-        name, strain, stress, poisson_ratio=_material_property(deck, entry, "poisson_ratio", where),
-        density=_material_property(deck, entry, "density", where),
-        basis=str(entry.get("basis", "test data")), source=str(entry.get("source", deck.source)))
-
-
-def _ramberg_osgood_material(deck: _DeckContext, name: str, entry: Mapping[str, Any], where: str,
-                             stress_factor: float) -> Material:
-    """A material by its properties: E, Fty, Ftu [deck stress units] → Pa, ν [-], density
-    [kg/m³], and n or the failure strain [-] where given."""
-    def value(key: str) -> float:
-        return _material_property(deck, entry, key, where)
-
-    optional = {k: value(k) for k in ("ramberg_osgood_n", "failure_strain") if k in entry}
-    return Material.ramberg_osgood(
-        name,
-        youngs_modulus=value("youngs_modulus") * stress_factor,
-        poisson_ratio=value("poisson_ratio"),
-        density=value("density"),
-        yield_stress=value("yield_stress") * stress_factor,
-        ultimate_stress=value("ultimate_stress") * stress_factor,
-        basis=str(entry.get("basis", "")), source=str(entry.get("source", deck.source)),
-        stress_beyond_ultimate=str(entry.get("stress_beyond_ultimate", "cap")),
-        **optional,
-    )
 
 
 def _material_named(deck: _DeckContext, name: Any, where: str, materials: Mapping[str, Material]) -> Material:

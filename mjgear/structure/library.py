@@ -9,38 +9,31 @@ import os
 from pathlib import Path
 
 from mjgear.io import read_toml, resource_path
-from mjgear.structure.materials import Material
+from mjgear.structure.materials import Material, MaterialEntry, law_names, material_keys, read_material
 
 
 @functools.lru_cache(maxsize=4)
-def _material_library(path: str) -> dict[str, Material]:
+def _material_library(path: str, laws: tuple[str, ...]) -> dict[str, Material]:
+    """Every entry of the library file ``path`` by its law (``law = "<name>"``, any registered
+    one; by default a table is "tabulated", else "ramberg_osgood"), values in SI as written.
+    Cached by the path and the laws' table (``laws``, its names) it was read with."""
     raw = read_toml(path)
     library: dict[str, Material] = {}
+    allowed = set(material_keys())
     for name, entry in raw.items():
-        allowed = {
-            "youngs_modulus",
-            "poisson_ratio",
-            "density",
-            "yield_stress",
-            "ultimate_stress",
-            "ramberg_osgood_n",
-            "failure_strain",
-            "stress_beyond_ultimate",
-            "basis",
-            "source",
-        }
         unknown = sorted(set(entry) - allowed)
         if unknown:
             raise ValueError(f"{path}: material {name!r} has unknown keys {unknown}; valid keys: {sorted(allowed)}.")
-        library[name] = Material.ramberg_osgood(name, **entry)
+        library[name] = read_material(MaterialEntry(name, entry, where=f"{path}: material {name!r}"))
     return library
 
 
 def load_material_library(path: str | os.PathLike[str] | None = None) -> dict[str, Material]:
-    """All materials of a library file (default: the shipped ``data/materials.toml``)."""
+    """All materials of a library file (default: the shipped ``data/materials.toml``), each by
+    its law's reader (:func:`mjgear.structure.materials.read_material`; SI units)."""
     if path is None:
         path = resource_path("data", "materials.toml")
-    return dict(_material_library(str(Path(path).resolve())))
+    return dict(_material_library(str(Path(path).resolve()), law_names()))
 
 
 
