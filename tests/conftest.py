@@ -3,8 +3,14 @@
 from __future__ import annotations
 
 import os
+import sys
 
-import pytest
+# As the command line does (mjgear.cli): without a display, MuJoCo's renderer on EGL. It must be
+# set before mujoco is imported, which the package itself no longer does for you.
+if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform == "darwin"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest  # noqa: E402
 from hypothesis import HealthCheck, settings
 
 from mjgear.structure.library import get_material

@@ -80,3 +80,26 @@ def test_progress_lines_in_a_log(capsys):
     lines = capsys.readouterr().err.splitlines()
     assert lines == ["mjgear animate: writing 1/90", "mjgear animate: writing 23/90", "mjgear animate: writing 45/90",
                      "mjgear animate: writing 68/90", "mjgear animate: writing 90/90"]
+
+
+@pytest.mark.slow
+def test_without_a_display_or_mujoco_gl_a_report_falls_back_instead_of_aborting(tmp_path):
+    """``import mjgear`` sets no MUJOCO_GL, so a Python user without a display gets MuJoCo on
+    GLFW, whose renderer aborts the process (it is not an exception). The report's still is
+    then drawn with matplotlib, and the renderer says why it was not tried."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import mjgear; from mjgear.present.render import offscreen_unavailable; "
+            "from mjgear.present.report import save_report; "
+            "r = mjgear.drop(mjgear.GearDesign(), mjgear.DropCase(unload=False)); "
+            "print(offscreen_unavailable()); "
+            f"print(sorted(p.name for p in save_report(r, {str(tmp_path)!r})))")
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    why, files = done.stdout.strip().splitlines()[-2:]
+    assert "GLFW" in why and "display" in why
+    assert "peak_load.png" in files
+    assert _not_blank(np.asarray(Image.open(tmp_path / "peak_load.png")))

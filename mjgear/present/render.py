@@ -77,6 +77,26 @@ def replay_frames(xml: str, qpos: FloatArray, hinge_member: npt.NDArray[np.str_]
     return frames
 
 
+def offscreen_unavailable() -> str:
+    """Why MuJoCo's off-screen renderer cannot run in this process, or "" if it may.
+
+    MuJoCo picks its OpenGL backend when ``mujoco`` is imported (``MUJOCO_GL``; GLFW by
+    default). GLFW needs a display: without one, creating a renderer aborts the whole process
+    (not an exception), so it is not tried. EGL and OSMesa run headless; their own failures are
+    exceptions, caught by :func:`render_offscreen`."""
+    import os
+    import sys
+
+    backend = getattr(mujoco, "GLContext", None)  # what mujoco's import chose (MuJoCo 3 and 4)
+    module = getattr(backend, "__module__", "")
+    if backend is None:
+        return "MuJoCo was imported with MUJOCO_GL disabled"
+    headless = sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if module.endswith("glfw") and headless:
+        return "MuJoCo chose GLFW, which needs a display, and there is none"
+    return ""
+
+
 def render_offscreen(
     xml: str,
     qpos: FloatArray,
@@ -101,6 +121,10 @@ def render_offscreen(
     RuntimeError
         When no OpenGL backend is available (``MUJOCO_GL`` = egl or osmesa).
     """
+    why = offscreen_unavailable()
+    if why:
+        raise RuntimeError(f"MuJoCo's off-screen renderer is unavailable ({why}); set MUJOCO_GL=egl or osmesa "
+                           "before mujoco is imported.")
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     try:
