@@ -483,7 +483,7 @@ def _floats(text: str, option: str, count: int | None = None) -> tuple[float, ..
 
 def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.simulation.cases import ATTITUDE_LIMIT
-    from mjgear.certify.certification import CertificationSettings, certify, planned_drops
+    from mjgear.certify.certification import CertificationSettings, certify, planned_drops, rule_label
     from mjgear.present.certification_report import COLUMNS, table_rows, write_certification
 
     design = _load_design(args.design)
@@ -523,7 +523,7 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
 
     for key, outcome in certification.governing().items():
         out.write(f"governing {GOVERNING_TITLES.get(key, key)}: {outcome.spec.title}, {outcome.spec.mass:.0f} kg "
-                  f"(FAR {outcome.spec.rule})\n")
+                  f"({rule_label(outcome.spec.rule)})\n")
     written = write_certification(certification, output)
     converged = True
     if args.check_mesh:

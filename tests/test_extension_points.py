@@ -2,7 +2,11 @@
 place (:func:`mjgear.simulation.metrics.register_metric`) reaches the drop's metrics, their
 files, the mesh study, a problem's constraints and the archive's keys; an optimization method
 added in one place (:func:`mjgear.optimize.methods.register_method`) runs through
-:func:`mjgear.optimize.run.optimize` with its archive, budget, progress and result."""
+:func:`mjgear.optimize.run.optimize` with its archive, budget, progress and result; a material
+law (:func:`mjgear.structure.materials.register_material_law`) reaches the moment–curvature
+curves, the library and the decks; a landing condition
+(:func:`mjgear.certify.certification.register_landing_condition`) is planned, run, judged and
+quoted by ``certify``."""
 
 from __future__ import annotations
 
@@ -342,3 +346,90 @@ def test_a_deck_and_the_library_read_a_registered_law_by_its_name(bilinear_law, 
     unknown.write_text(library.read_text(encoding="utf-8").replace('"bilinear"', '"trilinear"'), encoding="utf-8")
     with pytest.raises(ValueError, match=r"unknown material law 'trilinear'; known laws: ramberg_osgood, tabulated, bilinear"):
         load_material_library(unknown)
+
+
+# --------------------------------------------------------------------------- a landing condition of one's own
+def hard_landing_cases(settings, mass, cg_x, weight):
+    """The toy condition: the level limit drop at 1.2 × the limit sink speed (a 44 % harder
+    landing), same lift and friction."""
+    from mjgear.certify.certification import CaseSpec, _mass_key, _sink_speed
+    from mjgear.simulation.cases import DropCase
+
+    v = 1.2 * _sink_speed(settings.limit_drop_height)
+    case = DropCase(sink_speed=v, lift_ratio=settings.limit_lift_ratio, friction=settings.friction)
+    return [CaseSpec(key=f"hard-{_mass_key(mass, cg_x)}", title="hard landing, level", rule="toy 1.1", mass=mass,
+                     cg_x=cg_x, weight=weight, case=case, how=f"level drop at {v:.3f} m/s (1.2 × the limit drop's)")]
+
+
+def hard_landing_checks(spec, metrics, settings):
+    """The toy condition's own limit: load factor ≤ 6."""
+    from mjgear.certify.certification import Check
+
+    return [Check("load_factor", metrics.load_factor, "<=", 6.0, "-", "toy 1.1: hard landing load factor")]
+
+
+HARD_LANDING_PARAGRAPH = "Toy 1.1 Hard landing: the level limit drop at 1.2 times its sink speed; load factor at most 6."
+
+
+@pytest.mark.slow
+def test_a_registered_landing_condition_runs_in_certify_and_its_report(tmp_path):
+    """The toy condition, entered once, is planned, dropped after the built-in cases, judged
+    on the common limits and its own, and quoted in the report. Physics: 1.44 × the kinetic
+    energy on the same gear raises the load factor above the level limit drop's (the gear's
+    force grows with its stroke) but by less than 1.2² (it yields on the plateau)."""
+    from mjgear.certify.certification import (CertificationSettings, LandingCondition, all_rules, certify,
+                                              planned_drops, register_landing_condition, rule_paragraph,
+                                              unregister_landing_condition)
+    from mjgear.present.certification_report import write_certification
+
+    settings = CertificationSettings(weights=(2700.0, 2700.0), attitudes=())
+    plain = planned_drops(settings)
+    register_landing_condition(LandingCondition("toy 1.1", HARD_LANDING_PARAGRAPH, hard_landing_cases,
+                                                hard_landing_checks, planned_drops=1))
+    try:
+        assert planned_drops(settings) == plain + 1
+        assert rule_paragraph("toy 1.1") == HARD_LANDING_PARAGRAPH
+        ticks = []
+        certification = certify(mjgear.GearDesign(), settings, progress=lambda title, done, total: ticks.append(
+            (title, done, total)), keep_results=False)
+        written = write_certification(certification, tmp_path, plots=False)
+    finally:
+        unregister_landing_condition("toy 1.1")
+    assert "toy 1.1" not in all_rules() and planned_drops(settings) == plain
+    hard = [o for o in certification.outcomes if o.spec.rule == "toy 1.1"]
+    level = next(o for o in certification.outcomes if o.spec.title == "limit drop, level")
+    assert len(hard) == 1 and certification.outcomes[-1] is hard[0]
+    assert [c.name for c in hard[0].checks] == ["failure_strain_ratio", "clearance", "load_factor"]
+    assert hard[0].checks[-1].source == "toy 1.1: hard landing load factor"
+    n_hard, n_level = hard[0].metrics.load_factor, level.metrics.load_factor
+    assert n_level < n_hard < 1.44 * n_level
+    assert any(title == "hard landing, level, 2700 kg" and total == plain + 1 for title, _, total in ticks)
+    data = certification.to_dict()
+    assert data["rules"]["toy 1.1"] == HARD_LANDING_PARAGRAPH
+    assert next(c for c in data["cases"] if c["rule"] == "toy 1.1")["paragraph"] == HARD_LANDING_PARAGRAPH
+    report = next(p for p in written if p.suffix == ".md").read_text(encoding="utf-8")
+    assert f"- **toy 1.1**: {HARD_LANDING_PARAGRAPH}" in report
+
+
+def test_a_landing_condition_is_checked():
+    from mjgear.certify.certification import (CertificationSettings, LandingCondition, _registered_cases,
+                                              register_landing_condition, unregister_landing_condition)
+
+    with pytest.raises(ValueError, match="built in"):
+        LandingCondition("27.725", "again", hard_landing_cases)
+    with pytest.raises(TypeError, match="callables"):
+        LandingCondition("toy 1.1", "text", "not a function")
+    with pytest.raises(ValueError, match="planned_drops"):
+        LandingCondition("toy 1.1", "text", hard_landing_cases, planned_drops=-1)
+    with pytest.raises(TypeError, match="LandingCondition"):
+        register_landing_condition("toy 1.1")
+    unregister_landing_condition("toy 1.1")  # none registered: a no-op
+    register_landing_condition(LandingCondition("toy 1.2", "mislabelled", hard_landing_cases))
+    try:
+        register_landing_condition(LandingCondition("toy 1.2", "mislabelled", hard_landing_cases))  # the same: a no-op
+        with pytest.raises(ValueError, match="registered already"):
+            register_landing_condition(LandingCondition("toy 1.2", "again", hard_landing_cases))
+        with pytest.raises(ValueError, match="CaseSpecs of rule 'toy 1.2'"):  # its cases name toy 1.1
+            _registered_cases(CertificationSettings(weights=(2700.0, 2700.0)), 2700.0, 0.0, "minimum and maximum")
+    finally:
+        unregister_landing_condition("toy 1.2")

@@ -16,7 +16,7 @@ PACKAGE = Path(mjgear.__file__).parent
 
 FLOORS: dict[str, tuple[str, ...]] = {
     # the top-level helpers every floor may use
-    "": ("errors", "units", "io", "_validation", "_expressions", "_moved"),
+    "": ("errors", "units", "io", "_validation", "_expressions", "_moved", "_registry"),
     "kernels": ("cache", "callback", "friction", "loop", "native"),
     "structure": ("materials", "library", "section", "plastic_zone", "hinge"),
     "gear": ("design", "deck", "axis", "supports", "geometry", "edge_sections"),

@@ -162,7 +162,7 @@ def test_from_dict_rejects_unknown_keys_naming_them_and_the_valid_ones():
     data["alpha"] = 2.0
     valid = sorted([*DropMetrics.SCALARS, "strain_fwd", "strain_rear", "strain_fwd_arc_length",
                     "strain_rear_arc_length", "schema_version", "failure", "failure_time", "governing_member",
-                    "strain_distributions"])
+                    "strain_distributions", "derived"])
     message = f"unknown metric keys ['alpha', 'zeta']; valid keys are {valid}."
     with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
         DropMetrics.from_dict(data)

@@ -37,6 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from mjgear._registry import Registry
 from mjgear._validation import check_range
 from mjgear.simulation.cases import ATTITUDE_LIMIT, LIMIT_DROP_HEIGHTS, DropCase
 from mjgear.gear.design import GearDesign
@@ -60,7 +61,8 @@ RULES = {
     "27.501(e)": "FAR 27.501(e) One-skid landing in the level attitude: the vertical load on the contact side "
                  "that of the level landing (b); unbalanced moments resisted by angular inertia.",
 }
-"""The paragraphs the cases are traced to, as the report quotes them (paraphrased)."""
+"""The paragraphs the built-in cases are traced to, as the report quotes them (paraphrased);
+a registered :class:`LandingCondition` adds its own (:func:`all_rules`)."""
 
 LIMIT_ATTITUDES = tuple((math.radians(pitch), math.radians(roll))
                         for pitch, roll in ((0.0, 0.0), (5.0, 0.0), (10.0, 0.0), (-5.0, 0.0), (0.0, 5.0), (5.0, 5.0)))
@@ -261,10 +263,12 @@ class CaseOutcome:
     def passed(self) -> bool:
         return not self.metrics.failed and all(c.passed for c in self.checks)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, rules: dict[str, str] | None = None) -> dict[str, Any]:
+        """As a dictionary; ``rules`` quotes the paragraphs (default: :func:`all_rules` now)."""
         m = self.metrics
+        paragraph = (rules or all_rules()).get(self.spec.rule, "")
         return {
-            "key": self.spec.key, "title": self.spec.title, "rule": self.spec.rule, "paragraph": RULES[self.spec.rule],
+            "key": self.spec.key, "title": self.spec.title, "rule": self.spec.rule, "paragraph": paragraph,
             "how": self.spec.how, "weight": self.spec.weight, "mass": self.spec.mass, "cg_x": self.spec.cg_x,
             "case": self.case.to_dict(), "passed": self.passed, "failure": m.failure,
             "load_factor": m.load_factor, "max_strain": m.max_strain, "governing_member": m.governing_member,
@@ -292,6 +296,9 @@ class Certification:
         critical.
     wall_time : float
         [s]
+    rules : dict of str -> str
+        The paragraphs the run could cite (:func:`all_rules` when it ran: the registered
+        landing conditions' included).
     """
 
     design: GearDesign
@@ -300,6 +307,7 @@ class Certification:
     failure_deflection: float
     critical_attitudes: dict[str, str]
     wall_time: float
+    rules: dict[str, str] = field(default_factory=lambda: all_rules())
 
     @property
     def passed(self) -> bool:
@@ -329,7 +337,8 @@ class Certification:
             "settings": self.settings.to_dict(), "failure_deflection": _finite(self.failure_deflection),
             "critical_attitudes": dict(self.critical_attitudes), "passed": self.passed,
             "governing": {k: o.spec.key for k, o in self.governing().items()},
-            "cases": [o.to_dict() for o in self.outcomes], "wall_time": self.wall_time, "rules": RULES,
+            "cases": [o.to_dict(self.rules) for o in self.outcomes], "wall_time": self.wall_time,
+            "rules": dict(self.rules),
         }
 
 
@@ -418,6 +427,99 @@ def _mass_key(mass: float, cg_x: float) -> str:
     return f"{mass:.0f}kg" + (f"-cg{cg_x * 1e3:+.0f}mm" if cg_x else "")
 
 
+# ============================================================================ more landing conditions
+
+
+CaseBuilder = Callable[["CertificationSettings", float, float, str], "list[CaseSpec]"]
+CheckBuilder = Callable[["CaseSpec", DropMetrics, "CertificationSettings"], "list[Check]"]
+
+
+@dataclass(frozen=True)
+class LandingCondition:
+    """A landing condition added to every certification run (:func:`register_landing_condition`).
+
+    Attributes
+    ----------
+    rule : str
+        Its paragraph's key (e.g. ``"CS 27.725(x)"``), not one of :data:`RULES`.
+    paragraph : str
+        The paragraph as the report quotes it.
+    cases : callable
+        ``cases(settings, mass, cg_x, weight) -> list[CaseSpec]``: its drops at one weight
+        (mass [kg], CG [m], ``weight`` as :func:`weight_points` names it), each spec's ``rule``
+        this condition's. A module-level function.
+    checks : callable, optional
+        ``checks(spec, metrics, settings) -> list[Check]``: limits of its own, judged besides
+        the failure strain and, with both skids on the ground, the clearance.
+    planned_drops : int
+        Drops per weight point (the progress bar's plan).
+    """
+
+    rule: str
+    paragraph: str
+    cases: CaseBuilder
+    checks: CheckBuilder | None = None
+    planned_drops: int = 1
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.rule, str) or not self.rule.strip():
+            raise ValueError(f"rule must be a non-empty string, got {self.rule!r}")
+        if self.rule in RULES:
+            raise ValueError(f"rule {self.rule!r} is built in (one of {', '.join(RULES)}); name a new paragraph")
+        if not callable(self.cases) or (self.checks is not None and not callable(self.checks)):
+            raise TypeError(f"landing condition {self.rule!r}: cases (and checks, if given) must be callables")
+        check_range(planned_drops=self.planned_drops, low=0)
+
+
+_REGISTERED: Registry[LandingCondition] = Registry("landing condition", LandingCondition, key="rule")
+
+
+def register_landing_condition(condition: LandingCondition) -> LandingCondition:
+    """Add ``condition`` to every later :func:`certify` run (its cases after the built-in
+    ones at each weight), to the report's rules and to the progress plan (the same condition
+    twice is a no-op; another of a taken rule is an error)."""
+    return _REGISTERED.register(condition)
+
+
+def unregister_landing_condition(rule: str) -> None:
+    """Remove the registered landing condition of paragraph ``rule`` (no-op if there is none)."""
+    _REGISTERED.unregister(rule)
+
+
+def registered_landing_conditions() -> tuple[LandingCondition, ...]:
+    """The registered landing conditions, in registration order."""
+    return _REGISTERED.entries()
+
+
+def all_rules() -> dict[str, str]:
+    """Every paragraph a run may cite: :data:`RULES`, then the registered conditions'."""
+    return {**RULES, **{c.rule: c.paragraph for c in _REGISTERED.entries()}}
+
+
+def rule_paragraph(rule: str) -> str:
+    """The quoted paragraph of ``rule`` (built in or registered)."""
+    rules = all_rules()
+    if rule not in rules:
+        raise KeyError(f"no paragraph {rule!r}; known: {', '.join(rules)}")
+    return rules[rule]
+
+
+def rule_label(rule: str) -> str:
+    """How tables name a paragraph: a built-in one as "FAR 27.725", a registered one by its key."""
+    return f"FAR {rule}" if rule in RULES else rule
+
+
+def _registered_cases(settings: CertificationSettings, mass: float, cg_x: float, weight: str) -> list[CaseSpec]:
+    out = []
+    for condition in _REGISTERED.entries():
+        for spec in condition.cases(settings, mass, cg_x, weight):
+            if not isinstance(spec, CaseSpec) or spec.rule != condition.rule:
+                raise ValueError(f"landing condition {condition.rule!r}: its cases must be CaseSpecs of rule "
+                                 f"{condition.rule!r}, got {spec!r}")
+            out.append(spec)
+    return out
+
+
 # ============================================================================ running
 
 
@@ -447,6 +549,9 @@ def _checks(spec: CaseSpec, metrics: DropMetrics, settings: CertificationSetting
         checks += [Check("clearance", metrics.clearance, ">=", 0.370, "m", "paper: level limit drop"),
                    Check("delta_deflection", metrics.delta_deflection, "<=", 0.025, "m", "paper: level limit drop"),
                    Check("max_strain", metrics.max_strain, "<=", 0.022, "-", "paper: level limit drop")]
+    condition = _REGISTERED.get(spec.rule)
+    if condition is not None and condition.checks is not None:
+        checks += list(condition.checks(spec, metrics, settings))
     return tuple(checks)
 
 
@@ -637,8 +742,9 @@ def weight_points(settings: CertificationSettings) -> list[tuple[str, float]]:
 
 
 def planned_drops(settings: CertificationSettings) -> int:
-    """The drops a run takes, the one-skid searches counted at three each (progress total)."""
-    per_point = len(settings.attitudes) + 2 + 3 + 3
+    """The drops a run takes, the one-skid searches counted at three each and the registered
+    landing conditions at their plan (progress total)."""
+    per_point = len(settings.attitudes) + 2 + 3 + 3 + sum(c.planned_drops for c in _REGISTERED.entries())
     return per_point * len(weight_points(settings)) * max(1, len(settings.cg_positions))
 
 
@@ -698,6 +804,9 @@ def certify(design: GearDesign, settings: CertificationSettings | None = None, *
                 tick(f"{spec.title}, {mass:.0f} kg")
             outcomes.append(one_skid_case(design, settings, level, failure_deflection, keep_results))
             tick(f"one-skid landing, {mass:.0f} kg", 3)  # counted as planned: 1 to ONE_SKID_ITERATIONS drops
+            for spec in _registered_cases(settings, mass, cg_x, weight):
+                outcomes.append(_run(design, spec, failure_deflection, keep_results, settings))
+                tick(f"{spec.title}, {mass:.0f} kg")
     if progress is not None and done < total:
         progress("done", total, total)  # fewer drops than planned (a level critical attitude, a short search)
     return Certification(design=design, settings=settings, outcomes=tuple(outcomes),

@@ -26,6 +26,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from mjgear._registry import Registry
+
+
 class MethodRun(Protocol):
     """What a method sees of its run (:class:`mjgear.optimize.run.OptimizationRun` is one): the
     problem and its ``[optimizer]`` settings, the evaluator (archive, budget, history, best
@@ -88,26 +91,18 @@ class Method:
                 raise ValueError(f"{what} of method {self.name!r} must be callable.")
 
 
-_TABLE: dict[str, Method] = {}
+_TABLE: Registry[Method] = Registry("method", Method, builtin=BUILTIN_METHODS)
 
 
 def register_method(method: Method) -> Method:
     """Enter ``method`` in the table (the same entry twice is a no-op; another under a
     taken name is an error)."""
-    if not isinstance(method, Method):
-        raise TypeError(f"method must be a Method; got {type(method).__name__}.")
-    existing = _TABLE.get(method.name)
-    if existing is not None and existing != method:
-        raise ValueError(f"a method {method.name!r} is registered already; unregister it first.")
-    _TABLE[method.name] = method
-    return method
+    return _TABLE.register(method)
 
 
 def unregister_method(name: str) -> None:
     """Remove a method of your own from the table (the built-in ones stay)."""
-    if name in BUILTIN_METHODS:
-        raise ValueError(f"{name!r} is a built-in method; it stays.")
-    _TABLE.pop(name, None)
+    _TABLE.unregister(name)
 
 
 def method_names() -> tuple[str, ...]:
@@ -121,6 +116,7 @@ def method_named(name: str) -> Method:
         import importlib
 
         importlib.import_module("mjgear.optimize.run")  # enters the built-in methods
-    if name not in _TABLE:
+    method = _TABLE.get(name)
+    if method is None:
         raise ValueError(f"optimizer.method must be one of {', '.join(repr(m) for m in method_names())}; got {name!r}.")
-    return _TABLE[name]
+    return method

@@ -15,7 +15,7 @@ import html
 import math
 from pathlib import Path
 
-from mjgear.certify.certification import RULES, CaseOutcome, Certification, Check, residual_deflection
+from mjgear.certify.certification import CaseOutcome, Certification, Check, residual_deflection, rule_label
 from mjgear.simulation.metrics import member_title
 from mjgear.units import INCH, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
@@ -66,7 +66,7 @@ def table_rows(certification: Certification) -> list[tuple[str, ...]]:
         m = o.metrics
         residual = residual_deflection(m)
         rows.append((
-            o.spec.title, f"FAR {o.spec.rule}", f"{o.spec.mass:.0f} kg ({o.spec.weight})"
+            o.spec.title, rule_label(o.spec.rule), f"{o.spec.mass:.0f} kg ({o.spec.weight})"
             + (f", cg {o.spec.cg_x * MM_PER_M:+.0f} mm" if o.spec.cg_x else ""),
             f"{m.load_factor:.2f}", _number(m.max_strain, MICROSTRAIN_PER_STRAIN, 0, thousands=True),
             f"{member_title(m.governing_member)}, {m.max_strain_arc_length * MM_PER_M:.0f} mm",
@@ -107,14 +107,16 @@ def _sections(certification: Certification) -> dict[str, list]:
     for key, o in c.governing().items():
         check = next(ch for ch in o.checks
                      if (f"paper_{ch.name}" if ch.source.startswith("paper") else ch.name) == key)
-        governing.append((GOVERNING_TITLES.get(key, key), f"{o.spec.title}, {o.spec.mass:.0f} kg", f"FAR {o.spec.rule}",
+        governing.append((GOVERNING_TITLES.get(key, key), f"{o.spec.title}, {o.spec.mass:.0f} kg", rule_label(o.spec.rule),
                           _check_text(check)))
     critical = [(key, name) for key, name in c.critical_attitudes.items()]
-    cases = [(o.spec.title, f"{o.spec.mass:.0f} kg", f"FAR {o.spec.rule}", o.spec.how,
+    cases = [(o.spec.title, f"{o.spec.mass:.0f} kg", rule_label(o.spec.rule), o.spec.how,
               "; ".join([*o.notes, *(_check_text(ch) for ch in o.checks)])) for o in c.outcomes]
-    rules = sorted({o.spec.rule for o in c.outcomes}, key=list(RULES).index)
+    known = c.rules
+    order = list(known)
+    rules = sorted({o.spec.rule for o in c.outcomes}, key=lambda r: order.index(r) if r in order else len(order))
     return {"summary": summary, "setup": setup, "governing": governing, "critical": critical, "cases": cases,
-            "rules": [(f"FAR {r}", RULES[r]) for r in rules]}
+            "rules": [(rule_label(r), known.get(r, "(not registered in this session)")) for r in rules]}
 
 
 PLOTS = (("certification_cases.png", "Every case: load factor and worst strain (green passes, red fails)"),

@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.signal import filtfilt
 
+from mjgear._registry import Registry
 from mjgear.simulation.history import CORNERS, DropHistory
 from mjgear.simulation.history import energy_error as history_energy_error
 
@@ -265,7 +266,7 @@ class MetricDefinition:
             raise ValueError(f"compute of metric {self.name!r} must be callable; got {self.compute!r}.")
 
 
-_REGISTERED: dict[str, MetricDefinition] = {}
+_REGISTERED: Registry[MetricDefinition] = Registry("metric", MetricDefinition)
 
 
 def register_metric(definition: MetricDefinition) -> MetricDefinition:
@@ -273,43 +274,35 @@ def register_metric(definition: MetricDefinition) -> MetricDefinition:
     ``DropMetrics.derived``, problems may minimize or constrain it by name, the archive keys
     name it (so drops archived without it are run again), and the CLI's tables show it.
     Registering the same definition twice is a no-op; another under a taken name is an error."""
-    if not isinstance(definition, MetricDefinition):
-        raise TypeError(f"definition must be a MetricDefinition; got {type(definition).__name__}.")
-    existing = _REGISTERED.get(definition.name)
-    if existing is not None and existing != definition:
-        raise ValueError(f"a metric {definition.name!r} is registered already ({existing.description or existing.compute}); "
-                         "unregister it first.")
-    _REGISTERED[definition.name] = definition
-    return definition
+    return _REGISTERED.register(definition)
 
 
 def unregister_metric(name: str) -> None:
     """Remove a registered metric (no-op if there is none of that name)."""
-    _REGISTERED.pop(name, None)
+    _REGISTERED.unregister(name)
 
 
 def registered_metrics() -> tuple[MetricDefinition, ...]:
     """The registered metrics, in the order of registration."""
-    return tuple(_REGISTERED.values())
+    return _REGISTERED.entries()
 
 
 @contextmanager
 def metrics_registered(definitions: tuple[MetricDefinition, ...]) -> Iterator[None]:
     """``definitions`` registered for the block (a worker process running an evaluation
     of a process that registered them), the registry put back after."""
-    before = dict(_REGISTERED)
+    before = _REGISTERED.snapshot()
     try:
         for d in definitions:
             register_metric(d)
         yield
     finally:
-        _REGISTERED.clear()
-        _REGISTERED.update(before)
+        _REGISTERED.restore(before)
 
 
 def metric_names() -> tuple[str, ...]:
     """Every scalar metric a problem may use: ``DropMetrics.SCALARS`` and the registered ones."""
-    return DropMetrics.SCALARS + tuple(_REGISTERED)
+    return DropMetrics.SCALARS + _REGISTERED.names()
 
 
 def _with_registered(history: DropHistory, metrics: DropMetrics) -> DropMetrics:
@@ -320,7 +313,7 @@ def _with_registered(history: DropHistory, metrics: DropMetrics) -> DropMetrics:
     import warnings
 
     derived = {}
-    for d in _REGISTERED.values():
+    for d in _REGISTERED.entries():
         try:
             derived[d.name] = float(d.compute(history, metrics))
         except Exception as error:  # a user's function: its failure is its metric's, not the drop's

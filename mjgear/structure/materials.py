@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from mjgear._registry import Registry
 from mjgear._validation import check_array, check_range
 from mjgear.errors import MaterialCurveWarning
 
@@ -134,43 +135,36 @@ class MaterialLaw:
             raise ValueError(f"keys of material law {self.name!r}: 'law' names the law; leave it out.")
 
 
-_LAWS: dict[str, MaterialLaw] = {}
+_LAWS: Registry[MaterialLaw] = Registry("material law", MaterialLaw, builtin=BUILTIN_LAWS)
 
 
 def register_material_law(law: MaterialLaw) -> MaterialLaw:
     """Enter ``law`` in the laws' table (the same entry twice is a no-op; another under a
     taken name is an error)."""
-    if not isinstance(law, MaterialLaw):
-        raise TypeError(f"law must be a MaterialLaw; got {type(law).__name__}.")
-    existing = _LAWS.get(law.name)
-    if existing is not None and existing != law:
-        raise ValueError(f"a material law {law.name!r} is registered already; unregister it first.")
-    _LAWS[law.name] = law
-    return law
+    return _LAWS.register(law)
 
 
 def unregister_material_law(name: str) -> None:
     """Remove a law of one's own from the table (the built-in ones stay)."""
-    if name in BUILTIN_LAWS:
-        raise ValueError(f"{name!r} is a built-in material law; it stays.")
-    _LAWS.pop(name, None)
+    _LAWS.unregister(name)
 
 
 def law_names() -> tuple[str, ...]:
     """Every law a material may name: the built-in ones, then the registered ones."""
-    return tuple(_LAWS)
+    return _LAWS.names()
 
 
 def material_law(name: str) -> MaterialLaw:
     """The table's entry for the law ``name``; an unknown name is an error naming the known ones."""
-    if not isinstance(name, str) or name not in _LAWS:
+    law = _LAWS.get(name)
+    if law is None:
         raise ValueError(f"unknown material law {name!r}; known laws: {', '.join(law_names())}.")
-    return _LAWS[name]
+    return law
 
 
 def material_keys() -> tuple[str, ...]:
     """Every key a material's table may hold under some registered law, and ``law``."""
-    keys = dict.fromkeys(k for law in _LAWS.values() for k in law.keys)
+    keys = dict.fromkeys(k for law in _LAWS.entries() for k in law.keys)
     return tuple(keys) + ("law",)
 
 
