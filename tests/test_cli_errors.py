@@ -7,7 +7,6 @@ result was once computed and then lost to an unwritable -o). None of these runs 
 from __future__ import annotations
 
 import io
-import os
 import re
 from pathlib import Path
 

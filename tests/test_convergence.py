@@ -270,7 +270,7 @@ def test_a_member_drop_reads_the_clamps_strain_from_the_moment(element_length):
     measured figure + 0.5 % (missed, as the pushover's)."""
     from mjgear.analyses import elastica as _elastica
     from mjgear.structure.section import TubeSection, moment_curvature
-    from mjgear.analyses.pushover import member_drop
+    from mjgear.analyses.member_drop import member_drop
     from mjgear.gear.supports import Support
 
     curve = moment_curvature(TubeSection(0.0762, 0.0635), AL7075, "fiber")

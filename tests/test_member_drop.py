@@ -24,7 +24,8 @@ from scipy.integrate import solve_ivp
 
 from mjgear.gear.design import GearDesign
 from mjgear.gear.geometry import gear_geometry
-from mjgear.analyses.pushover import member_drop, pushover
+from mjgear.analyses.member_drop import member_drop
+from mjgear.analyses.pushover import pushover
 from mjgear.gear.supports import Support
 from mjgear.units import STANDARD_GRAVITY
 

@@ -592,5 +592,6 @@ def gear_failure_deflection(design: GearDesign, *, friction: float = 0.35,
     return curve.failure_deflection
 
 
-# the single-member drop lives in its own module; it is a member analysis, called from here
+# the single-member drop lives in mjgear.analyses.member_drop; re-exported for the flat package's old
+# path mjgear.static (mjgear._moved), for one release
 from mjgear.analyses.member_drop import MemberDropResult, member_drop  # noqa: E402,F401

@@ -24,7 +24,8 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear.analyses import elastica as _elastica
-from mjgear.gear.geometry import ModelSettings, TubeMember, cross_member_axis
+from mjgear.gear.axis import cross_member_axis
+from mjgear.gear.geometry import ModelSettings, TubeMember
 from mjgear.structure.library import get_material
 from mjgear.structure.materials import Material
 from mjgear.model.mjcf import member_pushover_model

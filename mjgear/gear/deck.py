@@ -87,7 +87,7 @@ class MemberDeck:
     inclination : float
         Rotation of the member plane about y from vertical, + legs forward [rad].
     pieces : tuple of (kind, a, b)
-        The half axis as :func:`mjgear.gear.geometry.planar_path` pieces: ``("straight",
+        The half axis as :func:`mjgear.gear.axis.planar_path` pieces: ``("straight",
         length, 0)`` and ``("arc", radius, turn)`` [m, rad], from the centre, horizontal.
     centre_height : float
         Height of the centre above the skid axis [m].

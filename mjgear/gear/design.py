@@ -11,7 +11,7 @@ from the centre (s = 0) to the skid, is: a central straight of half-length
 ``*_bend_radius``, a straight leg splayed outward, and a lower bend of radius
 ``*_lower_bend_radius`` that ends vertical on the skid axis at y = ±tread/2.
 The leg splay angle is not a parameter: it closes the geometry with tread and
-height (:func:`mjgear.gear.geometry.cross_member_axis`).
+height (:func:`mjgear.gear.axis.cross_member_axis`).
 
 Tapering (the paper's chemical milling): the outer diameter of each member is
 piecewise linear in the arc length, with 4 values at s/S = 0, 1/3, 2/3, 1 of

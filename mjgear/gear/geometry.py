@@ -26,7 +26,8 @@ import numpy as np
 import numpy.typing as npt
 
 from mjgear._validation import check_array, check_choice, check_range
-from mjgear.gear.axis import PlanarPath, cross_member_axis, planar_path  # noqa: F401  (re-exported)
+# re-exported for the flat package's old path mjgear.geometry (mjgear._moved), for one release
+from mjgear.gear.axis import PlanarPath, cross_member_axis, planar_path  # noqa: F401
 from mjgear.gear.deck import GearDeck, MemberDeck
 from mjgear.gear.design import GearDesign
 from mjgear.structure.materials import Material

@@ -1306,7 +1306,7 @@ def member_support_model(
     end on the ground (:func:`mjgear.analyses.pushover.pushover` with ``supports``).
 
     ``driver_mass`` [kg] and ``servo`` = False make the driver a free-falling lumped mass
-    on its vertical slide (:func:`mjgear.analyses.pushover.member_drop`).
+    on its vertical slide (:func:`mjgear.analyses.member_drop.member_drop`).
 
     The member's root body is free; each :class:`mjgear.gear.supports.Support` is a body at its
     point, welded to the member there, with a slide or hinge joint for each in-plane dof it
