@@ -76,4 +76,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    return sorted(set(__all__) | {"__version__"} | {n for n in globals() if n.startswith("__")})
+
+
+del annotations  # the __future__ feature, not an export

@@ -33,13 +33,27 @@ from mjgear.simulation.metrics import member_title
 from mjgear.units import INCH, KNM_PER_NM, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
 # Outer-fibre strains at which `mjgear section` tabulates both methods [-].
-_SECTION_TABLE_STRAINS = (0.004, 0.008, 0.010, 0.015, 0.020, 0.030)
+_SECTION_TABLE_STRAINS = (0.004, 0.008, 0.010, 0.015, 0.020, 0.030, 0.050, 0.080)
+
+
+NOTE_WIDTH = 24
+"""A table's last column wider than this [characters] is a column of notes: left-aligned and
+not padded, so that one long note does not push every line to its width."""
 
 
 def _table(rows: list[tuple[str, ...]], out: TextIO) -> None:
+    """The first column left-aligned, the others right-aligned, a notes column (the last,
+    when wide) left-aligned after them; no trailing blanks."""
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    notes = len(widths) > 1 and widths[-1] > NOTE_WIDTH
+    if notes:
+        widths[-1] = len(rows[0][-1])
+
+    def cell(i: int, text: str) -> str:
+        return text.ljust(widths[i]) if i == 0 or (notes and i == len(widths) - 1) else text.rjust(widths[i])
+
     for k, row in enumerate(rows):
-        out.write("  ".join(cell.rjust(w) if i else cell.ljust(w) for i, (cell, w) in enumerate(zip(row, widths))) + "\n")
+        out.write("  ".join(cell(i, text) for i, text in enumerate(row)).rstrip() + "\n")
         if k == 0:
             out.write("  ".join("-" * w for w in widths) + "\n")
 
@@ -108,8 +122,13 @@ def _section_moments(section: TubeSection, material: Material, fiber: MomentCurv
 
     moments = [
         ("moment", "fiber [kN·m]", "cozzone [kN·m]", "cozzone−fiber [%]"),
-        ("yield (outer fibre at Fty)", f"{fiber.yield_moment * KNM_PER_NM:.3f}", f"{cozzone.yield_moment * KNM_PER_NM:.3f}", diff(cozzone.yield_moment, fiber.yield_moment)),
-        ("ultimate (at failure strain)", f"{fiber.ultimate_moment * KNM_PER_NM:.3f}", f"{cozzone.ultimate_moment * KNM_PER_NM:.3f}", diff(cozzone.ultimate_moment, fiber.ultimate_moment)),
+        ("first yield S·Fty (elastic limit)", f"{section.elastic_section_modulus * material.yield_stress * KNM_PER_NM:.3f}",
+         "", ""),
+        (f"0.2 % offset (outer fibre at Fty, {material.yield_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε)",
+         f"{fiber.yield_moment * KNM_PER_NM:.3f}", f"{cozzone.yield_moment * KNM_PER_NM:.3f}",
+         diff(cozzone.yield_moment, fiber.yield_moment)),
+        (f"ultimate (at the failure strain, {material.failure_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε)",
+         f"{fiber.ultimate_moment * KNM_PER_NM:.3f}", f"{cozzone.ultimate_moment * KNM_PER_NM:.3f}", diff(cozzone.ultimate_moment, fiber.ultimate_moment)),
         ("fully plastic Z·Fty", f"{section.plastic_section_modulus * material.yield_stress * KNM_PER_NM:.3f}", "", ""),
     ]
     for strain in _SECTION_TABLE_STRAINS:
@@ -147,7 +166,8 @@ def _write_moment_curvature(directory: Path, section: TubeSection, material: Mat
         [fiber, cozzone],
         directory / "moment_curvature.png",
         title=f"{section.outer_diameter * MM_PER_M:.1f} × {section.wall_thickness * MM_PER_M:.2f} mm {material.name}",
-        max_outer_strain=min(0.04, material.failure_strain),
+        max_outer_strain=material.failure_strain,
+        first_yield_moment=section.elastic_section_modulus * material.yield_stress,
     )
     return csv_path, plot_path
 
@@ -219,20 +239,25 @@ def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.analyses.pushover import pushover
 
     design = _load_design(args.design)
-    _stage("curve", f"pushover of the {args.member} to {args.max_deflection * MM_PER_M:.0f} mm and back "
-                    "(a few seconds) ...")
+    what = CURVE_MEMBER_TITLES[args.member]
+    _stage("curve", f"pushover of {what} to {args.max_deflection * MM_PER_M:.0f} mm and back (a few seconds) ...")
     curve = pushover(design, args.max_deflection, member=args.member, friction=args.friction)
+    failure = ("not reached", "", f"no tube at its failure strain by {args.max_deflection * MM_PER_M:.0f} mm") \
+        if not np.isfinite(curve.failure_deflection) else (f"{curve.failure_deflection * 1e3:.1f}", "mm",
+                                                           "first hinge or element edge at the failure strain")
     rows = [
-        ("quantity", "value", "unit"),
-        ("max load R_V", f"{curve.max_force / 1e3:.2f}", "kN"),
-        ("first yield δ_Y", f"{curve.yield_deflection * 1e3:.1f}", "mm"),
-        ("failure δ_U", "not reached" if not np.isfinite(curve.failure_deflection) else f"{curve.failure_deflection * 1e3:.1f}", "mm"),
-        ("residual δ_res", f"{curve.residual_deflection * 1e3:.1f}", "mm"),
-        ("efficiency η", f"{curve.efficiency:.3f}", "-"),
-        ("max strain", f"{curve.max_strain.max() * 1e6:,.0f}", "µε"),
-        ("wall time", f"{curve.wall_time:.1f}", "s"),
+        ("quantity", "value", "unit", "note"),
+        ("max load R_V", f"{curve.max_force / 1e3:.2f}", "kN", "loading branch"),
+        ("yield δ_Y", f"{curve.yield_deflection * 1e3:.1f}", "mm",
+         "first hinge or edge at the 0.2 % offset strain (outer fibre at Fty); the curve bends earlier, at first "
+         "yield S·Fty"),
+        ("failure δ_U", *failure),
+        ("residual δ_res", f"{curve.residual_deflection * 1e3:.1f}", "mm", "at zero load after unloading"),
+        ("efficiency η", f"{curve.efficiency:.3f}", "-", "∫F dδ / (F_max δ_max), loading branch"),
+        ("max strain", f"{curve.max_strain.max() * 1e6:,.0f}", "µε", "hinges and element edges"),
+        ("wall time", f"{curve.wall_time:.1f}", "s", ""),
     ]
-    out.write(f"mjgear {__version__} — pushover of {args.member} ({design.name}, friction {args.friction})\n")
+    out.write(f"mjgear {__version__} — pushover of {what} ({design.name}, friction {args.friction})\n")
     _table(rows, out)
     if args.output:
         directory = Path(args.output)
@@ -244,10 +269,14 @@ def _cmd_curve(args: argparse.Namespace, out: TextIO) -> int:
             comments=(f"mjgear {__version__} pushover, member {args.member}, design {design.name}, SI units",),
         )
         plot_path = plots.plot_static_curve(curve, directory / f"curve_{args.member}.png",
-                                            title=f"{design.name}: {args.member} (η = {curve.efficiency:.2f})")
+                                            title=f"{design.name}: {what} (η = {curve.efficiency:.2f})")
         out.write(f"\nwrote {csv_path}\nwrote {plot_path}\n")
     return 0
 
+
+CURVE_MEMBER_TITLES = {"forward": "the forward cross member (half, on its supports)",
+                       "rear": "the rear cross member (half, on its supports)", "gear": "the whole gear"}
+"""``mjgear curve --member`` in words."""
 
 # the paper's constraint set (docs/design.md §7) shown next to the drop metrics
 PAPER_LIMITS = {"clearance": (">=", 0.370), "delta_deflection": ("<=", 0.025), "max_strain": ("<=", 0.022)}
@@ -324,7 +353,9 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
 
     design = _design_with_mass(args)
     case = _drop_case(args)
-    level = case.pitch == 0.0 and case.roll == 0.0 and case.forward_speed == 0.0
+    from mjgear.present.plots import paper_limits_apply
+
+    level = paper_limits_apply(case)
     notes = _drop_notes(case, level)
     failure_deflection, margin_note = _drop_failure_deflection(args, design, case)
     result = drop(design, case, failure_deflection=failure_deflection)
@@ -334,7 +365,9 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
     for note in notes:
         out.write(f"note: {note}\n")
     if m.failed:
-        out.write(f"LANDING FAILED: {m.failure}.\nThe metrics below are past the failure, not a result (exit 1).\n")
+        from mjgear.simulation.metrics import failure_headline
+
+        out.write(f"{failure_headline(m)} (exit 1).\n")
     _table(rows, out)
     study = _check_mesh(design, case, result, out) if args.check_mesh else None
     if args.output:
@@ -352,7 +385,7 @@ def _drop_notes(case, level: bool) -> list[str]:
         notes.append("lift = W: the rotor carries the whole weight, so the gear absorbs only the kinetic energy "
                      "and the helicopter does not come back down after the rebound (FAR 27.727's largest lift).")
     if not level:
-        notes.append("the paper's limits (clearance, Δδ, strain) are for its level drop: at this attitude they are "
+        notes.append("the paper's limits (clearance, Δδ, strain) are for its level, symmetric drop: here they are "
                      "shown for reference, without a verdict (mjgear certify applies each rule's own).")
     return notes
 
@@ -392,6 +425,8 @@ def _drop_rows(design, result, level: bool, failure_deflection: float, margin_no
 
     def corners(kind: str) -> str:
         left, right = (getattr(m, f"{kind}_{side}") for side in ("left", "right"))
+        if not (np.isfinite(left) or np.isfinite(right)):
+            return "none after a failed landing" if m.failed and kind.startswith("residual") else ""
         return "" if abs(left - right) < 1e-6 else f"left {mm(left)}, right {mm(right)}"
 
     margin = f"{m.margin_of_safety:.2f}" if np.isfinite(m.margin_of_safety) else "n/a"
@@ -406,8 +441,10 @@ def _drop_rows(design, result, level: bool, failure_deflection: float, margin_no
         ("clearance", mm(m.clearance), "mm", check("clearance", m.clearance)),
         ("residual deflection forward", mm(m.residual_deflection_fwd), "mm", corners("residual_deflection_fwd")),
         ("residual deflection rear", mm(m.residual_deflection_rear), "mm", corners("residual_deflection_rear")),
-        ("max strain", f"{m.max_strain * 1e6:,.0f}", "µε", check("max_strain", m.max_strain)),
-        ("  where", member_title(m.governing_member), "", f"arc length {m.max_strain_arc_length * MM_PER_M:.0f} mm"
+        ("max strain", f"≥ {m.max_strain * 1e6:,.0f}" if _strain_failed(m) else f"{m.max_strain * 1e6:,.0f}", "µε",
+         "the failure strain: a failure, not a reading" if _strain_failed(m) else check("max_strain", m.max_strain)),
+        ("  where", f"{member_title(m.governing_member)} ({m.governing_member})", "",
+         f"arc length {m.max_strain_arc_length * MM_PER_M:.0f} mm"
          + (" from the centre" if m.governing_member.startswith(("fwd", "rear")) else "")),
         ("strain average", f"{m.strain_average * 1e6:,.0f}", "µε", ""),
         ("strain variation", f"{m.strain_variation * 1e6:,.0f}", "µε", ""),
@@ -420,6 +457,11 @@ def _drop_rows(design, result, level: bool, failure_deflection: float, margin_no
         ("energy error", f"{100 * m.energy_error:.2f}", "%", ""),
         ("wall time", f"{result.history.wall_time:.1f}", "s", f"{result.history.n_steps} steps"),
     ] + _registered_rows(m)
+
+
+def _strain_failed(m) -> bool:
+    """Whether the landing failed by a tube reaching its failure strain (the table's end)."""
+    return m.failed and "failure strain" in m.failure
 
 
 def _registered_rows(m) -> list[tuple[str, ...]]:
@@ -481,6 +523,19 @@ def _floats(text: str, option: str, count: int | None = None) -> tuple[float, ..
     return values
 
 
+def _case_limit(text: str) -> tuple[str, str, float]:
+    """``--limit RULE:METRIC=VALUE`` (SI) as a certification case limit."""
+    rule, colon, rest = text.partition(":")
+    metric, equals, value = rest.partition("=")
+    if not (colon and equals and rule and metric):
+        raise ValueError(f"--limit takes RULE:METRIC=VALUE (SI), e.g. 27.725:residual_deflection=0.05; got {text!r}.")
+    try:
+        upper = float(value)
+    except ValueError:
+        raise ValueError(f"--limit {text}: the limit must be a number in SI units (m, -); got {value!r}.") from None
+    return rule.strip(), metric.strip(), upper
+
+
 def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.simulation.cases import ATTITUDE_LIMIT
     from mjgear.certify.certification import CertificationSettings, certify, planned_drops, rule_label
@@ -508,21 +563,23 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
                 raise ValueError(f"--attitudes: pitch and roll must be in [{-limit:.1f}, {limit:.1f}]°; got "
                                  f"{math.degrees(pitch):g}:{math.degrees(roll):g}.")
         options["attitudes"] = tuple(pairs)
+    if args.limit:
+        options["case_limits"] = tuple(_case_limit(text) for text in args.limit)
     with _OptionNames():
         settings = CertificationSettings.for_design(design, limit_load_factor=args.limit_load_factor,
                                                     paper_limits=args.paper_limits, **options)
     output = Path(args.output) if args.output else Path("out") / "certify" / design.name
     _stage("certify", f"{planned_drops(settings)} drops and a pushover, about {planned_drops(settings) * 1.5:.0f} s ...")
-    certification = certify(design, settings, progress=_Progress("certify"))
+    certification = certify(design, settings, progress=_Progress("certify", unit="drops"))
     failing = [o for o in certification.outcomes if not o.passed]
     out.write(f"mjgear {__version__} — certification of {design.name}: "
               f"{'COMPLIANT' if certification.passed else 'NOT COMPLIANT'}, {len(certification.outcomes) - len(failing)} "
               f"of {len(certification.outcomes)} cases pass ({certification.wall_time:.0f} s)\n")
     _table([COLUMNS[:-1] + ("verdict",), *[row for row in table_rows(certification)]], out)
-    from mjgear.present.certification_report import GOVERNING_TITLES
+    from mjgear.present.certification_report import governing_title
 
     for key, outcome in certification.governing().items():
-        out.write(f"governing {GOVERNING_TITLES.get(key, key)}: {outcome.spec.title}, {outcome.spec.mass:.0f} kg "
+        out.write(f"governing {governing_title(key)}: {outcome.spec.title}, {outcome.spec.mass:.0f} kg "
                   f"({rule_label(outcome.spec.rule)})\n")
     written = write_certification(certification, output)
     converged = True
@@ -619,6 +676,10 @@ def _cmd_view(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
+DISPLAY_UNITS = {"m": (MM_PER_M, "mm"), "N": (1e-3, "kN"), "N/m": (1e-3, "kN/m")}
+"""SI unit → (factor, unit) shown at the command line (the files keep SI)."""
+
+
 def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.analyses.verification import run_verification
 
@@ -629,7 +690,8 @@ def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
         rows += run_verification((case,))
     table = [("case", "quantity", "mjgear", "reference", "unit", "error", "tolerance", "pass")]
     for r in rows:
-        table.append((r.case, r.quantity, f"{r.value:.6g}", f"{r.reference:.6g}", r.unit or "-",
+        scale, unit = DISPLAY_UNITS.get(r.unit, (1.0, r.unit or "-"))
+        table.append((r.case, r.quantity, f"{r.value * scale:.6g}", f"{r.reference * scale:.6g}", unit,
                       f"{100 * r.error:+.3f} %", f"{100 * r.tolerance:.1f} %", "pass" if r.passed else "FAIL"))
     _table(table, out)
     failed = sum(not r.passed for r in rows)
@@ -899,6 +961,9 @@ def _add_certify_parser(commands: argparse._SubParsersAction) -> None:
                                 help="declared limit landing load factor (27.473) the limit cases must not exceed")
     certify_parser.add_argument("--paper-limits", action="store_true",
                                 help="also judge the level limit drop against the paper's design limits")
+    certify_parser.add_argument("--limit", action="append", default=[], metavar="RULE:METRIC=VALUE",
+                                help="a limit of your own on every case of a rule, SI (repeatable), e.g. a permanent "
+                                     "set 27.725:residual_deflection=0.05 or a strain 27.727:max_strain=0.06")
     certify_parser.add_argument("--check-mesh", action="store_true",
                                 help="run each governing case again on meshes 2 and 4 times finer and at half the step, "
                                      "and judge its limits on each (mesh_study.json; exit 1 if a verdict changes)")
@@ -988,8 +1053,9 @@ class _Progress:
     """``progress(stage, done, total)`` on stderr: one line rewritten in place on a
     terminal; otherwise (a log) a line when a stage starts and at each quarter of it."""
 
-    def __init__(self, command: str) -> None:
+    def __init__(self, command: str, *, unit: str = "") -> None:
         self.command = command
+        self.unit = f" {unit}" if unit else ""
         self.in_place = sys.stderr.isatty()
         self.last: tuple[str, int] = ("", -1)
 
@@ -997,10 +1063,10 @@ class _Progress:
         quarter = 4 * done // max(total, 1)
         if self.in_place:
             end = "\n" if done == total else ""
-            sys.stderr.write(f"\rmjgear {self.command}: {stage} {done}/{total}{end}")
+            sys.stderr.write(f"\rmjgear {self.command}: {stage} {done}/{total}{self.unit}{end}")
         elif (stage, quarter) != self.last:
             self.last = (stage, quarter)
-            sys.stderr.write(f"mjgear {self.command}: {stage} {done}/{total}\n")
+            sys.stderr.write(f"mjgear {self.command}: {stage} {done}/{total}{self.unit}\n")
         sys.stderr.flush()
 
 

@@ -47,6 +47,11 @@ class UnloadingFailedWarning(RuntimeWarning):
     """A drop's unloading (for the residual deflections) failed; its impact was kept."""
 
 
+class TruncatedImpactWarning(UserWarning):
+    """A drop whose impact phase ended (a ``duration`` too short) before the gear's largest
+    compression: its load factor, deflections and strains under-read the landing."""
+
+
 class BudgetExhausted(RuntimeError):
     """The run's budget of new evaluations is spent."""
 

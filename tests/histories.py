@@ -158,7 +158,7 @@ def one_member_history(al7075, field, *, edges=EDGES, loads=(0.0, 1.0), steps=()
         time=np.arange(n_t) * DT, phase=phase, ground_force=zeros, ground_force_left=zeros,
         ground_force_right=zeros, cg_height=zeros, cg_velocity=zeros, pitch=zeros, roll=zeros,
         attachment_height=np.zeros((n_t, 3)), attachment_above_skid=np.zeros((n_t, 3)), corner_height=np.zeros((n_t, 4)),
-        belly_height=np.zeros((n_t, 4)),
+        belly_height=np.ones((n_t, 4)),  # no fuselage: its belly well above the ground
         damper_force=np.zeros((n_t, 0)), damper_velocity=np.zeros((n_t, 0)), lift=zeros, strain=strain[:, p],
         moment=moment[:, p], penetration=zeros, momentum=zeros, qpos=np.zeros((n_t, 1)),
         energy={"input": np.ones(n_t), **{k: np.full(n_t, 1.0 / len(ENERGY_TERMS)) for k in ENERGY_TERMS}},

@@ -80,6 +80,7 @@ def test_each_member_deflection_is_its_larger_corner(roll_drop):
 @pytest.mark.parametrize("attitude", [dict(roll=math.radians(5.0)), dict(pitch=math.radians(8.0)),
                                       dict(roll=math.radians(-4.0), pitch=math.radians(-3.0))],
                          ids=["roll 5°", "pitch 8°", "roll −4° pitch −3°"])
+@pytest.mark.filterwarnings("ignore::mjgear.errors.TruncatedImpactWarning")  # cut short on purpose
 def test_corner_heights_are_measured_in_the_fuselage_frame(attitude):
     # at touchdown the gear is undeformed whatever the attitude: each corner's height along
     # the fuselage's vertical axis is the level gear's. A height read along the world's

@@ -18,7 +18,7 @@ def test_section_command_prints_both_methods_and_writes_files(tmp_path):
     text = out.getvalue()
     assert status == 0
     assert "shape factor k = Z/S" in text and "1.3814" in text
-    assert "yield (outer fibre at Fty)" in text and "cozzone−fiber [%]" in text
+    assert "0.2 % offset (outer fibre at Fty" in text and "first yield S·Fty" in text and "cozzone−fiber [%]" in text
     png = tmp_path / "moment_curvature.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with (tmp_path / "moment_curvature.csv").open() as handle:
@@ -113,7 +113,8 @@ def test_drop_command_writes_the_report(tmp_path):
     lines = (tmp_path / "history.csv").read_text().splitlines()
     header = next(line for line in lines if not line.startswith("#")).split(",")
     assert header[0] == "time [s]" and "ground_force_cfc60 [N]" in header and "deflection_rear_right [m]" in header
-    table = np.loadtxt(tmp_path / "history.csv", delimiter=",", comments="#", skiprows=3)
+    header_row = next(i for i, line in enumerate(lines) if not line.startswith("#"))
+    table = np.loadtxt(tmp_path / "history.csv", delimiter=",", comments="#", skiprows=header_row + 1)
     np.testing.assert_allclose(table[:, 0], history["time"], rtol=1e-9)  # 10 significant digits
     np.testing.assert_allclose(table[:, header.index("ground_force [N]")], history["ground_force"], rtol=1e-9, atol=1e-6)
     strains = (tmp_path / "hinge_strain.csv").read_text().splitlines()
@@ -126,13 +127,12 @@ def test_a_drop_whose_landing_fails_says_so_and_exits_1():
     """15 m/s, inside the accepted sink speeds: the rear tube's section just past its sleeve end
     (an element edge, 0.300 m) reaches its failure strain (11 %) at 19.5 ms, before any hinge's
     mean strain does (the forward tube's, at 28 ms), and the fuselage later goes 0.9 m below the
-    ground. Once reported as a normal row with exit 0."""
+    ground. Once reported as a normal row with exit 0; then tabulated past the failure."""
     out = io.StringIO()
     assert main(["drop", "--sink-speed", "15", "--no-margin"], out=out) == 1
     text = out.getvalue()
-    assert ("LANDING FAILED: the left rear cross member passes its failure strain at the element edge at arc "
-            "length 0.300 m at t = 0.0195 s") in text
-    assert "not a result (exit 1)" in text
+    assert ("LANDING FAILED at t = 19.5 ms: the left rear cross member passes its failure strain at the element "
+            "edge at arc length 0.300 m; values up to the failure (exit 1)") in text
     out = io.StringIO()
     assert main(["drop", "--no-margin"], out=out) == 0 and "LANDING FAILED" not in out.getvalue()
     assert "not computed (--no-margin)" in out.getvalue()

@@ -78,6 +78,7 @@ def _damper_law_work(history, design) -> np.ndarray:
     return cumulative_trapezoid(power, history.time, initial=0.0)
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.errors.TruncatedImpactWarning")  # cut short on purpose
 def test_dampers_follow_their_law_in_a_drop():
     """The first 30 ms of the reference drop with the cut-off lowered to 2.5 kN (the
     reference's 6 kN is not reached: its stroke rates stay below 0.32 m/s): the recorded
@@ -286,6 +287,7 @@ def test_paper_trends_with_mass(reference_drop):
     assert heavy.metrics.clearance < 0.375
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.errors.TruncatedImpactWarning")  # cut short on purpose
 @pytest.mark.slow
 def test_attitude_conventions():
     # roll left side down: the left skid lands first; nose-up pitch: the tail (rear) first;
@@ -551,6 +553,7 @@ def test_sliding_skids_dissipate_what_coulomb_friction_says():
     assert h.energy["contact"][-1] == pytest.approx(coulomb, rel=0.02)
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.errors.TruncatedImpactWarning")  # cut short on purpose
 def test_a_result_has_a_short_repr_and_saves_its_report(tmp_path):
     """repr(DropResult) was one line of every design parameter; save_report() writes the report
     the CLI writes (without plots here: they are the CLI test's)."""

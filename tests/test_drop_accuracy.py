@@ -23,11 +23,13 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 import mjgear
 from mjgear.gear.geometry import ModelSettings
 from mjgear.io import read_json, resource_path
+from mjgear.simulation.metrics import corner_deflections
 
 CONVERGED = read_json(resource_path("data", "reference", "converged-drops.json"))["cases"]
 BEFORE = read_json(resource_path("data", "reference", "converged-drops-before-12.json"))["cases"]
@@ -82,6 +84,7 @@ def test_static_unloading_matches_the_dynamic_one(name):
 DESIGNS = resource_path("data", "designs").parent.parent / "tests" / "designs"
 
 
+@pytest.mark.filterwarnings("ignore::mjgear.errors.TruncatedImpactWarning")  # cut short on purpose
 @pytest.mark.slow
 def test_a_drop_that_diverges_or_ends_corrupted_runs_again_at_a_smaller_step(monkeypatch):
     """A run that diverges numerically, or ends with an energy error beyond
@@ -119,6 +122,11 @@ def test_the_static_unloading_converges_on_a_self_stressed_design():
     # a task-1 design whose loop carries large internal forces after yielding: the
     # Gauss–Newton steps (the joints' stiffness alone) stalled at 1e-5; the full tangent
     # (mjgear.simulation.unloading._tangent) converges (measured: 18 iterations)
+    # (its 1.5 mm centre wall reaches the failure strain at an element edge at 24 ms, so its
+    # metrics stop there and claim no set; the unloaded shape is the history's)
     design = mjgear.GearDesign.from_toml(DESIGNS / "slow-unloading-2025kg.toml")
-    metrics = mjgear.drop(design).metrics
-    assert 0.0 < metrics.residual_deflection_fwd < metrics.deflection_fwd
+    result = mjgear.drop(design)
+    h = result.history
+    residual = h.corner_height[0] - h.settled_corner_height  # CORNERS: fwd_left, fwd_right, rear_left, rear_right
+    assert np.isfinite(residual).all()
+    assert 0.0 < residual[0] < corner_deflections(h)[h.phase == 0][:, 0].max()

@@ -342,13 +342,14 @@ def test_energy_error_of_a_slow_touchdown_is_not_its_first_millijoules():
 
 
 def test_a_landing_fails_where_and_when_the_fuselage_reaches_the_ground_or_a_tube_breaks():
-    """The synthetic backbone ends at 2 % strain (its failure strain). Strains up to it
+    """The synthetic backbone ends at 2 % strain (its failure strain). Strains below it
     and a belly above the ground are a landing that holds; the first of a belly point at
-    the ground or a hinge past 2 % is the failure, named with the member, place and time."""
+    the ground or a hinge at or past 2 % (the table's end: a failure, never a reading) is the
+    failure, named with the member, place and time."""
     base = synthetic_history()
     n, n_hinges = base.strain.shape
     strain = np.zeros((n, n_hinges))
-    strain[100:, 3] = 0.02  # at the failure strain: still whole
+    strain[100:, 3] = 0.0199  # below the failure strain: still whole
     held = compute_metrics(synthetic_history(strain=strain))
     assert held.failure == "" and not held.failed and math.isnan(held.failure_time)
     broken = strain.copy()

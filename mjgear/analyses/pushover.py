@@ -587,9 +587,18 @@ def gear_failure_deflection(design: GearDesign, *, friction: float = 0.35,
     would meet the skids first). The margin of safety of a landing is δ_U/δ0 − 1
     (:class:`mjgear.simulation.metrics.DropMetrics`). About 4 s on the reference gear.
     """
+    return gear_failure_point(design, friction=friction, settings=settings)[0]
+
+
+def gear_failure_point(design: GearDesign, *, friction: float = 0.35,
+                       settings: ModelSettings | None = None) -> tuple[float, float]:
+    """(δ_U [m], F_U [N]) of a gear from its static pushover to failure: the compression when
+    a tube first reaches its failure strain (nan if none does before the attachments have
+    come down by the gear's ``height``) and the largest vertical load the gear carried up to
+    then (its ultimate load capacity; up to the height's end if no tube fails)."""
     curve = pushover(design, design.height, member="gear", friction=friction, unload=False,
                      stop_at_failure=True, settings=settings)
-    return curve.failure_deflection
+    return curve.failure_deflection, curve.max_force
 
 
 # the single-member drop lives in mjgear.analyses.member_drop; re-exported for the flat package's old

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
@@ -39,6 +40,7 @@ import numpy as np
 
 from mjgear._registry import Registry
 from mjgear._validation import check_range
+from mjgear.errors import TruncatedImpactWarning
 from mjgear.simulation.cases import ATTITUDE_LIMIT, LIMIT_DROP_HEIGHTS, DropCase
 from mjgear.gear.design import GearDesign
 from mjgear.simulation.history import DropHistory
@@ -105,9 +107,43 @@ ONE_SKID_PAD = 50
 """Samples kept after the one-skid peak (10 ms at 5 kHz, several time constants of the CFC 60
 filter) so that filtering the cut record does not move its peak; they are marked as
 unloading (phase 1), so the metrics' maxima end at the peak."""
+ULTIMATE_FACTOR = 1.5
+"""FAR 27.303: the factor of safety from limit to ultimate load [-]."""
 MIN_WEIGHT_FRACTION = 0.75
 """The minimum weight when none is given: this fraction of the design mass (the paper's
 light case, 2025 of 2700 kg)."""
+
+
+CASE_LIMIT_METRICS = ("residual_deflection",)
+"""Case limits beyond the drop's scalar metrics (``residual_deflection``: the larger member's)."""
+
+
+def _case_limits(limits: Any) -> tuple[tuple[str, str, float], ...]:
+    """``case_limits`` checked and as a tuple of (rule, metric, upper [SI])."""
+    from mjgear.simulation.metrics import metric_names
+
+    if isinstance(limits, (str, bytes)) or not hasattr(limits, "__iter__"):
+        raise ValueError(f"case_limits must be a sequence of (rule, metric, upper limit); got {limits!r}.")
+    out = []
+    for item in limits:
+        if isinstance(item, (str, bytes)) or not hasattr(item, "__len__") or len(item) != 3:
+            raise ValueError(f"case_limits: each limit is (rule, metric, upper limit); got {item!r}.")
+        rule, metric, upper = item
+        rules = all_rules()
+        if rule not in rules:
+            raise ValueError(f"case_limits: rule must be one of {', '.join(rules)}; got {rule!r}.")
+        known = CASE_LIMIT_METRICS + metric_names()
+        if metric not in known:
+            raise ValueError(f"case_limits: metric must be one of {', '.join(known)}; got {metric!r}.")
+        if isinstance(upper, bool) or not isinstance(upper, (int, float)):
+            raise ValueError(f"case_limits: the upper limit of {rule} {metric} must be a number [SI]; got {upper!r}.")
+        check_range(**{f"case_limits[{rule} {metric}]": float(upper)}, low=0.0, low_inclusive=False)
+        out.append((str(rule), str(metric), float(upper)))
+    return tuple(out)
+
+
+def _limit_unit(metric: str) -> str:
+    return "m" if "deflection" in metric or metric in ("clearance", "peak_penetration") else "-"
 
 
 @dataclass(frozen=True)
@@ -136,6 +172,12 @@ class CertificationSettings:
         Also judge the level limit drop against the paper's design limits (clearance
         ≥ 370 mm, Δδ ≤ 25 mm, strain ≤ 22,000 µε): design goals of its 8 in (2 m/s) level
         drop, not rules; they apply to that case only.
+    case_limits : tuple of (rule, metric, upper limit)
+        Limits of your own, each judged on every case of that rule: a permanent set
+        (``"residual_deflection"``, the larger member's [m]) or any scalar drop metric
+        (``"max_strain"`` [-], ``"deflection_fwd"`` [m], a registered one) at most the limit
+        [SI], e.g. ``(("27.725", "residual_deflection", 0.05),)``: a serviceability limit
+        that the rules themselves do not set.
     """
 
     weights: tuple[float, float]
@@ -146,8 +188,10 @@ class CertificationSettings:
     limit_load_factor: float | None = None
     paper_limits: bool = False
     attitudes: tuple[tuple[float, float], ...] = LIMIT_ATTITUDES
+    case_limits: tuple[tuple[str, str, float], ...] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "case_limits", _case_limits(self.case_limits))
         attitudes = [(0.0, 0.0)]
         for pitch, roll in self.attitudes:
             check_range(pitch=pitch, low=-ATTITUDE_LIMIT, high=ATTITUDE_LIMIT, unit="rad")
@@ -299,6 +343,9 @@ class Certification:
     rules : dict of str -> str
         The paragraphs the run could cite (:func:`all_rules` when it ran: the registered
         landing conditions' included).
+    failure_load : float
+        F_U: the largest vertical load of the gear's pushover to failure [N] (its ultimate
+        load capacity, for :meth:`load_margin`).
     """
 
     design: GearDesign
@@ -308,6 +355,18 @@ class Certification:
     critical_attitudes: dict[str, str]
     wall_time: float
     rules: dict[str, str] = field(default_factory=lambda: all_rules())
+    failure_load: float = math.nan
+
+    def load_margin(self, outcome: CaseOutcome) -> float:
+        """The load-based margin of safety F_U / (1.5 F_limit) − 1 of a vertical landing (the
+        rules of MARGIN_RULES, symmetric): the gear's ultimate capacity F_U against the
+        ultimate load, 1.5 × the case's peak ground reaction F_limit (FAR 27.303's factor of
+        safety) [-]; NaN for the other cases. Reported, not judged: a skid gear absorbs its
+        energy by yielding, and 27.725/727 judge that (the deflection margin δ_U/δ − 1)."""
+        if outcome.spec.rule not in MARGIN_RULES or not outcome.case.symmetric or not math.isfinite(self.failure_load) \
+                or not outcome.metrics.peak_ground_force > 0.0:
+            return math.nan
+        return self.failure_load / (ULTIMATE_FACTOR * outcome.metrics.peak_ground_force) - 1.0
 
     @property
     def passed(self) -> bool:
@@ -337,7 +396,9 @@ class Certification:
             "settings": self.settings.to_dict(), "failure_deflection": _finite(self.failure_deflection),
             "critical_attitudes": dict(self.critical_attitudes), "passed": self.passed,
             "governing": {k: o.spec.key for k, o in self.governing().items()},
-            "cases": [o.to_dict(self.rules) for o in self.outcomes], "wall_time": self.wall_time,
+            "failure_load": _finite(self.failure_load),
+            "cases": [{**o.to_dict(self.rules), "load_margin_of_safety": _finite(self.load_margin(o))}
+                      for o in self.outcomes], "wall_time": self.wall_time,
             "rules": dict(self.rules),
         }
 
@@ -549,6 +610,10 @@ def _checks(spec: CaseSpec, metrics: DropMetrics, settings: CertificationSetting
         checks += [Check("clearance", metrics.clearance, ">=", 0.370, "m", "paper: level limit drop"),
                    Check("delta_deflection", metrics.delta_deflection, "<=", 0.025, "m", "paper: level limit drop"),
                    Check("max_strain", metrics.max_strain, "<=", 0.022, "-", "paper: level limit drop")]
+    for rule, metric, upper in settings.case_limits:
+        if rule == spec.rule:
+            value = residual_deflection(metrics) if metric == "residual_deflection" else metrics.value(metric)
+            checks.append(Check(metric, value, "<=", upper, _limit_unit(metric), f"settings: {rule} limit"))
     condition = _REGISTERED.get(spec.rule)
     if condition is not None and condition.checks is not None:
         checks += list(condition.checks(spec, metrics, settings))
@@ -697,7 +762,9 @@ def one_skid_case(design: GearDesign, settings: CertificationSettings, level: Ca
                          inertia_zz=k * gear.inertia_zz)
         duration = first_duration
         while True:
-            result = drop(scaled, replace(spec.case, duration=duration), failure_deflection=failure_deflection)
+            with warnings.catch_warnings():  # the search cuts its drops on purpose (at the peak it seeks)
+                warnings.simplefilter("ignore", TruncatedImpactWarning)
+                result = drop(scaled, replace(spec.case, duration=duration), failure_deflection=failure_deflection)
             force = cfc_filter(result.history.ground_force_left, dt)
             if int(np.argmax(force)) < force.size - ONE_SKID_PAD or duration >= ONE_SKID_DURATION:
                 break
@@ -762,7 +829,7 @@ def certify(design: GearDesign, settings: CertificationSettings | None = None, *
     keep_results : bool
         Keep each case's DropResult (histories, for the report's plots).
     """
-    from mjgear.analyses.pushover import gear_failure_deflection
+    from mjgear.analyses.pushover import gear_failure_point
 
     start = time.perf_counter()
     settings = settings or CertificationSettings.for_design(design)
@@ -777,7 +844,7 @@ def certify(design: GearDesign, settings: CertificationSettings | None = None, *
 
     if progress is not None:
         progress("pushover of the gear to failure (δ_U)", 0, total)
-    failure_deflection = gear_failure_deflection(design, friction=settings.friction)
+    failure_deflection, failure_load = gear_failure_point(design, friction=settings.friction)
     outcomes: list[CaseOutcome] = []
     critical_attitudes: dict[str, str] = {}
     cgs = settings.cg_positions or (design.cg_x,)
@@ -811,5 +878,5 @@ def certify(design: GearDesign, settings: CertificationSettings | None = None, *
         progress("done", total, total)  # fewer drops than planned (a level critical attitude, a short search)
     return Certification(design=design, settings=settings, outcomes=tuple(outcomes),
                          failure_deflection=failure_deflection, critical_attitudes=critical_attitudes,
-                         wall_time=time.perf_counter() - start)
+                         wall_time=time.perf_counter() - start, failure_load=failure_load)
 

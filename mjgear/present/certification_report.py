@@ -20,7 +20,7 @@ from mjgear.simulation.metrics import member_title
 from mjgear.units import INCH, MICROSTRAIN_PER_STRAIN, MM_PER_M
 
 COLUMNS = ("case", "rule", "weight", "load factor", "worst strain [µε]", "where", "clearance [mm]",
-           "residual [mm]", "margin of safety", "verdict")
+           "residual [mm]", "MS deflection δ_U/δ−1", "MS load F_U/(1.5F)−1", "verdict")
 """The compliance table's columns."""
 
 GOVERNING_TITLES = {
@@ -32,31 +32,59 @@ GOVERNING_TITLES = {
 }
 
 
+def governing_title(key: str) -> str:
+    """A governing limit in words (a limit of the settings' ``case_limits`` by its metric)."""
+    return GOVERNING_TITLES.get(key, f"{key.replace('_', ' ')} (a limit of the settings)")
+
+
 def _number(value: float, scale: float = 1.0, digits: int = 1, thousands: bool = False) -> str:
     if not math.isfinite(value):
         return "n/a"
     return f"{value * scale:,.{digits}f}" if thousands else f"{value * scale:.{digits}f}"
 
 
+NEGATED = {"<=": ">", "<": "≥", ">=": "<", ">": "≤"}
+"""The relation a failed check's value is in."""
+
+SHOWN_SENSE = {"<=": "≤", "<": "<", ">=": "≥", ">": ">"}
+
+VERDICT_WORDS = {
+    "failure_strain_ratio": "a tube at its failure strain",
+    "reaction_ratio": "one-skid load not reached (the search fell short; not a structural failure)",
+    "margin_of_safety": "margin of safety below 0",
+    "load_factor": "above the declared limit load factor",
+    "clearance": "the fuselage reaches the ground",
+    "residual_deflection": "permanent set above its limit",
+}
+"""What a failed check means, as the verdict says it."""
+
+
 def _check_text(check: Check) -> str:
+    """``name value relation limit unit (source)``: a failed check shows the relation its value
+    is in and the one it must be in (so that no rounding reads "1.000 < 1.000")."""
     scale, unit = {"m": (MM_PER_M, " mm"), "-": (1.0, "")}.get(check.unit, (1.0, f" {check.unit}"))
     if check.name == "max_strain":
         scale, unit = MICROSTRAIN_PER_STRAIN, " µε"
-    if check.name.endswith("_ratio"):
-        return f"{check.name.replace('_', ' ')} {check.value:.3f} {check.sense} {check.limit:.3f} ({check.source})"
-    value = _number(check.value, scale, 0 if unit == " µε" else 2 if not unit else 1, thousands=True)
-    limit = _number(check.limit, scale, 0 if unit == " µε" else 2 if not unit else 1, thousands=True)
-    return f"{check.name.replace('_', ' ')} {value} {check.sense} {limit}{unit} ({check.source})"
+    digits = 3 if check.name.endswith("_ratio") else 0 if unit == " µε" else 2 if not unit else 1
+    value = _number(check.value, scale, digits, thousands=True)
+    limit = _number(check.limit, scale, digits, thousands=True)
+    name = check.name.replace("_", " ")
+    if check.passed:
+        return f"{name} {value} {SHOWN_SENSE[check.sense]} {limit}{unit} ({check.source})"
+    relation = NEGATED[check.sense] if math.isfinite(check.value) else "is"
+    return (f"{name} {value} {relation} {limit}{unit}, must be {SHOWN_SENSE[check.sense]} {limit}{unit} "
+            f"({check.source})")
 
 
 def verdict(outcome: CaseOutcome) -> str:
     """PASS, or FAIL with what failed."""
     if outcome.passed:
         return "PASS"
-    failed = [c.name.replace("_", " ") for c in outcome.checks if not c.passed]
-    if outcome.metrics.failed and "failure strain ratio" not in failed:
+    failed = [VERDICT_WORDS.get(c.name, f"{c.name.replace('_', ' ')} above its limit") for c in outcome.checks
+              if not c.passed]
+    if outcome.metrics.failed and VERDICT_WORDS["failure_strain_ratio"] not in failed:
         failed.insert(0, "landing failed")
-    return "FAIL: " + ", ".join(failed)
+    return "FAIL: " + "; ".join(failed)
 
 
 def table_rows(certification: Certification) -> list[tuple[str, ...]]:
@@ -68,12 +96,20 @@ def table_rows(certification: Certification) -> list[tuple[str, ...]]:
         rows.append((
             o.spec.title, rule_label(o.spec.rule), f"{o.spec.mass:.0f} kg ({o.spec.weight})"
             + (f", cg {o.spec.cg_x * MM_PER_M:+.0f} mm" if o.spec.cg_x else ""),
-            f"{m.load_factor:.2f}", _number(m.max_strain, MICROSTRAIN_PER_STRAIN, 0, thousands=True),
+            f"{m.load_factor:.2f}", ("≥ " if m.failed and "failure strain" in m.failure else "")
+            + _number(m.max_strain, MICROSTRAIN_PER_STRAIN, 0, thousands=True),
             f"{member_title(m.governing_member)}, {m.max_strain_arc_length * MM_PER_M:.0f} mm",
             _number(m.clearance, MM_PER_M, 0) if o.spec.case.ground_under == "both" else "n/a (one skid)",
-            _number(residual, MM_PER_M, 1), _number(m.margin_of_safety, 1.0, 2), verdict(o),
+            _number(residual, MM_PER_M, 1), _number(m.margin_of_safety, 1.0, 2),
+            _number(certification.load_margin(o), 1.0, 2), verdict(o),
         ))
     return rows
+
+
+def _limit_text(metric: str, upper: float) -> str:
+    if "strain" in metric:
+        return f"{upper * MICROSTRAIN_PER_STRAIN:,.0f} µε"
+    return f"{upper * MM_PER_M:.1f} mm" if "deflection" in metric or metric == "clearance" else f"{upper:g}"
 
 
 def _markdown_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> list[str]:
@@ -95,19 +131,25 @@ def _sections(certification: Certification) -> dict[str, list]:
            f"; CG at the design's {c.design.cg_x * MM_PER_M:+.0f} mm"),
         f"limit drop height {s.limit_drop_height / INCH:.1f} in ({s.limit_drop_height * MM_PER_M:.0f} mm), limit lift "
         f"{s.limit_lift_ratio:.3f} W, friction {s.friction:g}",
-        f"δ_U = {_number(c.failure_deflection, MM_PER_M, 0)} mm from a pushover of the gear to its failure strain "
-        "(the margin of safety is δ_U/δ0 − 1, δ0 the case's largest corner compression)",
+        f"δ_U = {_number(c.failure_deflection, MM_PER_M, 0)} mm and F_U = {_number(c.failure_load, 1e-3, 1)} kN from "
+        "a pushover of the gear to its failure strain. Two margins of safety: by deflection δ_U/δ0 − 1 (δ0 the "
+        "case's largest corner compression; judged on the vertical landings, 27.725/727/501(b)) and by load "
+        "F_U/(1.5 F) − 1 (F the case's peak ground reaction, 1.5 the ultimate factor of 27.303; reported, not judged: "
+        "the gear absorbs its energy by yielding)",
+        "a failed landing's figures are those up to its failure (past it the record is not a result)",
         "limits applied to every case: no tube at its failure strain, the fuselage above the ground, margin of "
         "safety ≥ 0" + ("" if s.limit_load_factor is None else
                         f"; limit cases: load factor ≤ {s.limit_load_factor:g} (declared, 27.473)")
-        + ("; the level limit drop also against the paper's design limits" if s.paper_limits else ""),
+        + ("; the level limit drop also against the paper's design limits" if s.paper_limits else "")
+        + "".join(f"; {rule} cases: {metric.replace('_', ' ')} ≤ {_limit_text(metric, upper)} (settings)"
+                  for rule, metric, upper in s.case_limits),
         f"{len(c.outcomes)} cases in {c.wall_time:.0f} s",
     ]
     governing = []
     for key, o in c.governing().items():
         check = next(ch for ch in o.checks
                      if (f"paper_{ch.name}" if ch.source.startswith("paper") else ch.name) == key)
-        governing.append((GOVERNING_TITLES.get(key, key), f"{o.spec.title}, {o.spec.mass:.0f} kg", rule_label(o.spec.rule),
+        governing.append((governing_title(key), f"{o.spec.title}, {o.spec.mass:.0f} kg", rule_label(o.spec.rule),
                           _check_text(check)))
     critical = [(key, name) for key, name in c.critical_attitudes.items()]
     cases = [(o.spec.title, f"{o.spec.mass:.0f} kg", rule_label(o.spec.rule), o.spec.how,
@@ -189,7 +231,8 @@ def html_report(certification: Certification, directory: Path) -> str:
 CSV_COLUMNS = ("key", "case", "rule", "weight", "mass_kg", "cg_x_m", "sink_speed_m_s", "lift_ratio", "friction",
                "pitch_rad", "roll_rad", "forward_speed_m_s", "side_speed_m_s", "ground_under", "load_factor",
                "max_strain", "governing_member", "max_strain_arc_length_m", "clearance_m", "deflection_fwd_m",
-               "deflection_rear_m", "delta_deflection_m", "residual_deflection_m", "margin_of_safety", "passed",
+               "deflection_rear_m", "delta_deflection_m", "residual_deflection_m", "margin_of_safety",
+               "load_margin_of_safety", "passed",
                "failed_checks", "failure")
 """``certification.csv``: a row per case, SI units in the column names."""
 
@@ -203,7 +246,7 @@ def csv_rows(certification: Certification) -> list[tuple]:
                      c.lift_ratio, c.friction, c.pitch, c.roll, c.forward_speed, c.side_speed, c.ground_under,
                      m.load_factor, m.max_strain, m.governing_member, m.max_strain_arc_length, m.clearance,
                      m.deflection_fwd, m.deflection_rear, m.delta_deflection, residual, m.margin_of_safety,
-                     int(o.passed), ";".join(ch.name for ch in o.checks if not ch.passed), m.failure))
+                     certification.load_margin(o), int(o.passed), ";".join(ch.name for ch in o.checks if not ch.passed), m.failure))
     return rows
 
 

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 
 from mjgear.io import atomic_open  # noqa: E402
 from mjgear.structure.section import MomentCurvature  # noqa: E402
-from mjgear.simulation.history import ENERGY_TERMS  # noqa: E402
+from mjgear.simulation.history import ENERGY_LABELS, ENERGY_TERMS  # noqa: E402
 from mjgear.units import KNM_PER_NM, MICROSTRAIN_PER_STRAIN  # noqa: E402
 
 
@@ -37,11 +37,13 @@ def plot_moment_curvature(
     *,
     title: str = "",
     max_outer_strain: float | None = None,
+    first_yield_moment: float | None = None,
 ) -> Path:
     """M–κ curves of several methods against outer-fibre strain (the paper's Fig. 3 idea).
 
     Top: moment [kN·m] vs outer-fibre strain [µε]; bottom: each curve's difference
-    to the first one [%]. Yield and ultimate points are marked.
+    to the first one [%]. Marked: each curve's 0.2 % offset point (outer fibre at Fty) and
+    ultimate (its last point), and the first yield S·Fty [N·m] if given.
     """
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 6.5), sharex=True, height_ratios=(3, 1.4))
     reference = curves[0]
@@ -49,12 +51,11 @@ def plot_moment_curvature(
         strain = curve.outer_strain(curve.curvature)
         keep = strain <= (max_outer_strain if max_outer_strain is not None else strain[-1])
         line = top.plot(strain[keep] * MICROSTRAIN_PER_STRAIN, curve.moment[keep] * KNM_PER_NM, label=curve.method)[0]
-        top.plot(
-            curve.yield_curvature * curve.outer_radius * MICROSTRAIN_PER_STRAIN,
-            curve.yield_moment * KNM_PER_NM,
-            "o",
-            color=line.get_color(),
-        )
+        top.plot(curve.yield_curvature * curve.outer_radius * MICROSTRAIN_PER_STRAIN, curve.yield_moment * KNM_PER_NM,
+                 "o", color=line.get_color(), label=f"{curve.method}: 0.2 % offset (outer fibre at Fty)")
+        top.plot(strain[keep][-1] * MICROSTRAIN_PER_STRAIN, curve.moment[keep][-1] * KNM_PER_NM, "s",
+                 color=line.get_color(), mfc="none", label=f"{curve.method}: last point (ultimate at the failure strain)"
+                 if keep.all() else f"{curve.method}: last point shown")
         if curve is not reference:
             base = reference.moment_at(curve.curvature[keep])
             with_load = base > 0
@@ -64,10 +65,13 @@ def plot_moment_curvature(
                 color=line.get_color(),
                 label=f"{curve.method} − {reference.method}",
             )
+    if first_yield_moment is not None:
+        top.axhline(first_yield_moment * KNM_PER_NM, color="0.5", ls=":", lw=1.0,
+                    label=f"first yield S·Fty = {first_yield_moment * KNM_PER_NM:.2f} kN·m")
     top.set_ylabel("bending moment [kN·m]")
-    top.set_title(title or "Moment–curvature (dots: outer fibre at Fty)")
+    top.set_title(title or "Moment–curvature")
     top.grid(True, alpha=0.3)
-    top.legend()
+    top.legend(fontsize=8, loc="lower right")
     bottom.axhline(0.0, color="k", lw=0.6)
     bottom.set_xlabel("outer-fibre strain [µε]")
     bottom.set_ylabel("difference [%]")
@@ -92,7 +96,7 @@ def plot_static_curve(curve, path: str | os.PathLike[str], *, title: str = "") -
     end_f = f[curve.loading][-1]
     left.plot([0, knee_d * MM_PER_M, end_d * MM_PER_M], [0, knee_f * KN_PER_N, end_f], "k--", lw=1, label="bilinear (equal energy)")
     for value, label, style in (
-        (curve.yield_deflection, "δ_Y", ":"),
+        (curve.yield_deflection, "δ_Y (0.2 % offset strain)", ":"),
         (curve.failure_deflection, "δ_U", "-."),
         (curve.residual_deflection, "δ_res", "--"),
     ):
@@ -114,28 +118,65 @@ MAX_STRAIN_LIMIT = 0.022
 """The paper's strain limit [-] (22,000 µε, docs/design.md §7), drawn on strain figures."""
 
 
-def _finish_strain_figure(figure, axes, names, ylabel: str, path) -> Path:
-    """Axis labels, grid, the paper's strain limit and one legend below both panels (it
+def _finish_strain_figure(figure, axes, names, ylabel: str, path, *, paper_limit: bool = True) -> Path:
+    """Axis labels, grid, the paper's strain limit (``paper_limit``: only where the paper's
+    limits apply, its level drop) and one legend below both panels, gathered from both (it
     covered the rear sleeve-end peak inside the axes); saves it."""
     from mjgear.units import MICROSTRAIN_PER_STRAIN
 
     for axis, name in zip(axes, names):
         axis.set_xlabel(f"arc length from centre, {name} member, each half [mm]")
         axis.grid(True, alpha=0.3)
-        axis.axhline(MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN, color="C3", ls="-.", lw=1.2,
-                     label=f"paper's limit {MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN:,.0f} µε")
-        axis.set_ylim(bottom=0.0, top=max(axis.get_ylim()[1], 1.08 * MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN))
+        if paper_limit:
+            axis.axhline(MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN, color="C3", ls="-.", lw=1.2,
+                         label=f"paper's limit {MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN:,.0f} µε (level drop)")
+            axis.set_ylim(bottom=0.0, top=max(axis.get_ylim()[1], 1.08 * MAX_STRAIN_LIMIT * MICROSTRAIN_PER_STRAIN))
+        else:
+            axis.set_ylim(bottom=0.0)
     axes[0].set_ylabel(ylabel)
-    handles, labels = axes[1].get_legend_handles_labels()
-    figure.legend(handles, labels, loc="lower center", ncol=min(3, len(labels)), frameon=False,
+    legend: dict[str, object] = {}
+    for axis in axes:  # each label once, from the panel that drew it first
+        for handle, label in zip(*axis.get_legend_handles_labels()):
+            legend.setdefault(label, handle)
+    figure.legend(list(legend.values()), list(legend), loc="lower center", ncol=min(3, len(legend)), frameon=False,
                   bbox_to_anchor=(0.5, -0.02))
-    figure.tight_layout(rect=(0.0, 0.12, 1.0, 1.0))
+    rows = -(-len(legend) // 3)
+    figure.tight_layout(rect=(0.0, min(0.06 + 0.045 * rows, 0.4), 1.0, 1.0))
     return _save(figure, path)
 
 
+def paper_limits_apply(case) -> bool:
+    """Whether the paper's design limits (clearance, Δδ, strain) apply to a drop case: its
+    level, symmetric drop without forward speed (elsewhere they are shown for reference)."""
+    return case.pitch == 0.0 and case.roll == 0.0 and case.forward_speed == 0.0 and case.symmetric
+
+
+def _mark_failure(axis, metrics) -> None:
+    """A failed landing on a time plot [ms]: a line at the failure and the record past it shaded."""
+    if not metrics.failed:
+        return
+    at = metrics.failure_time * 1e3
+    limits = axis.get_xlim()
+    axis.axvline(at, color="C3", lw=1.5, zorder=6, label=f"failure, {at:.1f} ms")
+    axis.axvspan(at, limits[1], facecolor="white", alpha=0.65, edgecolor="0.7", hatch="///", lw=0.0, zorder=5,
+                 label="past the failure (greyed): not a result")
+    axis.set_xlim(limits)
+
+
 def _drop_title(result) -> str:
-    """The report's figure title: design name, mass [kg], sink speed [m/s] and lift ratio [-]."""
-    return f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s, L = {result.case.lift_ratio:.2f}"
+    """The report's figure title: design name, mass [kg], sink speed [m/s] and lift ratio [-];
+    a failed landing's headline on a second line."""
+    from mjgear.simulation.metrics import failure_headline
+
+    title = f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s, L = {result.case.lift_ratio:.2f}"
+    headline = failure_headline(result.metrics)
+    return f"{title}\n{_wrap(headline, 95)}" if headline else title
+
+
+def _wrap(text: str, width: int) -> str:
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width))
 
 
 def _plot_load_factor(t: np.ndarray, history, metrics, force: np.ndarray, title: str, directory: Path) -> Path:
@@ -149,15 +190,16 @@ def _plot_load_factor(t: np.ndarray, history, metrics, force: np.ndarray, title:
     top.plot(t, force * KN_PER_N, color="C0", label="F_z CFC 60")
     top.plot(t, h.ground_force_left * KN_PER_N, color="C1", lw=0.8, ls="--", label="left skid (raw)")
     top.set_ylabel("ground reaction [kN]")
-    top.set_title(title)
-    top.legend()
+    top.set_title(title, fontsize=10)
     bottom.plot(t, force / h.weight + h.lift / h.weight, color="C0")
     bottom.axhline(m.load_factor, color="C3", ls=":", label=f"n_LG = {m.load_factor:.2f}")
     bottom.set_ylabel("load factor F_z/W + L [-]")
     bottom.set_xlabel("time [ms]")
-    bottom.legend()
     for axis in (top, bottom):
+        _mark_failure(axis, m)
         axis.grid(True, alpha=0.3)
+    top.legend(fontsize=8)
+    bottom.legend(fontsize=8)
     return _save(figure, directory / "load_factor.png")
 
 
@@ -194,6 +236,7 @@ def _plot_deflection(t: np.ndarray, history, metrics, impact: np.ndarray, title:
     axis.set_xlabel("time [ms]")
     axis.set_ylabel("gear compression at the attachment [mm]")
     axis.set_title(f"{title}\nattachment height above the skid lost since touchdown, fuselage frame", fontsize=10)
+    _mark_failure(axis, m)
     axis.grid(True, alpha=0.3)
     axis.legend(fontsize=8)
     return _save(figure, directory / "deflection.png")
@@ -228,41 +271,50 @@ def _plot_member_strain(axis, kind: str, name: str, history, metrics, impact: np
                 axis.plot(s_h[order] * MM_PER_M, h.strain[index, mask][order] * MICROSTRAIN_PER_STRAIN, ".:",
                           lw=0.9, label=f"{label}, {side_name}")
     axis.axhline(m.strain_average * MICROSTRAIN_PER_STRAIN, color="0.5", ls=":", label="ε_AVE (both members)")
-    axis.set_title(f"{name} member" + (f" (governing: {m.governing_member}, {m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε)"
+    axis.set_title(f"{name} member" + (f" (governing: {member_label(m.governing_member)}, "
+                                        f"{m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε)"
                                         if m.governing_member.startswith(kind) else ""), fontsize=10)
 
 
-def _plot_strain(t: np.ndarray, history, metrics, impact: np.ndarray, force: np.ndarray, directory: Path) -> Path:
+def _plot_strain(t: np.ndarray, history, metrics, impact: np.ndarray, force: np.ndarray, directory: Path, *,
+                 title: str, paper_limit: bool) -> Path:
     """strain.png: both cross members' strain distributions [µε], with the hinge strains at
-    the peak of the filtered ground ``force`` [N] and at the end of the impact."""
-    figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    the peak of the filtered ground ``force`` [N] and at the end of the impact (a failed
+    landing's: up to and at its failure)."""
+    if metrics.failed:
+        impact = impact & (history.time <= metrics.failure_time)
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
     peak = int(np.argmax(np.where(impact, force, -np.inf)))
-    instants = [(peak, f"at peak load, {t[peak]:.0f} ms"), (int(np.flatnonzero(impact)[-1]), "end of impact")]
+    last = int(np.flatnonzero(impact)[-1])
+    instants = [(peak, f"at peak load, {t[peak]:.0f} ms"),
+                (last, f"at the failure, {t[last]:.0f} ms" if metrics.failed else "end of impact")]
     for axis, kind, name in zip(axes, ("fwd", "rear"), ("forward", "rear")):
         _plot_member_strain(axis, kind, name, history, metrics, impact, instants)
+    figure.suptitle(title, fontsize=10)
     return _finish_strain_figure(figure, axes, ("forward", "rear"), "outer-fibre bending strain [µε]",
-                                 directory / "strain.png")
+                                 directory / "strain.png", paper_limit=paper_limit)
 
 
 def _plot_energy(t: np.ndarray, history, metrics, title: str, directory: Path) -> Path:
     """energy.png: the energy terms stacked [J] and the input energy against time ``t`` [ms]."""
-    figure, axis = plt.subplots(figsize=(8, 4.6))
+    figure, axis = plt.subplots(figsize=(10.5, 4.6))
     e = history.energy
     parts = list(ENERGY_TERMS)
-    axis.stackplot(t, *[e[p] for p in parts], labels=parts, alpha=0.8)
+    axis.stackplot(t, *[e[p] for p in parts], labels=[ENERGY_LABELS[p] for p in parts], alpha=0.8)
     axis.plot(t, e["input"], "k", lw=1.5, label=f"input (error {100 * metrics.energy_error:.2f} %)")
     axis.set_xlabel("time [ms]")
     axis.set_ylabel("energy [J]")
-    axis.set_title(title)
-    axis.legend(loc="upper left", fontsize=8)
+    axis.set_title(title, fontsize=10)
+    _mark_failure(axis, metrics)
+    axis.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)  # beside the data
     axis.grid(True, alpha=0.3)
+    figure.tight_layout()
     return _save(figure, directory / "energy.png")
 
 
 def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     """The drop report's figures (PNG) in ``directory``: load, deflection, dampers, strain, energy."""
     from mjgear.simulation.metrics import filtered_ground_force
-    from mjgear.units import KN_PER_N
 
     directory = Path(directory)
     h = result.history
@@ -275,10 +327,11 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
         _plot_load_factor(t, h, m, force, title, directory),
         _plot_deflection(t, h, m, impact, title, directory),
     ]
-    forces = -h.damper_force * KN_PER_N
-    if forces.shape[1] > 0:  # a gear deck may have no dampers
-        paths.append(_plot_dampers(t, forces, result.design.damper_cutoff_force * KN_PER_N, title, directory))
-    paths.append(_plot_strain(t, h, m, impact, force, directory))
+    if h.damper_force.shape[1] > 0:  # a gear deck may have no dampers
+        figure = dampers_figure(h, result.design.damper_cutoff_force, title, metrics=m)
+        paths.append(_save(figure, directory / "dampers.png"))
+    paths.append(_plot_strain(t, h, m, impact, force, directory, title=title,
+                              paper_limit=paper_limits_apply(result.case)))
     paths.append(_plot_energy(t, h, m, title, directory))
     return paths
 
@@ -287,9 +340,14 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
 STRAIN_COLORMAP = "inferno"
 
 
-def _plot_dampers(t: np.ndarray, forces: np.ndarray, cutoff: float, title: str, directory: Path) -> Path:
-    """dampers.png: the damper forces [kN] against time [ms], with the cut-off ±``cutoff`` [kN]."""
-    figure, axis = plt.subplots(figsize=(8, 4.2))
+def dampers_figure(history, cutoff: float, title: str, *, metrics=None):
+    """dampers.png: the damper forces [kN] against time [ms], signed as the history is
+    (:data:`mjgear.simulation.history.DAMPER_SIGN_CONVENTION`: + resists compression), with
+    the cut-off ±``cutoff`` [N]."""
+    from mjgear.units import KN_PER_N
+
+    t, forces, cutoff = history.time * 1e3, history.damper_force * KN_PER_N, cutoff * KN_PER_N
+    figure, axis = plt.subplots(figsize=(10, 4.2))
     if forces.shape[1] == 2 and np.array_equal(forces[:, 0], forces[:, 1]):
         axis.plot(t, forces[:, 0], color="C0", label="left = right damper (symmetric drop)")
     else:  # the right one dashed over the left one, so that neither hides the other
@@ -298,11 +356,14 @@ def _plot_dampers(t: np.ndarray, forces: np.ndarray, cutoff: float, title: str, 
     for sign in (1.0, -1.0):
         axis.axhline(sign * cutoff, color="C3", ls=":", label=f"cut-off ±{cutoff:.1f} kN" if sign > 0 else None)
     axis.set_xlabel("time [ms]")
-    axis.set_ylabel("damper force (compression +) [kN]")
-    axis.set_title(title)
+    axis.set_ylabel("damper force [kN]\n+ resists compression, − resists extension")
+    axis.set_title(title, fontsize=10)
+    if metrics is not None:
+        _mark_failure(axis, metrics)
     axis.grid(True, alpha=0.3)
-    axis.legend()
-    return _save(figure, directory / "dampers.png")
+    axis.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)  # beside the data
+    figure.tight_layout()
+    return figure
 
 
 def strain_rgba(strain: np.ndarray, max_strain: float) -> np.ndarray:
@@ -519,16 +580,15 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
     paths = []
     labels = [f"{o.spec.title}, {o.spec.mass:.0f} kg" + (f", cg {o.spec.cg_x * MM_PER_M:+.0f} mm" if o.spec.cg_x else "")
               for o in outcomes]
-    colors = ["C2" if o.passed else "C3" for o in outcomes]
     y = np.arange(len(outcomes))
     figure, (left, right) = plt.subplots(1, 2, figsize=(12, 0.32 * len(outcomes) + 1.8), sharey=True)
-    left.barh(y, [o.metrics.load_factor for o in outcomes], color=colors)
+    left.barh(y, [o.metrics.load_factor for o in outcomes], color=[_verdict_color(o, ("load_factor",)) for o in outcomes])
     left.set_xlabel("load factor n = F_z/W + L [-]")
     if certification.settings.limit_load_factor is not None:
         left.axvline(certification.settings.limit_load_factor, color="k", ls="--", label="declared limit (27.473)")
         left.legend(loc="lower right", fontsize=8)
     strains = np.array([o.metrics.max_strain for o in outcomes]) * MICROSTRAIN_PER_STRAIN
-    right.barh(y, strains, color=colors)
+    right.barh(y, strains, color=[_verdict_color(o, ("failure_strain_ratio", "max_strain")) for o in outcomes])
     failure_material = _weakest_cross_member_material(certification)
     failure = float(failure_material.failure_strain)
     if np.isfinite(failure):
@@ -540,7 +600,8 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
     left.invert_yaxis()
     for axis in (left, right):
         axis.grid(True, axis="x", alpha=0.3)
-    figure.suptitle(f"{certification.design.name}: every case (green: passes, red: fails)", fontsize=11)
+    figure.suptitle(f"{certification.design.name}: every case (green: passes; red: fails on this panel's limit; "
+                    "orange: fails on another)", fontsize=11)
     figure.tight_layout()
     paths.append(_save(figure, directory / "certification_cases.png"))
 
@@ -585,6 +646,14 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
         figure.tight_layout()
         paths.append(_save(figure, directory / "certification_strain.png"))
     return paths
+
+
+def _verdict_color(outcome, names: tuple[str, ...]) -> str:
+    """A case's bar colour on a panel of the limits ``names``: red if it fails one of them,
+    orange if it fails another limit, green if it passes."""
+    if any(not c.passed for c in outcome.checks if c.name in names):
+        return "C3"
+    return "C2" if outcome.passed else "C1"
 
 
 def member_label(member: str) -> str:

@@ -65,7 +65,10 @@ def write_history_csv(history: DropHistory, directory: str | Path, *, provenance
 
     directory = Path(directory)
     channels = history_channels(history)
-    comments = [line for line in (provenance, "SI units; the unit of each column is in its name") if line]
+    from mjgear.simulation.history import DAMPER_SIGN_CONVENTION
+
+    comments = [line for line in (provenance, "SI units; the unit of each column is in its name",
+                                  DAMPER_SIGN_CONVENTION) if line]
     paths = [io.write_csv(directory / "history.csv", list(channels),
                           np.column_stack(list(channels.values())).tolist(), comments=comments)]
     names = [f"{member} s={1e3 * s:.1f}mm [-]" for member, s in zip(history.hinge_member, history.hinge_arc_length)]

@@ -16,8 +16,22 @@ CORNERS = ("fwd_left", "fwd_right", "rear_left", "rear_right")
 """The gear's corners, the columns of ``DropHistory.corner_height``: each cross member's
 attachment on that side (the rear member's one central pin serves both) over that side's
 leg end, where the member meets the skid."""
+DAMPER_SIGN_CONVENTION = ("damper force positive while it resists compression (F = -c v up to the cut-off); "
+                          "stroke rate negative while the damper shortens")
+"""The damper channels' signs, as the history, history.csv and dampers.png state them."""
+
 ENERGY_TERMS = ("kinetic", "elastic", "plastic", "damper", "structural_damping", "contact", "constraint")
 """Where the input energy goes (``DropHistory.energy``): their sum balances ``input``."""
+ENERGY_LABELS = {
+    "kinetic": "kinetic (fuselage and tubes)",
+    "elastic": "elastic (tubes, recoverable)",
+    "plastic": "plastic work (tubes, permanent)",
+    "damper": "dampers",
+    "structural_damping": "structural damping",
+    "contact": "ground contact (skid friction, contact damping)",
+    "constraint": "loop welds (MuJoCo's soft constraints, numerical)",
+}
+"""Each energy term in words, as plots and reports name it."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,7 +64,9 @@ class DropHistory:
     belly_height : ndarray, shape (n, 4)
         Fuselage reference points [m].
     damper_force, damper_velocity : ndarray, shape (n, n_dampers)
-        Damper force along its axis [N] (negative: resisting compression) and stroke rate [m/s].
+        Damper force along its axis [N] and stroke rate [m/s], signed as
+        :data:`DAMPER_SIGN_CONVENTION` says: the force positive while it resists the
+        damper's compression (shortening, v < 0), F = −c v up to the cut-off.
     lift : ndarray, shape (n,)
         Lift force at the CG [N].
     strain : ndarray, shape (n, n_hinges)

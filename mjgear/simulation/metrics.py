@@ -23,7 +23,7 @@ from mjgear.simulation.history import energy_error as history_energy_error
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 10
+METRICS_VERSION = 11
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under another definition are not reused. It goes up whenever a metric's definition,
 or the drop that produces it, changes (CHANGELOG.md says what each version changed)."""
@@ -121,8 +121,9 @@ class DropMetrics:
     failure : str
         Why the landing failed, where and when ('' if it did not, see
         :func:`landing_failure`): the fuselage reaches the ground, or a tube passes its
-        material's failure strain. The other metrics of a failed landing are numbers
-        past that point (a tube beyond its failure strain, a fuselage below the ground).
+        material's failure strain (the end of its table: a strain there is a failure, never a
+        reading). The other metrics of a failed landing are those up to the failure (see
+        :func:`compute_metrics`).
     failure_time : float
         When it failed [s] (nan if it did not).
     derived : dict of str -> float
@@ -564,7 +565,7 @@ def landing_failure(history: DropHistory, *, belly_ground: bool = True) -> tuple
         point = int(np.argmin(history.belly_height[i]))
         events.append((float(time[i]), f"the fuselage reaches the ground (belly point {point}) at t = {time[i]:.4f} s"))
     failure_strain = history.backbone_strain[:, -1]
-    beyond = np.flatnonzero((history.strain > failure_strain).any(axis=1))
+    beyond = np.flatnonzero((history.strain >= failure_strain * (1.0 - 1e-12)).any(axis=1))
     if beyond.size:
         i = int(beyond[0])
         j = int(np.argmax(history.strain[i] / failure_strain))
@@ -664,12 +665,28 @@ def _largest_strain(history: DropHistory, edges: EdgeStrains, peak_strain: Float
     return max(candidates, key=lambda c: c[0])
 
 
+def failure_headline(metrics: DropMetrics) -> str:
+    """A failed landing in one line for tables and plots ("LANDING FAILED at t = 86.0 ms: the
+    left rear cross member passes its failure strain …; values up to the failure"), or ""."""
+    if not metrics.failed:
+        return ""
+    what = metrics.failure.split(" at t = ")[0]
+    return f"LANDING FAILED at t = {metrics.failure_time * 1e3:.1f} ms: {what}; values up to the failure"
+
+
 def compute_metrics(history: DropHistory, *, failure_deflection: float = math.nan,
                     belly_ground: bool = True) -> DropMetrics:
     """All drop metrics of a history, the registered ones (:func:`register_metric`) in
     ``derived``; ``failure_deflection`` δ_U [m] (from a pushover) gives MS; ``belly_ground``
-    as :func:`landing_failure`."""
+    as :func:`landing_failure`.
+
+    A failed landing's metrics are what happened up to its failure (``failure_time``): the
+    maxima over the impact until then, no residual set (NaN); past it the record is a tube
+    beyond its failure strain or a fuselage in the ground, not a result."""
+    failure, failure_time = landing_failure(history, belly_ground=belly_ground)
     impact = history.phase == 0
+    until = history.time <= failure_time if failure else np.ones(history.time.size, dtype=bool)
+    impact &= until
     force = filtered_ground_force(history)
     peak_index = int(np.argmax(np.where(impact, force, -np.inf)))
     peak_force = float(force[peak_index])
@@ -687,7 +704,7 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         governing_side[p] = right if _peak(right[1]) > _peak(left[1]) else left
     max_strain, governing_member, max_strain_arc_length = _largest_strain(history, edges, peak_strain)
     # the unloaded gear's corner heights against touchdown (NaN without unloading)
-    residual = history.corner_height[0] - history.settled_corner_height
+    residual = history.corner_height[0] - history.settled_corner_height + (math.nan if failure else 0.0)
     # efficiency over the compression stroke: until the CG's lowest point
     stroke = history.cg_height[0] - history.cg_height
     bottom = int(np.argmax(np.where(impact, stroke, -np.inf)))
@@ -695,7 +712,6 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     efficiency = work / (float(force[: bottom + 1].max()) * float(stroke[bottom])) if stroke[bottom] > 0 else math.nan
     energy_error = history_energy_error(history)
     max_deflection = float(peak_deflection.max())
-    failure, failure_time = landing_failure(history, belly_ground=belly_ground)
     corner = dict(zip(CORNERS, peak_deflection.tolist()))
     set_ = dict(zip(CORNERS, residual.tolist()))
     metrics = DropMetrics(
@@ -706,7 +722,7 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         **{f"deflection_{c}": corner[c] for c in CORNERS},
         # per side: the forward corner against the rear corner of the same side
         delta_deflection=float(np.abs(deflection[:, [0, 1]] - deflection[:, [2, 3]]).max()),
-        clearance=float(history.belly_height.min()),
+        clearance=float(history.belly_height[until].min()),
         residual_deflection_fwd=_larger(set_["fwd_left"], set_["fwd_right"]),
         residual_deflection_rear=_larger(set_["rear_left"], set_["rear_right"]),
         **{f"residual_deflection_{c}": set_[c] for c in CORNERS},
@@ -726,8 +742,8 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
         peak_ground_force=peak_force,
         peak_penetration=float(history.penetration[impact].max()),
         max_damper_force=float(np.abs(history.damper_force[impact]).max()) if history.damper_force.size else 0.0,
-        max_roll=float(np.abs(history.roll).max()),
-        max_pitch=float(np.abs(history.pitch).max()),
+        max_roll=float(np.abs(history.roll[until]).max()),
+        max_pitch=float(np.abs(history.pitch[until]).max()),
         time_of_peak=float(history.time[peak_index]),
         failure=failure,
         failure_time=failure_time,
