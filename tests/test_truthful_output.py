@@ -254,3 +254,50 @@ def test_tables_do_not_pad_to_their_longest_note():
 
 def test_the_package_exports_no_future_feature():
     assert not hasattr(mjgear, "annotations") and "annotations" not in dir(mjgear)
+
+
+# --------------------------------------------------------------------------- pictures
+@pytest.mark.parametrize("which", ["prototype", "deck"])
+def test_the_drawings_labels_neither_overlap_nor_leave_their_view(which):
+    """Every label, dimension and note of both views is inside its frame and clear of the
+    others and of the legend, on the prototype (9 overlaps before the labels were moved) and
+    on the example deck."""
+    from mjgear.gear.deck import load_gear
+    from mjgear.gear.geometry import gear_geometry
+    from mjgear.io import resource_path
+    from mjgear.present import drawing
+
+    gear = mjgear.GearDesign() if which == "prototype" else \
+        load_gear(resource_path("data", "decks", "straight-leg-2700kg.toml"))
+    geometry = gear_geometry(gear)
+    figure, (front, side) = plt.subplots(2, 1, figsize=(11.0, 11.0))
+    drawing._front_view(front, gear, geometry, drawing._names(gear))
+    drawing._side_view(side, geometry, drawing._names(gear))
+    figure.suptitle("drawing")
+    figure.tight_layout()
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    before = drawing.overlapping_texts(front, renderer) + drawing.overlapping_texts(side, renderer)
+    assert before > 0  # the check can see a clash
+    assert drawing.declutter(figure, (front, side)) == 0
+    plt.close(figure)
+
+
+def test_the_rendered_views_fit_the_gear():
+    """The cameras stand where the whole gear fills the frame: at the gear's centre plane the
+    view is FRAME_MARGIN to 2 times as wide as the gear across it (the nearest parts, half the
+    depth closer, fill it more); at the old fixed 4.2 m the front view was 2.5 times the tread."""
+    import mujoco
+
+    from mjgear.gear.deck import as_deck
+    from mjgear.model.mjcf import gear_model
+    from mjgear.present.render import FIELD_OF_VIEW, FRAME_MARGIN, _gear_cameras
+
+    design = mjgear.GearDesign.reference()
+    model = gear_model(as_deck(design), scene="drop", symmetric=False).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    front, side = _gear_cameras(model, data, 1.6)
+    visible = 2.0 * math.tan(math.radians(0.5 * FIELD_OF_VIEW)) * 1.6  # frame width per metre of distance
+    for camera, across in ((front, design.tread), (side, design.skid_length)):
+        assert FRAME_MARGIN * across <= visible * camera.distance <= 2.0 * across

@@ -53,7 +53,88 @@ def _dimension(axis, a, b, offset, text: str, *, fontsize: float = 7.0) -> None:
 
 def _label(axis, point, text: str, *, dx: float = 30.0, dy: float = 30.0, fontsize: float = 6.5, color="#333333") -> None:
     axis.annotate(text, xy=point, xytext=(point[0] + dx, point[1] + dy), fontsize=fontsize, color=color,
-                  arrowprops=dict(arrowstyle="-", color=color, lw=0.5), ha="left" if dx >= 0 else "right")
+                  arrowprops=dict(arrowstyle="-", color=color, lw=0.5), ha="left" if dx >= 0 else "right",
+                  bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.85))  # lines pass behind
+
+
+LABEL_GAP = 2.0
+"""Clearance kept between two labels, and between a label and its view's frame [px]."""
+
+
+def _text_boxes(axis, renderer) -> list:
+    """The view's texts (labels, dimensions, notes) with their boxes on the canvas [px]."""
+    from matplotlib.text import Text
+
+    texts = [t for t in axis.texts if t.get_visible() and t.get_text()]
+    return [(t, Text.get_window_extent(t, renderer)) for t in texts]  # the words, not an annotation's line
+
+
+def _move(text, axis, dx_px: float, dy_px: float) -> None:
+    """Shift a text (an annotation's text position) by (dx, dy) [px] on the canvas."""
+    inverse = axis.transData.inverted()
+    x0, y0 = axis.transData.transform(text.xyann if hasattr(text, "xyann") else text.get_position())
+    x1, y1 = inverse.transform((x0 + dx_px, y0 + dy_px))
+    if hasattr(text, "xyann"):
+        text.xyann = (x1, y1)
+    else:
+        text.set_position((x1, y1))
+
+
+def _overlap(a, b, gap: float = 0.0) -> bool:
+    return a.x0 < b.x1 + gap and b.x0 < a.x1 + gap and a.y0 < b.y1 + gap and b.y0 < a.y1 + gap
+
+
+def _step(box, obstacles, frame) -> tuple[float, float]:
+    """How far a text's ``box`` must move [px]: back into the ``frame``, else off the first
+    obstacle it overlaps (up or down, whichever is shorter and fits), else not at all."""
+    dx = max(0.0, frame.x0 + LABEL_GAP - box.x0) - max(0.0, box.x1 - frame.x1 + LABEL_GAP)
+    dy = max(0.0, frame.y0 + LABEL_GAP - box.y0) - max(0.0, box.y1 - frame.y1 + LABEL_GAP)
+    if dx or dy:  # a pixel more, as below
+        return dx + math.copysign(1.0, dx) if dx else 0.0, dy + math.copysign(1.0, dy) if dy else 0.0
+    for other in obstacles:
+        if _overlap(box, other, LABEL_GAP):
+            up = other.y1 + LABEL_GAP - box.y0 + 1.0  # a pixel more: no creeping by round-off
+            down = box.y1 - other.y0 + LABEL_GAP + 1.0
+            return 0.0, up if up <= down and up < frame.y1 - box.y1 else -down
+    return 0.0, 0.0
+
+
+def _fixed_boxes(axis, renderer) -> list:
+    legend = axis.get_legend()
+    return [legend.get_window_extent(renderer)] if legend is not None else []
+
+
+def declutter(figure, axes, *, iterations: int = 60) -> int:
+    """Move each view's texts until none overlaps another or the legend (LABEL_GAP apart) and
+    each lies in its view's frame: a text beyond the frame steps back in, one that overlaps the
+    legend or an earlier text steps up or down by the overlap. Returns what is left
+    (:func:`overlapping_texts`, 0 when it succeeded)."""
+    renderer = figure.canvas.get_renderer()
+    left = 0
+    for axis in axes:
+        frame = axis.get_window_extent(renderer)
+        fixed = _fixed_boxes(axis, renderer)
+        for _ in range(iterations):
+            boxes = _text_boxes(axis, renderer)
+            moves = ((text, _step(box, fixed + [b for _, b in boxes[:k]], frame)) for k, (text, box) in enumerate(boxes))
+            text, (dx, dy) = next(((t, d) for t, d in moves if d != (0.0, 0.0)), (None, (0.0, 0.0)))
+            if text is None:
+                break
+            _move(text, axis, dx, dy)
+        left += overlapping_texts(axis, renderer)
+    return left
+
+
+def overlapping_texts(axis, renderer) -> int:
+    """Pairs of a view's texts that overlap (or overlap its legend), and texts outside its
+    frame (a count)."""
+    boxes = [b for _, b in _text_boxes(axis, renderer)]
+    frame = axis.get_window_extent(renderer)
+    fixed = _fixed_boxes(axis, renderer)
+    count = sum(not (frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 and b.y1 <= frame.y1) for b in boxes)
+    for k, box in enumerate(boxes):
+        count += sum(_overlap(box, other) for other in fixed + boxes[:k])
+    return count
 
 
 _LABELS: dict[str, tuple[str, str]] = {
@@ -160,7 +241,7 @@ def _front_view(axis, gear, geometry, names: dict[str, str]) -> None:
     axis.set_ylim(-200.0, None)
     axis.set_title("front view (looking aft), mm", fontsize=9)
     axis.set_aspect("equal")
-    axis.legend(loc="upper right", fontsize=6.5, frameon=False)
+    axis.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)  # beside the view
 
 
 def _side_view(axis, geometry, names: dict[str, str]) -> None:
@@ -201,7 +282,7 @@ def _side_view(axis, geometry, names: dict[str, str]) -> None:
     axis.text(0.0, cg[1] + 80.0, f"x = 0 ({names['cg_x']} = {cg[0]:.0f})", fontsize=6.5, ha="center")
     axis.set_title("side view (from the left, nose to the right), mm", fontsize=9)
     axis.set_aspect("equal")
-    axis.legend(loc="upper right", fontsize=6.5, frameon=False)
+    axis.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)  # beside the view
 
 
 def plot_geometry(gear: GearDesign | GearDeck, path: str | os.PathLike[str]) -> Path:
@@ -215,6 +296,8 @@ def plot_geometry(gear: GearDesign | GearDeck, path: str | os.PathLike[str]) -> 
     figure.suptitle(f"{gear.name}: {mass:.0f} kg, tubes {geometry.member_mass():.1f} kg "
                     f"({'GearDesign' if isinstance(gear, GearDesign) else 'gear deck'})", fontsize=11)
     figure.tight_layout()
+    figure.canvas.draw()
+    declutter(figure, (front, side))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     suffix = path.suffix.lstrip(".") or "png"

@@ -226,7 +226,10 @@ def _plot_deflection(t: np.ndarray, history, metrics, impact: np.ndarray, title:
         label += f", residual {residual * MM_PER_M:.1f} mm)" if np.isfinite(residual) else ")"
         axis.plot(t, compression[:, k] * MM_PER_M, color=color, ls=style, label=label)
         if np.isfinite(residual):  # the permanent set, drawn past the end of the record
-            axis.plot([t[-1]], [residual * MM_PER_M], marker="<", color=color, clip_on=False,
+            static = not (~impact).any()
+            axis.plot([t[-1]], [residual * MM_PER_M], marker="<", color=color, clip_on=False, ls="none",
+                      label=("residual set: static solve of the unloaded gear" if static else
+                             "residual set: settled after the lift is taken off") if k == 0 else None,
                       **(dict(ms=10, mfc="none", mew=1.5) if k < 2 else dict(ms=6)))
     axis.plot(t, (h.cg_height[0] - h.cg_height) * MM_PER_M, color="k", lw=1.0, ls=":", zorder=5,
               label="CG travel (fuselage sinking, not the gear)")
@@ -416,7 +419,7 @@ def _layout(max_strain: float, *, figsize: tuple[float, float] = (12.0, 6.6), vi
     front = figure.add_subplot(grid[0, 0])
     side = figure.add_subplot(grid[0, 1])
     trace = figure.add_subplot(grid[1, 0:2])
-    bar = figure.add_subplot(grid[:, 2])
+    bar = figure.add_subplot(grid[0, 2])  # beside the views it colours, not the trace
     mappable = ScalarMappable(norm=Normalize(0.0, max_strain * 1e6 / 0.9), cmap=STRAIN_COLORMAP)
     figure.colorbar(mappable, cax=bar, label="outer-fibre bending strain [µε]")
     return figure, front, side, trace

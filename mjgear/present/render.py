@@ -3,6 +3,8 @@ MuJoCo's off-screen renderer and its interactive viewer."""
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -132,20 +134,19 @@ def render_offscreen(
     except Exception as error:  # noqa: BLE001 - any GL failure means: no renderer here
         raise RuntimeError(f"MuJoCo's off-screen renderer is unavailable ({error}); set MUJOCO_GL=egl or osmesa.") from error
     images = []
+    option = mujoco.MjvOption()
+    option.sitegroup[:] = 0  # the sites (CG, belly points, hinge markers) are bookkeeping, not parts
     try:
-        fuselage = model.body("fuselage").id
+        data.qpos[:] = qpos[0]
+        mujoco.mj_forward(model, data)
+        cameras = _gear_cameras(model, data, width / height)
         for row, rgba in zip(qpos, geom_rgba):
             data.qpos[:] = row
             mujoco.mj_forward(model, data)
             model.geom_rgba[:] = rgba
             views = []
-            for azimuth in (0.0, 90.0):  # front (looking aft along −x), side (looking along +y)
-                camera = mujoco.MjvCamera()
-                camera.lookat[:] = [data.xpos[fuselage][0], 0.0, 0.35]
-                camera.distance = 4.2
-                camera.azimuth = 180.0 + azimuth
-                camera.elevation = -8.0
-                renderer.update_scene(data, camera=camera)
+            for camera in cameras:
+                renderer.update_scene(data, camera=camera, scene_option=option)
                 views.append(renderer.render().copy())
             images.append((views[0], views[1]))
             if progress is not None:
@@ -153,6 +154,34 @@ def render_offscreen(
     finally:
         renderer.close()
     return images
+
+
+FIELD_OF_VIEW = 45.0
+"""MuJoCo's default vertical field of view of a free camera [deg]."""
+FRAME_MARGIN = 1.15
+"""The views show the gear's extent times this [-]."""
+
+
+def _gear_cameras(model: mujoco.MjModel, data: mujoco.MjData, aspect: float) -> tuple[mujoco.MjvCamera, ...]:
+    """The front camera (looking aft along −x) and the side camera (looking along +y), each
+    at the distance that fits the gear's tubes and skids (not the fuselage box above them)
+    into the frame of ``aspect`` (width / height) with FRAME_MARGIN, the nearest parts included."""
+    parts = [g for g in range(model.ngeom) if model.geom(g).name.startswith(("fwd_", "rear_", "skid_"))]
+    points = data.geom_xpos[parts] if parts else data.geom_xpos
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (low + high)
+    extent = high - low  # [m]: x (skid length), y (tread), z (height)
+    visible = 2.0 * math.tan(math.radians(0.5 * FIELD_OF_VIEW))  # frame height per metre of distance
+    cameras = []
+    for azimuth, across, depth in ((180.0, extent[1], extent[0]), (270.0, extent[0], extent[1])):
+        camera = mujoco.MjvCamera()
+        camera.lookat[:] = centre
+        fit = max(FRAME_MARGIN * across / (visible * aspect), FRAME_MARGIN * extent[2] / visible)
+        camera.distance = fit + 0.5 * depth  # the nearest parts fit too
+        camera.azimuth = azimuth
+        camera.elevation = -8.0
+        cameras.append(camera)
+    return tuple(cameras)
 
 
 def view_drop(design, case: DropCase, generated: GeneratedModel) -> None:
