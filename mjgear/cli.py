@@ -975,7 +975,8 @@ def _add_animate_parser(commands: argparse._SubParsersAction) -> None:
     animate = commands.add_parser("animate", help="animation of a drop (front and side views, strain colours)")
     _add_drop_options(animate)
     animate.add_argument("-o", "--output", default="drop.gif", help="drop.gif (or .mp4 where ffmpeg exists)")
-    animate.add_argument("--frames", type=_at_least(2), default=60, help="number of frames (≥ 2, default 60)")
+    animate.add_argument("--frames", type=_in_range(2, MAX_FRAMES), default=60,
+                         help=f"number of frames (2 to {MAX_FRAMES}, default 60)")
     animate.add_argument("--fps", type=_positive, default=12.0, help="frames per second (> 0, default 12)")
     animate.add_argument("--renderer", default="auto", choices=("auto", "mujoco", "matplotlib"),
                          help="MuJoCo's off-screen renderer where OpenGL (MUJOCO_GL=egl|osmesa) works, else matplotlib")
@@ -1073,11 +1074,16 @@ class _Progress:
 def _check_outputs(args: argparse.Namespace) -> None:
     """Refuse an output that cannot be written (a file where a folder goes, a folder that
     cannot be created or written) before any work is done."""
+    for option in ("output", "design", "resume", "problem"):
+        value = getattr(args, option, None)
+        if isinstance(value, str) and not value.strip():
+            flag = {"output": "-o/--output", "design": "the design", "resume": "--resume", "problem": "the problem"}
+            raise ValueError(f"{flag[option]}: an empty path; give a file or folder name.")
     output = getattr(args, "output", None)
-    if output is None or args.command in ("optimize", "template"):
-        return  # optimize prepares its run directory itself; template writes one file at the end
+    if output is None or args.command == "optimize":
+        return  # optimize prepares its run directory itself
     path = Path(output)
-    single_file = args.command in ("animate", "geometry", "deck")
+    single_file = args.command in ("animate", "geometry", "deck", "template")
     folder = path.parent if single_file else path
     if single_file and path.is_dir():
         raise ValueError(f"-o {output}: is a folder; give the file to write.")
@@ -1091,6 +1097,23 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
     if not writable(folder):
         raise ValueError(f"-o {output}: the folder {folder} is not writable.")
+
+
+MAX_FRAMES = 2000
+"""Most frames of an animation (about 6 minutes of rendering; 20 s of film at 100 fps)."""
+
+
+def _in_range(low: int, high: int):
+    """An argparse type: an integer in [low, high], else an error naming the range."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer; got {text!r}.")
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be in [{low}, {high}]; got {value}.")
+        return value
+    return parse
 
 
 def _at_least(low: int):

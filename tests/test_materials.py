@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from mjgear.structure.library import get_material, material_names
-from mjgear.structure.materials import Material
+from mjgear.structure.materials import STIFFNESS_WHY, STRENGTH_WHY, Material
 
 
 def exactly(message: str) -> str:
@@ -115,8 +115,8 @@ BASE = dict(name="m", youngs_modulus=70e9, poisson_ratio=0.3, density=2800.0, yi
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"youngs_modulus": -1.0}, r"youngs_modulus must be in \(0, 1e\+13\] Pa; got -1\."),
-        ({"yield_stress": float("nan")}, r"yield_stress must be in \(0, 1e\+11\] Pa; got nan\."),
+        ({"youngs_modulus": -1.0}, r"youngs_modulus must be in \[1e\+08, 1e\+13\] Pa; got -1\."),
+        ({"yield_stress": float("nan")}, r"yield_stress must be in \[100000, 1e\+11\] Pa; got nan\."),
         ({"ultimate_stress": 400e6}, r"ultimate_stress must be in \(4e\+08, 1e\+11\] Pa; got 4e\+08\."),
         ({"ultimate_stress": 300e6}, r"ultimate_stress must be in \(4e\+08, 1e\+11\] Pa; got 3e\+08\."),
         ({"poisson_ratio": 0.5}, r"poisson_ratio must be in \[0, 0\.5\); got 0\.5\."),
@@ -189,11 +189,11 @@ def test_inverse_law_is_accurate_over_the_whole_exponent_range(n):
     [
         # each out-of-range input is named before n or ε_f is derived from it (a zero
         # would divide by zero, a stress beyond its bound would be blamed on ε_f)
-        ({"youngs_modulus": 0.0}, r"youngs_modulus must be in (0, 1e+13] Pa; got 0."),
+        ({"youngs_modulus": 0.0}, r"youngs_modulus must be in [1e+08, 1e+13] Pa; got 0. " + STIFFNESS_WHY),
         ({"youngs_modulus": float(np.nextafter(1e13, np.inf)), "failure_strain": 0.002},
-         r"youngs_modulus must be in (0, 1e+13] Pa; got 1e+13."),
-        ({"yield_stress": 0.0}, r"yield_stress must be in (0, 1e+11] Pa; got 0."),
-        ({"yield_stress": float(np.nextafter(1e11, np.inf))}, r"yield_stress must be in (0, 1e+11] Pa; got 1e+11."),
+         r"youngs_modulus must be in [1e+08, 1e+13] Pa; got 1e+13. " + STIFFNESS_WHY),
+        ({"yield_stress": 0.0}, r"yield_stress must be in [100000, 1e+11] Pa; got 0. " + STRENGTH_WHY),
+        ({"yield_stress": float(np.nextafter(1e11, np.inf))}, r"yield_stress must be in [100000, 1e+11] Pa; got 1e+11. " + STRENGTH_WHY),
         ({"ultimate_stress": 400e6}, r"ultimate_stress must be in (4e+08, 1e+11] Pa; got 4e+08."),
         ({"ultimate_stress": float(np.nextafter(1e11, np.inf))},
          r"ultimate_stress must be in (4e+08, 1e+11] Pa; got 1e+11."),
@@ -319,11 +319,11 @@ def test_bad_table_fields_name_the_problem(strain, stress, message):
 @pytest.mark.parametrize(
     ("name", "change", "message"),
     [
-        ("youngs_modulus", {"youngs_modulus": 1e13}, "youngs_modulus must be in (0, 1e+13] Pa; got 1e+13."),
+        ("youngs_modulus", {"youngs_modulus": 1e13}, "youngs_modulus must be in [1e+08, 1e+13] Pa; got 1e+13. " + STIFFNESS_WHY),
         # Fty = Ftu = 1e11 Pa needs a tabulated (perfectly plastic) curve and E = 1e13 Pa
         ("yield_stress", {"youngs_modulus": 1e13, "yield_stress": 1e11, "ultimate_stress": 1e11,
                           "table_strain": (0.0, 0.01, 0.1), "table_stress": (0.0, 1e11, 1e11)},
-         "yield_stress must be in (0, 1e+11] Pa; got 1e+11."),
+         "yield_stress must be in [100000, 1e+11] Pa; got 1e+11. " + STRENGTH_WHY),
         ("ultimate_stress", {"ultimate_stress": 1e11}, "ultimate_stress must be in (4e+08, 1e+11] Pa; got 1e+11."),
     ],
 )

@@ -34,7 +34,7 @@ from mjgear.simulation.metrics import (
 )
 from mjgear.structure.section import TubeSection
 from mjgear.simulation.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
-from histories import BARE, DT, EDGES, STEP, T_IMPACT_END, _time, synthetic_history
+from histories import BARE, DT, EDGES, STEP, T_IMPACT_END, WEIGHT, _time, synthetic_history
 from histories import one_member_history as _member
 
 def _field(knots: dict[float, float]):
@@ -434,16 +434,19 @@ def test_efficiency_takes_the_peak_force_of_the_compression_stroke_only():
     np.testing.assert_allclose(metrics.efficiency, 0.5, rtol=0.0, atol=1e-6)
 
 
-def test_energy_error_is_relative_for_inputs_below_one_joule():
-    # a 0.5 J input with a 0.01 J imbalance: 2 % (the floor of the denominator, 1e-12 J,
-    # only guards against an input of 0)
+def test_energy_error_is_relative_to_the_input_or_the_weights_work_over_a_millimetre():
+    # a 0.01 J imbalance: against a 100 J input 1e-4; against a 0.5 J input (a touchdown with
+    # next to no energy) not 2 % but against the weight's work over ENERGY_FLOOR_HEIGHT (1 mm)
+    from mjgear.simulation.history import ENERGY_FLOOR_HEIGHT
+
     n = _time().size
-    e_input = np.full(n, 0.5)
-    terms = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
-    terms["kinetic"] = terms["kinetic"] - 0.01
-    metrics = compute_metrics(synthetic_history(energy={"input": e_input, **terms}))
-    # a sum of seven terms of order 0.07 J: round-off, 1e-12 relative
-    np.testing.assert_allclose(metrics.energy_error, 0.02, rtol=1e-12, atol=0.0)
+    for level, scale in ((100.0, 100.0), (0.5, WEIGHT * ENERGY_FLOOR_HEIGHT)):
+        e_input = np.full(n, level)
+        terms = {name: e_input / len(ENERGY_TERMS) for name in ENERGY_TERMS}
+        terms["kinetic"] = terms["kinetic"] - 0.01
+        metrics = compute_metrics(synthetic_history(energy={"input": e_input, **terms}))
+        # a sum of seven terms: round-off, 1e-12 relative
+        np.testing.assert_allclose(metrics.energy_error, 0.01 / scale, rtol=1e-9, atol=0.0)
 
 
 def test_filtered_ground_force_depends_on_the_sample_interval_not_the_start_time():

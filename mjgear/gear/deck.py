@@ -410,6 +410,9 @@ def as_deck(gear: GearDesign | GearDeck) -> GearDeck:
     """The one gear description everything downstream of the API sees: a deck as it is, a
     parametric design as its deck (:meth:`GearDeck.from_design`, the same members to the last
     bit). ``mjgear.drop`` and the pushovers call it on the way in."""
+    if not isinstance(gear, (GearDeck, GearDesign)):
+        raise TypeError(f"the gear must be a GearDesign or a GearDeck (mjgear.GearDesign.from_toml(path), "
+                        f"mjgear.gear.deck.load_gear(path)); got {type(gear).__name__} {gear!r:.60}.")
     return gear if isinstance(gear, GearDeck) else GearDeck.from_design(gear)
 
 

@@ -180,7 +180,22 @@ class GearDesign:
             )
             object.__setattr__(self, parameter.name, value)
         check_choice(ATTACHMENTS, attachment=self.attachment)
+        check_design_name(self.name)
+        for key in ("material", "skid_material"):
+            _check_material(key, getattr(self, key))
+        self._check_inertia()
         self._check_sections()
+
+    def _check_inertia(self) -> None:
+        """The fuselage's principal inertias must be a rigid body's: each at most the sum of
+        the other two (MuJoCo refuses the model otherwise)."""
+        inertia = {"inertia_xx": self.inertia_xx, "inertia_yy": self.inertia_yy, "inertia_zz": self.inertia_zz}
+        for name, value in inertia.items():
+            others = sum(v for k, v in inertia.items() if k != name)
+            if value > others:
+                raise ValueError(f"{name} = {value:.6g} kg·m² must be at most the sum of the other two principal "
+                                 f"inertias ({others:.6g} kg·m²): no rigid body has it (inertia_xx, inertia_yy, "
+                                 f"inertia_zz = {self.inertia_xx:g}, {self.inertia_yy:g}, {self.inertia_zz:g}).")
 
     def _check_sections(self) -> None:
         inner = self.inner_diameter
@@ -272,6 +287,9 @@ class GearDesign:
         says ``base = "reference"``: then what it does not give is the reference
         prototype's (a missing line must not pass unnoticed as the prototype's value).
         """
+        if not isinstance(data, dict):
+            raise TypeError(f"{source}: a design is a table (dict) of schema_version, name, ..., [parameters]; got "
+                            f"{type(data).__name__} {data!r:.60}.")
         allowed = {"schema_version", "name", "material", "skid_material", "attachment", "parameters", "notes", "base"}
         unknown = sorted(set(data) - allowed)
         if unknown:
@@ -299,8 +317,14 @@ class GearDesign:
                     f"{source}: unknown parameter {name!r}; valid parameters are {', '.join(_numeric_fields())}."
                 )
             unit = PARAMETER_TABLE[name].unit
+            if isinstance(entry, (int, float)) and not isinstance(entry, bool):
+                entry = {"value": entry, "unit": unit}  # a plain number is in SI, as in decks
             if not isinstance(entry, dict) or "unit" not in entry or "value" not in entry:
-                raise ValueError(f"{source}: parameter {name!r} must be given as {{ value = ..., unit = \"{unit}\" }}.")
+                raise ValueError(f"{source}: parameter {name!r} must be a number in SI ({unit}) or "
+                                 f"{{ value = ..., unit = \"{unit}\" }}; got {entry!r}.")
+            if not isinstance(entry["unit"], str):
+                raise TypeError(f"{source}: parameter {name!r}: unit must be a string such as \"{unit}\"; "
+                                f"got {entry['unit']!r}.")
             extra = sorted(set(entry) - {"value", "unit", "note"})
             if extra:
                 raise ValueError(f"{source}: parameter {name!r} has unknown keys {extra}; valid: value, unit, note.")
@@ -366,7 +390,37 @@ def _toml_float(value: float) -> str:
     return text if ("." in text or "e" in text or "inf" in text or "nan" in text) else text + ".0"
 
 
+DESIGN_NAME_LENGTH = 100
+"""Longest design name [characters]."""
+
+
+def check_design_name(name: object) -> str:
+    """A design's name: a string of 1 to DESIGN_NAME_LENGTH characters that is one file name
+    (reports go to ``out/<command>/<name>``): no path separator, not "." or "..", no control
+    characters."""
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a string; got {name!r} ({type(name).__name__}).")
+    if not 1 <= len(name) <= DESIGN_NAME_LENGTH or name.strip() in ("", ".", "..") or \
+            any(c in name for c in "/\\") or any(ord(c) < 32 for c in name):
+        raise ValueError(f"name must be 1 to {DESIGN_NAME_LENGTH} characters usable as a file name (no '/', '\\', "
+                         f"'.', '..' or control characters: reports are written to a folder of that name); got "
+                         f"{name!r}.")
+    return name
+
+
+def _check_material(key: str, name: object) -> None:
+    from mjgear.structure.library import material_names
+
+    if not isinstance(name, str):
+        raise TypeError(f"{key} must be a material's name (a string); got {name!r}.")
+    known = material_names()
+    if name not in known:
+        raise ValueError(f"{key}: unknown material {name!r}; known materials: {', '.join(known)}.")
+
+
 def _check_names(names: list[str] | tuple[str, ...]) -> None:
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise TypeError(f"names must be a list of parameter names; got {names!r} (for one parameter: [{names!r}]).")
     unknown = [n for n in names if n not in PARAMETER_TABLE]
     if unknown:
         raise ValueError(f"unknown parameter(s) {unknown}; valid parameters are {', '.join(_numeric_fields())}.")

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from mjgear._validation import check_array, check_choice, check_range
+from mjgear._validation import check_array, check_choice, check_integer, check_range
 # re-exported for the flat package's old path mjgear.geometry (mjgear._moved), for one release
 from mjgear.gear.axis import PlanarPath, cross_member_axis, planar_path  # noqa: F401
 from mjgear.gear.deck import GearDeck, MemberDeck
@@ -113,11 +113,15 @@ class ModelSettings:
     plastic_zone: str = "gradient"
 
     def __post_init__(self) -> None:
-        check_range(element_length=self.element_length, low=0.002, high=1.0, unit="m")
-        check_range(skid_element_length=self.skid_element_length, low=0.002, high=2.0, unit="m")
-        check_range(n_curve_points=self.n_curve_points, low=11, high=20001)
-        check_range(refine_factor=self.refine_factor, low=1, high=8)
-        check_range(subdivision=self.subdivision, low=1, high=8)
+        why = "each element is a body nested in the last; MuJoCo's XML reader takes about 500 levels"
+        check_range(element_length=self.element_length, low=0.01, high=1.0, unit="m", why=why)
+        check_range(skid_element_length=self.skid_element_length, low=0.01, high=2.0, unit="m", why=why)
+        check_integer(n_curve_points=self.n_curve_points, low=11, high=20001)
+        check_integer(refine_factor=self.refine_factor, low=1, high=8)
+        check_integer(subdivision=self.subdivision, low=1, high=8)
+        if self.element_length / self.subdivision < 0.01:
+            raise ValueError(f"element_length / subdivision = {self.element_length:g} / {self.subdivision} m must be at "
+                             f"least 0.01 m ({why}).")
         check_choice(("bristle", "mujoco"), friction_model=self.friction_model)
         if self.cone is not None:
             check_choice(("pyramidal", "elliptic"), cone=self.cone)

@@ -186,6 +186,7 @@ class OptimizerSettings:
         check_range(sqp_tolerance=self.sqp_tolerance, low=0.0, low_inclusive=False, high=1.0)
         if self.fd_step is not None:
             check_range(fd_step=self.fd_step, low=1e-8, high=0.5)
+        check_integer(seed=self.seed, low=0, high=2**32 - 1)
 
 
 @dataclass(frozen=True)
@@ -357,9 +358,37 @@ _TOP_KEYS = ("name", "formulation", "n_max", "start", "model", "fixed", "variabl
 
 
 def _check_keys(where: str, data: dict, allowed: tuple[str, ...] | list[str]) -> None:
+    if not isinstance(data, dict):
+        raise TypeError(f"{where} must be a table (keys {', '.join(allowed)}); got {data!r:.80}.")
     unknown = sorted(set(data) - set(allowed))
     if unknown:
         raise ValueError(f"{where}: unknown key(s) {unknown}; valid keys are {', '.join(allowed)}.")
+
+
+def _variable_names(names: Any) -> Any:
+    """variables.names: "paper" or a list of parameter names."""
+    if names == "paper":
+        return names
+    if isinstance(names, str) or not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise TypeError(f'variables.names must be a list of parameter names (e.g. ["tread", "height"]) or "paper"; '
+                        f"got {names!r:.80}.")
+    return names
+
+
+def _bounds_table(bounds: Any) -> dict:
+    if not isinstance(bounds, dict):
+        raise TypeError(f"variables.bounds must be a table of name = [low, high] (e.g. {{ tread = [1.9, 2.4] }}); "
+                        f"got {bounds!r:.80}.")
+    return bounds
+
+
+def _bound_pair(name: str, pair: Any) -> tuple[float, float]:
+    """variables.bounds.<name> as two numbers."""
+    from mjgear._validation import check_range
+
+    if isinstance(pair, (str, bytes)) or not isinstance(pair, (list, tuple)) or len(pair) != 2:
+        raise TypeError(f"variables.bounds.{name} must be [low, high] (two numbers); got {pair!r:.80}.")
+    return tuple(check_range(**{f"variables.bounds.{name}": v}) for v in pair)  # numbers, finite
 
 
 def _constraint_from(where: str, entry: dict) -> Constraint:
@@ -432,7 +461,7 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
                          '"height"], or names = "paper" for the paper\'s 18.')
     variables_spec = data["variables"]
     _check_keys("variables", variables_spec, ("names", "bounds"))
-    names = variables_spec["names"]
+    names = _variable_names(variables_spec["names"])
     paper = names == "paper"
     names = paper_design_variables() if paper else list(names)
     if not names:
@@ -447,10 +476,10 @@ def problem_from_dict(data: dict[str, Any], *, source: str = "problem", base_dir
     if len(set(names)) != len(names):
         raise ValueError(f"variables.names: repeated names in {names}.")
     bounds = {n: (PAPER_VARIABLE_BOUNDS if paper else DESIGN_BOUNDS)[n] for n in names}
-    for name, pair in variables_spec.get("bounds", {}).items():
+    for name, pair in _bounds_table(variables_spec.get("bounds", {})).items():
         if name not in bounds:
             raise ValueError(f"variables.bounds: {name!r} is not a variable; variables are {', '.join(names)}.")
-        low, high = (float(v) for v in pair)
+        low, high = _bound_pair(name, pair)
         table_low, table_high = DESIGN_BOUNDS[name]
         if not table_low <= low < high <= table_high:
             raise ValueError(
@@ -483,7 +512,7 @@ def _deck_problem(data: dict[str, Any], deck: GearDeck, source: str) -> Problem:
     if names == "paper" or isinstance(names, str):
         raise ValueError(f"variables.names: the paper's variables are GearDesign parameters; a deck's variables are its "
                          f"named parameters: {known}.")
-    names = list(names)
+    names = list(_variable_names(names))
     if not names or len(set(names)) != len(names):
         raise ValueError(f"variables.names: give distinct deck parameters; got {names}.")
     for name in names:
@@ -492,11 +521,11 @@ def _deck_problem(data: dict[str, Any], deck: GearDeck, source: str) -> Problem:
                              f"are {known}.")
         if name in fixed:
             raise ValueError(f"{name}: both fixed (in [fixed]) and a variable (in variables.names); choose one.")
-    given = variables_spec.get("bounds", {})
+    given = _bounds_table(variables_spec.get("bounds", {}))
     bounds = {}
     for name in names:
         if name in given:
-            low, high = (float(v) for v in given[name])
+            low, high = _bound_pair(name, given[name])
         elif name in deck.parameter_bounds:
             low, high = deck.parameter_bounds[name]
         else:
@@ -534,18 +563,27 @@ def _finish_problem(data: dict[str, Any], source: str, design: GearDesign | Gear
         entry = data["objective"]
         entry = {"metric": entry} if isinstance(entry, str) else entry
         _check_keys("objective", entry, ("metric",))
-        objective = str(entry["metric"])
+        if not isinstance(entry.get("metric"), str):
+            raise ValueError(f"objective: give its metric, a metric's name (e.g. metric = \"load_factor\"); got "
+                             f"{entry.get('metric')!r}.")
+        objective = entry["metric"]
     if isinstance(design, GearDeck):
         # the formulations' geometry limits (tread × height) name GearDesign parameters [SI]; a
         # deck's own limits are the problem's [[constraints]] expressions over its parameters
         constraints = tuple(c for c in constraints if c.metric)
     if "constraints" in data:
+        if not isinstance(data["constraints"], list):
+            raise TypeError(f"constraints must be an array of tables ([[constraints]] metric = ...); got "
+                            f"{data['constraints']!r:.80}.")
         extra = [_constraint_from(f"constraints[{i}]", e) for i, e in enumerate(data["constraints"])]
         keys = {(c.metric, c.expression) for c in extra}
         constraints = tuple(c for c in constraints if (c.metric, c.expression) not in keys) + tuple(extra)
 
     cases = []
-    for i, entry in enumerate(data.get("cases", [{}])):
+    listed = data.get("cases", [{}])
+    if not isinstance(listed, list) or not listed:
+        raise TypeError(f"cases must be an array of tables ([[cases]] sink_speed = ...); got {listed!r:.80}.")
+    for i, entry in enumerate(listed):
         allowed = [f.name for f in dataclasses.fields(DropCase)]
         _check_keys(f"cases[{i}]", entry, allowed)
         cases.append(DropCase(**entry))

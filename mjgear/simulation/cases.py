@@ -3,6 +3,8 @@ friction) and the numerics chosen for the run."""
 
 from __future__ import annotations
 
+import numpy as np
+
 import math
 from dataclasses import dataclass
 
@@ -26,6 +28,10 @@ MAX_DROP_HEIGHT = MAX_SINK_SPEED**2 / (2.0 * STANDARD_GRAVITY)
 
 ATTITUDE_LIMIT = 0.5
 """Largest pitch or roll at touchdown [rad] (28.6°)."""
+
+
+MIN_DURATION = 1e-3
+"""Shortest impact phase a DropCase may ask for [s] (5 recorded samples)."""
 
 
 @dataclass(frozen=True)
@@ -97,9 +103,14 @@ class DropCase:
         check_range(forward_speed=self.forward_speed, low=0.0, high=40.0, unit="m/s")
         check_range(side_speed=self.side_speed, low=-40.0, high=40.0, unit="m/s")
         if self.duration is not None:
-            check_range(duration=self.duration, low=0.0, low_inclusive=False, high=10.0, unit="s")
+            check_range(duration=self.duration, low=MIN_DURATION, high=10.0, unit="s",
+                        why="the record needs a few samples (one each 0.2 ms)")
         if self.timestep is not None:
-            check_range(timestep=self.timestep, low=1e-7, high=1e-3, unit="s")
+            check_range(timestep=self.timestep, low=1e-5, high=1e-3, unit="s",
+                        why="the default step is about 7e-5 s; below 1e-5 s a drop takes an hour")
+        for flag in ("unload", "plastic"):
+            if not isinstance(getattr(self, flag), (bool, np.bool_)):
+                raise TypeError(f"{flag} must be true or false; got {getattr(self, flag)!r}.")
         check_choice(("static", "dynamic"), unloading=self.unloading)
         check_choice(("auto", "half", "full"), symmetry=self.symmetry)
         check_choice(("both", "left", "right"), ground_under=self.ground_under)

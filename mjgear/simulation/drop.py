@@ -83,6 +83,12 @@ def drop(
     case = case or DropCase()
     if not isinstance(case, DropCase):
         raise TypeError(f"case must be a DropCase; got {type(case).__name__} ({case!r:.60}).")
+    if settings is not None and not isinstance(settings, ModelSettings):
+        raise TypeError(f"settings must be a ModelSettings; got {type(settings).__name__} ({settings!r:.60}).")
+    if isinstance(failure_deflection, bool) or not isinstance(failure_deflection, (int, float)) or \
+            not (math.isnan(failure_deflection) or failure_deflection > 0.0):
+        raise ValueError(f"failure_deflection must be a positive δ_U [m] (or nan: no margin of safety); got "
+                         f"{failure_deflection!r}.")
     gear = as_deck(design)  # the one gear description downstream (a design becomes its deck here)
     generated = gear_model(gear, scene="drop", settings=settings, friction=case.friction, timestep=case.timestep,
                            symmetric=case.half_model)

@@ -192,7 +192,19 @@ def energy_error(history: DropHistory) -> float:
     (ENERGY_TERMS), relative to the largest input [-] (``DropMetrics.energy_error``)."""
     e = history.energy
     out = sum(e[name] for name in ENERGY_TERMS)
-    return float(np.max(np.abs(e["input"] - out)) / max(float(np.max(e["input"])), 1e-12))
+    return float(np.max(np.abs(e["input"] - out)) / energy_scale(float(np.max(e["input"])), history.weight))
+
+
+ENERGY_FLOOR_HEIGHT = 1e-3
+"""The energy error is relative to the largest input, but at least the weight's work over this
+height [m] (26 J for 2700 kg): a touchdown at 1 µm/s under a lift of the whole weight brings
+almost nothing in, and a mismatch of millijoules is not an error of the run."""
+
+
+def energy_scale(largest_input: float, weight: float) -> float:
+    """What an energy mismatch is measured against [J]: the largest input energy [J], at least
+    ``weight`` [N] × ENERGY_FLOOR_HEIGHT."""
+    return max(largest_input, weight * ENERGY_FLOOR_HEIGHT, 1e-12)
 
 
 def unloading_window(time: FloatArray, phase: npt.NDArray[np.int8]) -> npt.NDArray[np.bool_]:

@@ -26,7 +26,8 @@ from mjgear.simulation.controller import DropController, control_callback, hinge
 from mjgear.gear.edge_sections import steps_and_loads
 from mjgear.errors import NumericalInstabilityError, SimulationError, WeldInstabilityError, mujoco_diverged
 from mjgear.simulation.friction import NO_FLOATS, NO_INDEX, contact_capacity
-from mjgear.simulation.history import ENERGY_TERMS, RECORD_INTERVAL, DropHistory, energy_error, unloading_window
+from mjgear.simulation.history import (ENERGY_TERMS, RECORD_INTERVAL, DropHistory, energy_error, energy_scale,
+                                      unloading_window)
 from mjgear.model.mjcf import WELD_TIMECONST_STEPS, GeneratedModel
 from mjgear.units import STANDARD_GRAVITY
 from mjgear.simulation.unloading import settled_corner_height
@@ -423,6 +424,7 @@ class DropRun:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, generated: GeneratedModel,
                  controller: DropController) -> None:
         self.model, self.data, self.controller = model, data, controller
+        self.weight = 0.0  # the design's weight [N], set by the drop: the energy check's floor
         self.sensors = DropSensors(model, generated, controller)
         self.ledger = EnergyLedger(model, data, self.sensors, controller.friction)
         self.recorder = Recorder(self.sensors, controller, model)
@@ -485,7 +487,8 @@ class DropRun:
         a = recorder.arrays
         elastic, plastic = recorder.hinge_energies(a["qpos"][i], a["plastic_rotation"][i], a["plastic_work"][i])
         e_in = recorder.last("e_input")
-        scale = float(recorder.column("e_input").max())  # the largest input so far (see DropMetrics.energy_error)
+        # as DropMetrics.energy_error (the recorder holds the half model's half)
+        scale = energy_scale(float(recorder.column("e_input").max()), self.weight / self.sensors.mirror)
         e_out = float(elastic + plastic) + sum(recorder.last(f"e_{t}") for t in ENERGY_TERMS if t not in ("elastic", "plastic"))
         if scale > 0 and abs(e_in - e_out) > ENERGY_ERROR_LIMIT * scale:
             welds = recorder.last("e_constraint") * self.sensors.mirror
@@ -631,6 +634,7 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
     controller = start_drop(model, data, generated, design, case)
     run = DropRun(model, data, generated, controller)
     weight = design.mass * STANDARD_GRAVITY
+    run.weight = weight
     touchdown = data.qpos[run.sensors.fuselage_qpos].copy()
     settled = np.full(4, np.nan)
     _impact(run, case, weight)

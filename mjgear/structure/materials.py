@@ -72,6 +72,12 @@ def ramberg_osgood_exponent(
     return math.log(plastic_ultimate_strain / OFFSET_STRAIN) / math.log(ultimate_stress / yield_stress)
 
 
+STIFFNESS_WHY = ("No tube material is softer than 100 MPa (aluminium 71 GPa, steel 205 GPa): a value in MPa read "
+                 "as Pa? (a deck's stress_unit)")
+"""Why a Young's modulus below 1e8 Pa is refused."""
+STRENGTH_WHY = "A yield stress below 0.1 MPa: a value in MPa read as Pa? (a deck's stress_unit)"
+"""Why a yield stress below 1e5 Pa is refused."""
+
 BUILTIN_LAWS: tuple[str, ...] = ("ramberg_osgood", "tabulated")
 """The material laws mjgear ships, entered in the laws' table at the end of this module."""
 
@@ -326,10 +332,10 @@ class Material:
         if self.stress_beyond_ultimate not in BEYOND_ULTIMATE:
             raise ValueError(f"stress_beyond_ultimate must be one of {', '.join(repr(b) for b in BEYOND_ULTIMATE)}; "
                              f"got {self.stress_beyond_ultimate!r}.")
-        check_range(youngs_modulus=self.youngs_modulus, low=0.0, low_inclusive=False, high=1e13, unit="Pa")
+        check_range(youngs_modulus=self.youngs_modulus, low=1e8, high=1e13, unit="Pa", why=STIFFNESS_WHY)
         check_range(poisson_ratio=self.poisson_ratio, low=0.0, high=0.5, high_inclusive=False)
         check_range(density=self.density, low=0.0, low_inclusive=False, high=1e5, unit="kg/m³")
-        check_range(yield_stress=self.yield_stress, low=0.0, low_inclusive=False, high=1e11, unit="Pa")
+        check_range(yield_stress=self.yield_stress, low=1e5, high=1e11, unit="Pa", why=STRENGTH_WHY)
         # A Ramberg–Osgood law needs hardening (Ftu > Fty); a tabulated curve may be
         # perfectly plastic (Ftu = Fty).
         check_range(
@@ -388,8 +394,8 @@ class Material:
         """
         if ramberg_osgood_n is None and failure_strain is None:
             raise ValueError(f"material {name!r}: give ramberg_osgood_n, failure_strain or both.")
-        check_range(youngs_modulus=youngs_modulus, low=0.0, low_inclusive=False, high=1e13, unit="Pa")
-        check_range(yield_stress=yield_stress, low=0.0, low_inclusive=False, high=1e11, unit="Pa")
+        check_range(youngs_modulus=youngs_modulus, low=1e8, high=1e13, unit="Pa", why=STIFFNESS_WHY)
+        check_range(yield_stress=yield_stress, low=1e5, high=1e11, unit="Pa", why=STRENGTH_WHY)
         check_range(ultimate_stress=ultimate_stress, low=yield_stress, low_inclusive=False, high=1e11, unit="Pa")
         if ramberg_osgood_n is None:
             assert failure_strain is not None

@@ -1,0 +1,169 @@
+"""Input that once broke mjgear or slipped through (issue #27), each refused the same way: at
+the command line exit 2, a message that names the input, and nothing written; from Python a
+ValueError or TypeError that names the parameter."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import pytest
+
+import mjgear
+from mjgear.cli import main
+from mjgear.gear.geometry import ModelSettings
+from mjgear.io import resource_path
+from mjgear.simulation.cases import DropCase
+
+DESIGN = Path(resource_path("data", "designs", "prototype-2700kg.toml")).read_text(encoding="utf-8")
+DECK = Path(resource_path("data", "decks", "straight-leg-2700kg.toml")).read_text(encoding="utf-8")
+PROBLEM = Path(resource_path("data", "problems", "smoke-2025kg-n_min.toml")).read_text(encoding="utf-8")
+VARIABLES = 'names = ["height", "fwd_diameter_2", "rear_diameter_2"]'
+
+
+def _edit(text: str, old: str, new: str) -> str:
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+def _design(old: str, new: str) -> str:
+    return _edit(DESIGN, old, new)
+
+
+def _problem(old: str, new: str) -> str:
+    return _edit(PROBLEM, old, new)
+
+
+# (id, command, the file it reads (its text) or None, extra arguments, words the message must hold)
+CLI_CASES = [
+    ("unit as a list", "drop", _design('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2.2, unit = ["m"] }'),
+     ["--no-margin"], ["parameter 'tread'", "unit must be a string"]),
+    ("name a number", "certify", _design('name = "prototype-2700kg"', "name = 123"),
+     ["--weights", "2700,2700", "--attitudes", "0:0"], ["name must be a string", "123"]),
+    ("name an absolute path", "certify", _design('name = "prototype-2700kg"', 'name = "/tmp/elsewhere"'),
+     ["--weights", "2700,2700", "--attitudes", "0:0"], ["name must be", "usable as a file name", "/tmp/elsewhere"]),
+    ("name a parent folder", "drop", _design('name = "prototype-2700kg"', 'name = ".."'), ["--no-margin"],
+     ["name must be", "'..'"]),
+    ("inertias no body has", "drop",
+     _design('inertia_xx = { value = 1800.0, unit = "kg·m²" }', 'inertia_xx = { value = 1.0, unit = "kg·m²" }'),
+     ["--no-margin"], ["inertia_yy", "at most the sum of the other two"]),
+    ("unknown material", "drop", _design('material = "Al7075-T6"', 'material = "unobtainium"'), ["--no-margin"],
+     ["material", "unknown material 'unobtainium'", "Al7075-T6"]),
+    ("a deck in MPa read as Pa", "drop", _edit(DECK, 'stress_unit = "MPa"', 'stress_unit = "Pa"'), ["--no-margin"],
+     ["youngs_modulus must be in", "MPa read as Pa"]),
+    ("variables a number", "optimize", _problem(VARIABLES, "names = 5"), [], ["variables.names must be a list", "got 5"]),
+    ("bounds a number", "optimize", _problem(VARIABLES, 'names = ["height"]\nbounds = 2.0'), [],
+     ["variables.bounds must be a table", "got 2.0"]),
+    ("bounds text", "optimize", _problem(VARIABLES, 'names = ["height"]\nbounds = "ab"'), [],
+     ["variables.bounds must be a table", "'ab'"]),
+    ("bounds of three", "optimize", _problem(VARIABLES, 'names = ["height"]\nbounds = { height = [0.3, 0.4, 0.5] }'),
+     [], ["variables.bounds.height must be [low, high]"]),
+    ("bounds of text", "optimize", _problem(VARIABLES, 'names = ["height"]\nbounds = { height = ["a", "b"] }'),
+     [], ["variables.bounds.height must be a number"]),
+    ("objective a number", "optimize", _problem('formulation = "n_min"\n', 'objective = 5\n'), [],
+     ["objective must be a table", "5"]),
+    ("objective without a metric", "optimize", _problem('formulation = "n_min"\n', "objective = {}\n"), [],
+     ["objective: give its metric"]),
+    ("cases not tables", "optimize", _problem("[[cases]]\nsink_speed = 2.0", "").replace(
+        'start = "reference"', 'start = "reference"\ncases = [1]'), [], ["cases[0] must be a table"]),
+    ("seed text", "optimize", _problem("max_drops = 12", 'max_drops = 12\nseed = "abc"'), [],
+     ["seed must be an integer", "'abc'"]),
+    ("seed a fraction", "optimize", _problem("max_drops = 12", "max_drops = 12\nseed = 1.5"), [],
+     ["seed must be an integer", "1.5"]),
+    ("seed negative", "optimize", _problem("max_drops = 12", "max_drops = 12\nseed = -1"), [], ["seed must be in", "-1"]),
+    ("max drops a boolean", "optimize", _problem("max_drops = 12", "max_drops = true"), [],
+     ["max_drops must be an integer", "True"]),
+    ("a fixed unknown material", "optimize", _problem("mass = 2025.0", 'mass = 2025.0\nmaterial = "unobtainium"'), [],
+     ["unknown material 'unobtainium'"]),
+]
+
+
+@pytest.mark.parametrize(("command", "text", "extra", "needles"), [c[1:] for c in CLI_CASES],
+                         ids=[c[0] for c in CLI_CASES])
+def test_bad_input_at_the_command_line_exits_2_naming_it_and_writes_nothing(tmp_path, capsys, command, text, extra,
+                                                                           needles):
+    source = tmp_path / "input.toml"
+    source.write_text(text, encoding="utf-8")
+    output = tmp_path / "out"
+    argv = [command, str(source)] if command in ("certify", "optimize") else [command, "--design", str(source)]
+    status = main([*argv, *extra, "-o", str(output)], out=io.StringIO())
+    message = capsys.readouterr().err
+    assert status == 2, message
+    assert "Traceback" not in message and "--debug" not in message, message
+    for needle in needles:
+        assert needle in message, (needle, message)
+    assert not output.exists() or not any(output.rglob("*")), sorted(output.rglob("*"))
+
+
+OPTION_CASES = [
+    ("an empty design path", ["drop", "--design", ""], ["the design: an empty path"]),
+    ("an empty output path", ["drop", "-o", ""], ["-o/--output: an empty path"]),
+    ("a million frames", ["animate", "--frames", "1000000"], ["--frames", "must be in [2, 2000]"]),
+    ("a template onto a folder", ["template", "-o", "{tmp}"], ["is a folder; give the file to write"]),
+]
+
+
+@pytest.mark.parametrize(("argv", "needles"), [c[1:] for c in OPTION_CASES], ids=[c[0] for c in OPTION_CASES])
+def test_bad_options_exit_2_naming_them(tmp_path, capsys, argv, needles):
+    before = sorted(tmp_path.rglob("*"))
+    try:
+        status = main([a.replace("{tmp}", str(tmp_path)) for a in argv], out=io.StringIO())
+    except SystemExit as exit_:  # argparse's own refusals
+        status = exit_.code
+    message = capsys.readouterr().err
+    assert status == 2, message
+    for needle in needles:
+        assert needle in message, (needle, message)
+    assert sorted(tmp_path.rglob("*")) == before  # nothing written, no temporary file left
+
+
+def test_plain_si_numbers_are_taken_in_a_design_file_as_in_a_deck(tmp_path):
+    """``tread = 2.1`` is 2.1 m, as a deck reads it; booleans and text are still refused."""
+    path = tmp_path / "plain.toml"
+    path.write_text(_design('tread = { value = 2.2, unit = "m" }', "tread = 2.1"), encoding="utf-8")
+    assert mjgear.GearDesign.from_toml(path).tread == 2.1
+    path.write_text(_design('tread = { value = 2.2, unit = "m" }', "tread = true"), encoding="utf-8")
+    with pytest.raises(ValueError, match="parameter 'tread' must be a number in SI"):
+        mjgear.GearDesign.from_toml(path)
+
+
+API_CASES = [
+    ("a design as text", lambda: mjgear.drop("prototype"), TypeError, r"must be a GearDesign or a GearDeck .*; got str"),
+    ("no design", lambda: mjgear.drop(None), TypeError, "got NoneType"),
+    ("a design as a dict", lambda: mjgear.drop({"tread": 2.0}), TypeError, "got dict"),
+    ("a case as text", lambda: mjgear.drop(mjgear.GearDesign(), "level"), TypeError, "case must be a DropCase"),
+    ("settings as a dict", lambda: mjgear.drop(mjgear.GearDesign(), settings={"element_length": 0.1}), TypeError,
+     "settings must be a ModelSettings"),
+    ("a negative failure deflection", lambda: mjgear.drop(mjgear.GearDesign(), failure_deflection=-1.0), ValueError,
+     "failure_deflection must be a positive"),
+    ("a microsecond impact", lambda: DropCase(duration=1e-6), ValueError, r"duration must be in \[0.001, 10\] s"),
+    ("a step of 0.1 µs", lambda: DropCase(timestep=1e-7), ValueError, r"timestep must be in \[1e-05, 0.001\] s"),
+    ("unload as text", lambda: DropCase(unload="no"), TypeError, "unload must be true or false"),
+    ("plastic as text", lambda: DropCase(plastic="yes"), TypeError, "plastic must be true or false"),
+    ("a sink speed as a boolean", lambda: DropCase(sink_speed=True), TypeError, "sink_speed must be a number"),
+    ("2 mm elements", lambda: ModelSettings(element_length=0.002), ValueError, r"element_length must be in \[0.01, 1\]"),
+    ("too fine a subdivision", lambda: ModelSettings(element_length=0.05, subdivision=8), ValueError,
+     "element_length / subdivision"),
+    ("a fractional curve", lambda: ModelSettings(n_curve_points=11.5), TypeError, "n_curve_points must be an integer"),
+    ("a fractional refinement", lambda: ModelSettings(refine_factor=2.5), TypeError, "refine_factor must be an integer"),
+    ("names as one string", lambda: mjgear.GearDesign().from_vector("tread", [2.0]), TypeError,
+     "names must be a list of parameter names"),
+    ("a design from a number", lambda: mjgear.GearDesign.from_dict(5), TypeError, "a design is a table"),
+]
+
+
+@pytest.mark.parametrize(("call", "kind", "match"), [c[1:] for c in API_CASES], ids=[c[0] for c in API_CASES])
+def test_bad_input_from_python_is_refused_naming_it(call, kind, match):
+    with pytest.raises(kind, match=match):
+        call()
+
+
+def test_a_touchdown_at_a_micrometre_per_second_under_full_lift_runs():
+    """A valid input that once failed the energy balance (31 % of next to nothing): the
+    mismatch is measured against at least the weight's work over 1 mm."""
+    from mjgear.simulation.history import ENERGY_FLOOR_HEIGHT
+
+    result = mjgear.drop(mjgear.GearDesign(), DropCase(sink_speed=1e-6, lift_ratio=1.0))
+    assert result.metrics.energy_error < 0.01
+    assert math.isclose(ENERGY_FLOOR_HEIGHT, 1e-3)
