@@ -82,8 +82,8 @@ def test_a_read_only_output_folder_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize(("argv", "option", "rule"), [
-    (["animate", "--frames", "0"], "--frames", "≥ 2"),
-    (["animate", "--frames", "-5"], "--frames", "≥ 2"),
+    (["animate", "--frames", "0"], "--frames", "in [2, 2000]"),
+    (["animate", "--frames", "-5"], "--frames", "in [2, 2000]"),
     (["animate", "--fps", "0"], "--fps", "> 0"),
     (["animate", "--fps", "nan"], "--fps", "> 0"),
     (["optimize", SMOKE, "--budget", "0"], "--budget", "≥ 1"),

@@ -53,7 +53,7 @@ def test_toml_errors_name_the_key(tmp_path):
                               r"unknown parameter 'colour'; valid parameters are tread, height"),
         "unknown key": ("wheels = 3\n" + good, r"unknown keys \['wheels'\]"),
         "missing unit": (good.replace('tread = { value = 2.2, unit = "m" }', "tread = { value = 2.2 }"),
-                         r"parameter 'tread' must be given as \{ value = \.\.\., unit = \"m\" \}"),
+                         r"parameter 'tread' must be a number in SI \(m\) or \{ value = \.\.\., unit = \"m\" \}"),
         "unknown unit": (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2200, unit = "furlong" }'),
                          r"parameter 'tread': unit 'furlong' is not a unit of 'm'; give one of m, mm, cm, in"),
         "unit of another kind": (good.replace('tread = { value = 2.2, unit = "m" }', 'tread = { value = 2.2, unit = "kg" }'),
@@ -168,13 +168,14 @@ def test_closure_puts_the_skid_end_at_tread_over_two(tread, height, half, r1, r2
     assert 0.0 <= geometry.leg_angle["fwd"] <= math.radians(80)
 
 
-HOSTILE_NAMES = ['quote " inside', "new\nline", "back\\slash \\n", "tab\tand \x07 bell", "<xml & 'attr'> -->", "ünïcødé"]
+HOSTILE_NAMES = ['quote " inside', "<xml & 'attr'> -->", "ünïcødé", "spaces and -- dashes", "#hash [and] {braces}"]
+UNUSABLE_NAMES = ["new\nline", "back\\slash \\n", "tab\tand \x07 bell", "a/b", "..", ""]
 
 
 @pytest.mark.parametrize("name", HOSTILE_NAMES)
 def test_any_name_survives_the_toml_and_mjcf_round_trip(tmp_path, name):
-    """Names were written into TOML and MJCF unescaped: a quote or a newline made the
-    best design of a run unreadable. The design file reads back equal, and the model compiles."""
+    """Names were written into TOML and MJCF unescaped: a quote made the best design of a
+    run unreadable. The design file reads back equal, and the model compiles."""
     from mjgear.model.mjcf import gear_model
 
     design = dataclasses.replace(GearDesign(), name=name)
@@ -183,3 +184,11 @@ def test_any_name_survives_the_toml_and_mjcf_round_trip(tmp_path, name):
     assert GearDesign.from_toml(path) == design
     model = gear_model(design, symmetric=True).compile()
     assert model.nbody > 10
+
+
+@pytest.mark.parametrize("name", UNUSABLE_NAMES)
+def test_a_name_that_is_no_file_name_is_refused(name):
+    """Reports go to a folder named after the design: a name with a control character, a
+    path separator, or "." / ".." would escape it or break it (issue #27)."""
+    with pytest.raises(ValueError, match="name must be 1 to 100 characters usable as a file name"):
+        dataclasses.replace(GearDesign(), name=name)
