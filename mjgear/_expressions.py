@@ -15,6 +15,10 @@ _OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.m
               ast.Pow: operator.pow}
 
 
+MAX_EXPRESSION_LENGTH = 2000
+"""Longest expression read [characters]: a length in a deck is a few terms."""
+
+
 def evaluate(expression: str, values: Mapping[str, float], *, where: str, known: str = "") -> float:
     """Value of ``expression`` with the names in ``values``.
 
@@ -30,10 +34,16 @@ def evaluate(expression: str, values: Mapping[str, float], *, where: str, known:
     ValueError
         Not an arithmetic expression, an unknown name, a division by zero.
     """
+    if not isinstance(expression, str):
+        raise TypeError(f"{where} must be an arithmetic expression (text) or a number; got {expression!r:.60}.")
+    if len(expression) > MAX_EXPRESSION_LENGTH:
+        raise ValueError(f"{where}: an expression of {len(expression):,} characters; at most "
+                         f"{MAX_EXPRESSION_LENGTH:,} are read (name a parameter for a long sub-expression).")
     try:
         tree = ast.parse(expression, mode="eval")
-    except SyntaxError as error:
-        raise ValueError(f"{where} {expression!r} is not an arithmetic expression: {error.msg}.") from error
+    except (SyntaxError, RecursionError, MemoryError) as error:  # too deeply nested for the parser
+        message = getattr(error, "msg", None) or "nested too deeply"
+        raise ValueError(f"{where} {expression!r:.80} is not an arithmetic expression: {message}.") from error
 
     def walk(node: ast.AST) -> float:
         if isinstance(node, ast.Expression):
@@ -58,4 +68,7 @@ def evaluate(expression: str, values: Mapping[str, float], *, where: str, known:
             return -value if isinstance(node.op, ast.USub) else value
         raise ValueError(f"{where} {expression!r}: only numbers, parameter names and + - * / ** are allowed.")
 
-    return walk(tree)
+    try:
+        return walk(tree)
+    except RecursionError as error:
+        raise ValueError(f"{where} {expression!r:.80}: nested too deeply to evaluate.") from error

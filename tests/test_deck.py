@@ -327,12 +327,12 @@ def test_an_optimization_varies_the_decks_named_parameters(tmp_path):
         problem_from_dict({"start": str(EXAMPLE), "variables": {"names": ["tread"], "bounds": {"tread": [2520, 2600]}}})
     with pytest.raises(ValueError, match=r"variables\.names: 'mass' is not a named parameter of deck"):
         problem_from_dict({"start": str(EXAMPLE), "variables": {"names": ["mass"]}})
-    with pytest.raises(ValueError, match=r"variables\.bounds\.fwd_wall_diameter|a deck parameter has no range"):
+    with pytest.raises(ValueError, match=r"variables\.bounds\.fwd_outer_diameter|a deck parameter has no range"):
         data = _example_data()
-        data["parameters"]["fwd_wall_diameter"] = 76.0
+        data["parameters"]["fwd_outer_diameter"] = 76.0
         path = tmp_path / "deck.toml"
         path.write_text(dict_to_toml(data), encoding="utf-8")
-        problem_from_dict({"start": str(path), "variables": {"names": ["fwd_wall_diameter"]}})
+        problem_from_dict({"start": str(path), "variables": {"names": ["fwd_outer_diameter"]}})
     assert math.isfinite(result.fun)
     # the command line shows a deck's parameters as they are, in the deck's units
     problem_file = tmp_path / "problem.toml"

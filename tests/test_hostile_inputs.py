@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 import mjgear
+from mjgear._expressions import evaluate
 from mjgear.cli import main
 from mjgear.gear.geometry import ModelSettings
 from mjgear.io import resource_path
@@ -150,6 +151,10 @@ API_CASES = [
     ("names as one string", lambda: mjgear.GearDesign().from_vector("tread", [2.0]), TypeError,
      "names must be a list of parameter names"),
     ("a design from a number", lambda: mjgear.GearDesign.from_dict(5), TypeError, "a design is a table"),
+    ("a 60,000-term expression", lambda: evaluate("+".join(["1"] * 60000), {}, where="x"), ValueError,
+     "an expression of 119,999 characters; at most 2,000"),
+    ("a deeply nested expression", lambda: evaluate("-" * 1500 + "1", {}, where="x"), ValueError, "nested too deeply"),
+    ("an expression that is no text", lambda: evaluate(["S"], {}, where="x"), TypeError, "must be an arithmetic"),
 ]
 
 
@@ -167,3 +172,65 @@ def test_a_touchdown_at_a_micrometre_per_second_under_full_lift_runs():
     result = mjgear.drop(mjgear.GearDesign(), DropCase(sink_speed=1e-6, lift_ratio=1.0))
     assert result.metrics.energy_error < 0.01
     assert math.isclose(ENERGY_FLOOR_HEIGHT, 1e-3)
+
+
+# --------------------------------------------------------------------------- run directories and archives
+def _analytic_problem(tmp_path: Path, start: str = '"reference"') -> Path:
+    path = tmp_path / "problem.toml"
+    path.write_text(f'name = "toy"\nmodel = "analytic"\nformulation = "n_min"\nstart = {start}\n\n[variables]\n'
+                    'names = ["tread", "height"]\n\n[optimizer]\nmethod = "trust-region"\nmax_drops = 12\n',
+                    encoding="utf-8")
+    return path
+
+
+def test_an_archive_without_its_table_or_with_a_damaged_row_is_refused(tmp_path):
+    """Neither starts the run over silently nor crashes on the row: an ArchiveError that says
+    what is wrong and that nothing was written."""
+    import sqlite3
+
+    from mjgear.errors import ArchiveError
+    from mjgear.optimize.archive import Archive
+
+    path = tmp_path / "archive.sqlite"
+    with Archive(path) as archive:
+        archive.put(key="k1", model="drop", design={}, case={}, settings={}, status="ok", message="",
+                    metrics={"load_factor": 3.0}, wall_time=0.1, version="x")
+    connection = sqlite3.connect(path)
+    connection.execute("UPDATE evaluations SET metrics = '{not json'")
+    connection.commit()
+    connection.close()
+    with Archive(path) as archive, pytest.raises(ArchiveError, match="evaluation 1 .* cannot be read"):
+        archive.get("k1")
+    connection = sqlite3.connect(path)
+    connection.execute("DROP TABLE evaluations")
+    connection.commit()
+    connection.close()
+    with pytest.raises(ArchiveError, match=r"no evaluations table\); nothing was written"):
+        Archive(path)
+
+
+def test_a_run_directory_is_never_rewritten_by_another_run(tmp_path):
+    """Asked again without --resume, a run directory takes only the same run and rewrites
+    nothing: another --method, or a start design edited since, is refused with the files as
+    they were; a resume without the problem's fingerprint is refused too (an edited problem.toml
+    could not be told from the run's)."""
+    from mjgear.optimize.run import prepare_run_dir
+
+    design = tmp_path / "start.toml"
+    mjgear.GearDesign().to_toml(design)
+    problem_path = _analytic_problem(tmp_path, start=f'"{design}"')
+    run_dir = tmp_path / "run"
+    prepare_run_dir(problem_path, run_dir, resume=False)
+    files = {p.name: p.read_bytes() for p in run_dir.iterdir()}
+    assert prepare_run_dir(problem_path, run_dir, resume=False).optimizer.method == "trust-region"  # the same run
+    with pytest.raises(ValueError, match="holds a run with --method trust-region"):
+        prepare_run_dir(problem_path, run_dir, resume=False, method="sqp")
+    edited = mjgear.GearDesign().to_toml().replace("value = 2.2,", "value = 2.3,")
+    design.write_text(edited, encoding="utf-8")
+    with pytest.raises(ValueError, match="the start design has changed since the run started"):
+        prepare_run_dir(problem_path, run_dir, resume=False)
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir()} == files
+    assert prepare_run_dir(None, run_dir, resume=True).start.tread == 2.2  # the run as it started
+    (run_dir / "problem.sha256").unlink()
+    with pytest.raises(ValueError, match="fingerprint problem.sha256 is missing"):
+        prepare_run_dir(None, run_dir, resume=True)

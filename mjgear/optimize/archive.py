@@ -139,6 +139,9 @@ class Archive:
                 check = self._connection.execute("PRAGMA quick_check").fetchone()[0]
                 if check != "ok":
                     raise sqlite3.DatabaseError(check)
+                tables = {row[0] for row in self._connection.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+                if "evaluations" not in tables:  # never re-create it: the run would start over silently
+                    raise sqlite3.DatabaseError("it has no evaluations table")
             if not read_only:
                 self._connection.execute("PRAGMA journal_mode=WAL")
                 self._connection.execute("PRAGMA synchronous=FULL")
@@ -164,7 +167,7 @@ class Archive:
             "SELECT key, status, message, metrics, wall_time, design, drop_case, version, sequence "
             "FROM evaluations WHERE key = ?", (key,)
         ).fetchone()
-        return None if row is None else _evaluation(row)
+        return None if row is None else _evaluation(row, self.path)
 
     def put(self, *, key: str, model: str, design: dict, case: dict, settings: dict, status: str, message: str,
             metrics: dict | None, wall_time: float, version: str) -> Evaluation:
@@ -193,7 +196,7 @@ class Archive:
             "SELECT key, status, message, metrics, wall_time, design, drop_case, version, sequence "
             "FROM evaluations ORDER BY sequence"
         ).fetchall()
-        return iter([_evaluation(r) for r in rows])
+        return iter([_evaluation(r, self.path) for r in rows])
 
     def rows(self) -> list[tuple]:
         """All rows in archive order (by ``sequence``), every column but the creation time
@@ -206,9 +209,15 @@ class Archive:
         ).fetchall()
 
 
-def _evaluation(row: tuple) -> Evaluation:
+def _evaluation(row: tuple, path: Path | None = None) -> Evaluation:
     key, status, message, metrics, wall, design, case, version, sequence = row
-    return Evaluation(
-        key=key, status=status, message=message, metrics=None if metrics is None else json.loads(metrics),
-        wall_time=float(wall), design=json.loads(design), case=json.loads(case), version=version, sequence=int(sequence),
-    )
+    try:
+        return Evaluation(
+            key=key, status=status, message=message, metrics=None if metrics is None else json.loads(metrics),
+            wall_time=float(wall), design=json.loads(design), case=json.loads(case), version=version,
+            sequence=int(sequence),
+        )
+    except (TypeError, ValueError) as error:  # a row edited or damaged outside mjgear
+        raise ArchiveError(f"{path or 'the archive'}: evaluation {sequence} (key {str(key)[:16]}…) cannot be read "
+                           f"({error}); restore the archive from a copy, or move it away to run its drops again."
+                           ) from error

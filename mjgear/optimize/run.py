@@ -900,7 +900,11 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
         if not stored_problem.is_file() or not stored_start.is_file():
             raise ValueError(f"--resume {run_dir}: not a run directory (no problem.toml and start_design.toml).")
         text = stored_problem.read_text(encoding="utf-8")
-        if stored_hash.is_file() and stored_hash.read_text(encoding="utf-8").strip() != problem_fingerprint(text):
+        if not stored_hash.is_file():
+            raise ValueError(f"--resume {run_dir}: its fingerprint {stored_hash.name} is missing, so nothing tells "
+                             f"whether {stored_problem.name} is still the problem its archive's drops were run for: start "
+                             "a new run in another directory (copy archive.sqlite there to reuse its drops).")
+        if stored_hash.read_text(encoding="utf-8").strip() != problem_fingerprint(text):
             raise ValueError(f"--resume {run_dir}: {stored_problem} was edited after the run started, and its archive "
                              "holds the drops of the problem as it was: restore the file, or start a new run with the "
                              "edited problem in another directory.")
@@ -918,8 +922,8 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
         raise ValueError("a problem file is needed (or --resume DIR).")
     problem = load_problem(problem_path)
     text = Path(problem_path).read_text(encoding="utf-8")
-    if stored_problem.is_file() and stored_problem.read_text(encoding="utf-8") != text:
-        raise ValueError(f"{run_dir} holds a run of another problem; choose another -o or use --resume {run_dir}.")
+    if stored_problem.is_file():
+        return _same_run(problem, text, run_dir, method)
     run_dir.mkdir(parents=True, exist_ok=True)
     with atomic_open(stored_problem, "w", encoding="utf-8") as handle:
         handle.write(text)
@@ -930,6 +934,29 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
     with atomic_open(run_dir / "method", "w", encoding="utf-8") as handle:
         handle.write(problem.optimizer.method + "\n")
     return problem
+
+
+def _same_run(problem: Problem, text: str, run_dir: Path, method: str | None) -> Problem:
+    """A new run asked for in a directory that holds one: allowed only as the same run (the same
+    problem, method and start design), and then nothing in it is rewritten."""
+    stored_problem, stored_start = run_dir / "problem.toml", run_dir / "start_design.toml"
+    if stored_problem.read_text(encoding="utf-8") != text:
+        raise ValueError(f"{run_dir} holds a run of another problem; choose another -o or use --resume {run_dir}.")
+    stored_method = (run_dir / "method").read_text(encoding="utf-8").strip() if (run_dir / "method").is_file() \
+        else problem.optimizer.method
+    chosen = method or problem.optimizer.method
+    if chosen != stored_method:
+        raise ValueError(f"{run_dir} holds a run with --method {stored_method}; continue it with --resume {run_dir}, or "
+                         f"run {chosen} in another directory (-o).")
+    if stored_start.is_file():
+        def body(toml: str) -> str:
+            return "\n".join(line for line in toml.splitlines() if not line.startswith("#"))
+
+        if body(stored_start.read_text(encoding="utf-8")) != body(problem.start.to_toml()):
+            raise ValueError(f"{run_dir}: the start design has changed since the run started ({stored_start.name} "
+                             f"holds the run's): continue the run as it started with --resume {run_dir}, or start the "
+                             "edited one in another directory (-o).")
+    return _with_method(problem, chosen)
 
 
 def _with_method(problem: Problem, method: str) -> Problem:
