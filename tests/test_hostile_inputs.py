@@ -4,6 +4,7 @@ ValueError or TypeError that names the parameter."""
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 from pathlib import Path
@@ -13,7 +14,7 @@ import pytest
 import mjgear
 from mjgear._expressions import evaluate
 from mjgear.cli import main
-from mjgear.gear.geometry import ModelSettings
+from mjgear.gear.geometry import ModelSettings, gear_geometry
 from mjgear.io import resource_path
 from mjgear.simulation.cases import DropCase
 
@@ -53,6 +54,8 @@ CLI_CASES = [
      ["material", "unknown material 'unobtainium'", "Al7075-T6"]),
     ("a deck in MPa read as Pa", "drop", _edit(DECK, 'stress_unit = "MPa"', 'stress_unit = "Pa"'), ["--no-margin"],
      ["youngs_modulus must be in", "MPa read as Pa"]),
+    ("a deck's belly under the ground", "drop", _edit(DECK, "belly = { offset = -50.0,", "belly = { offset = 900.0,"),
+     ["--no-margin"], ["puts the fuselage's belly", "under the ground"]),
     ("variables a number", "optimize", _problem(VARIABLES, "names = 5"), [], ["variables.names must be a list", "got 5"]),
     ("bounds a number", "optimize", _problem(VARIABLES, 'names = ["height"]\nbounds = 2.0'), [],
      ["variables.bounds must be a table", "got 2.0"]),
@@ -151,6 +154,12 @@ API_CASES = [
     ("names as one string", lambda: mjgear.GearDesign().from_vector("tread", [2.0]), TypeError,
      "names must be a list of parameter names"),
     ("a design from a number", lambda: mjgear.GearDesign.from_dict(5), TypeError, "a design is a table"),
+    ("legs that run through each other", lambda: gear_geometry(dataclasses.replace(
+        mjgear.GearDesign(), height=0.7, fwd_x=0.2, rear_x=-0.2, fwd_inclination=-0.35, rear_inclination=0.35)),
+     ValueError, "the forward and rear cross members come -80 mm apart"),
+    ("a belly under the ground", lambda: gear_geometry(dataclasses.replace(mjgear.GearDesign(), belly_offset=1.0,
+                                                                           height=0.25)),
+     ValueError, "belly_offset = 1 m puts the fuselage's belly 0.712 m under the ground"),
     ("a 60,000-term expression", lambda: evaluate("+".join(["1"] * 60000), {}, where="x"), ValueError,
      "an expression of 119,999 characters; at most 2,000"),
     ("a deeply nested expression", lambda: evaluate("-" * 1500 + "1", {}, where="x"), ValueError, "nested too deeply"),

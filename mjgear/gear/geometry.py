@@ -766,6 +766,31 @@ def _belly_points(deck: GearDeck, attachment_height: float) -> FloatArray:
     ])
 
 
+def _check_members_apart(members: dict[str, TubeMember]) -> None:
+    """The forward and the rear cross member (left halves) must stay a tube apart at every
+    height, in the side view: (D_fwd + D_rear)/2 between their axes along x. Inclined legs
+    that meet or cross are refused (their tubes would run through each other)."""
+    fwd, rear = members["fwd_L"], members["rear_L"]
+    z_low = max(fwd.points[:, 2].min(), rear.points[:, 2].min())
+    z_high = min(fwd.points[:, 2].max(), rear.points[:, 2].max())
+    if z_high <= z_low:
+        return
+    heights = np.linspace(z_low, z_high, 41)
+
+    def x_at(member: TubeMember) -> FloatArray:
+        order = np.argsort(member.points[:, 2], kind="stable")
+        return np.interp(heights, member.points[order, 2], member.points[order, 0])
+
+    gap = x_at(fwd) - x_at(rear)
+    need = 0.5 * (float(np.max(fwd.diameter_values)) + float(np.max(rear.diameter_values)))
+    k = int(np.argmin(gap))
+    if gap[k] < need:
+        raise ValueError(f"the forward and rear cross members come {gap[k] * 1e3:.0f} mm apart (axis to axis, along x) "
+                         f"at {heights[k]:.3f} m above the ground, less than their tubes' half diameters "
+                         f"({need * 1e3:.0f} mm): they would run through each other (fwd_x, rear_x, fwd_inclination, "
+                         "rear_inclination).")
+
+
 def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
     """Members and reference points of a :class:`~mjgear.gear.deck.GearDeck` (the API's
     entries, ``mjgear.drop`` and the pushovers, pass the deck :func:`~mjgear.gear.deck.as_deck`
@@ -791,6 +816,12 @@ def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
     saddles = _skid_saddles(deck, members, tail)
     tread = 2.0 * float(members["fwd_L"].points[-1, 1])
     members.update(_skids(deck, tread, tail, saddles, skid_radius))
+    _check_members_apart(members)
+    belly = _belly_points(deck, z_att)
+    if belly[:, 2].min() <= 0.0:
+        raise ValueError(f"belly_offset = {deck.belly_offset:.6g} m puts the fuselage's belly {-belly[0, 2]:.6g} m under "
+                         f"the ground at touchdown (the attachments are {z_att:.6g} m up): belly_offset must be below "
+                         f"{z_att:.6g} m.")
     return GearGeometry(
         design=design,
         members=members,
@@ -800,7 +831,7 @@ def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
         damper_arc_length=deck.damper_half_span,
         cg=np.array([deck.cg_x, 0.0, z_att + deck.cg_height]),
         damper_top=_damper_tops(deck, members),
-        belly_points=_belly_points(deck, z_att),
+        belly_points=belly,
         attachments={"fwd": deck.fwd.attachment, "rear": deck.rear.attachment},
     )
 
