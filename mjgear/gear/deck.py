@@ -464,7 +464,7 @@ class _DeckContext:
         if data.get("kind") != DECK_KIND:
             raise ValueError(f'{source}: kind must be "{DECK_KIND}"; got {data.get("kind")!r}.')
         version = data.get("schema_version")
-        if version != SCHEMA_VERSION:
+        if version != SCHEMA_VERSION or isinstance(version, bool):
             raise ValueError(f"{source}: schema_version must be {SCHEMA_VERSION}; got {version!r}.")
         self.length_factor = LENGTH_UNITS[self.choice("unit", LENGTH_UNITS, data)]
         self.angle_factor = ANGLE_UNITS[self.choice("angle_unit", ANGLE_UNITS, data)]

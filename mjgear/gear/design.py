@@ -295,7 +295,7 @@ class GearDesign:
         if unknown:
             raise ValueError(f"{source}: unknown keys {unknown}; valid keys are {sorted(allowed)}.")
         version = data.get("schema_version", SCHEMA_VERSION)
-        if version != SCHEMA_VERSION:
+        if version != SCHEMA_VERSION or isinstance(version, bool):
             raise ValueError(f"{source}: schema_version must be {SCHEMA_VERSION}; got {version!r}.")
         base = data.get("base")
         if base not in (None, "reference"):

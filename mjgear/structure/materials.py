@@ -397,6 +397,8 @@ class Material:
         check_range(youngs_modulus=youngs_modulus, low=1e8, high=1e13, unit="Pa", why=STIFFNESS_WHY)
         check_range(yield_stress=yield_stress, low=1e5, high=1e11, unit="Pa", why=STRENGTH_WHY)
         check_range(ultimate_stress=ultimate_stress, low=yield_stress, low_inclusive=False, high=1e11, unit="Pa")
+        if failure_strain is not None:
+            check_range(failure_strain=failure_strain, low=0.0, low_inclusive=False, high=1.0)
         if ramberg_osgood_n is None:
             assert failure_strain is not None
             ramberg_osgood_n = ramberg_osgood_exponent(
