@@ -243,3 +243,39 @@ def test_a_run_directory_is_never_rewritten_by_another_run(tmp_path):
     (run_dir / "problem.sha256").unlink()
     with pytest.raises(ValueError, match="fingerprint problem.sha256 is missing"):
         prepare_run_dir(None, run_dir, resume=True)
+
+
+def test_a_full_disk_while_storing_a_drop_says_so_and_keeps_the_archive(tmp_path):
+    """SQLite rolls a failed write back itself on a full disk; the archive's own ROLLBACK then
+    failed with "cannot rollback - no transaction is active", which hid the cause. Now the
+    error says what could not be stored and why, and the archive keeps what it had."""
+    import sqlite3
+
+    from mjgear.errors import ArchiveError
+    from mjgear.optimize.archive import Archive
+
+    class FullDisk:
+        """The archive's connection, with a disk that fills at the first INSERT."""
+
+        def __init__(self, connection):
+            self.connection = connection
+
+        def execute(self, sql, *arguments):
+            if sql.startswith("INSERT"):
+                self.connection.execute("ROLLBACK")  # what SQLite does on SQLITE_FULL
+                raise sqlite3.OperationalError("database or disk is full")
+            return self.connection.execute(sql, *arguments)
+
+        def __getattr__(self, name):
+            return getattr(self.connection, name)
+
+    row = dict(model="drop", design={}, case={}, settings={}, status="ok", message="", metrics={"n": 1.0},
+               wall_time=0.1, version="x")
+    with Archive(tmp_path / "archive.sqlite") as archive:
+        archive.put(key="k1", **row)
+        archive._connection = FullDisk(archive._connection)
+        with pytest.raises(ArchiveError, match=r"evaluation 2 could not be stored \(database or disk is full\); the "
+                                               r"archive keeps the 1 before it"):
+            archive.put(key="k2", **row)
+        archive._connection = archive._connection.connection
+        assert len(archive) == 1 and archive.get("k1") is not None

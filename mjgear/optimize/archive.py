@@ -175,8 +175,8 @@ class Archive:
         if self.read_only:
             raise ArchiveError(f"{self.path}: opened read-only; it cannot take new evaluations.")
         with_sequence = len(self) + 1
-        self._connection.execute("BEGIN IMMEDIATE")
         try:
+            self._connection.execute("BEGIN IMMEDIATE")
             self._connection.execute(
                 "INSERT OR IGNORE INTO evaluations (key, model, design, drop_case, settings, status, message, metrics, "
                 "wall_time, version, created, sequence) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -184,8 +184,13 @@ class Archive:
                  None if metrics is None else _canonical(metrics), float(wall_time), version, time.time(), with_sequence),
             )
             self._connection.execute("COMMIT")
-        except BaseException:
-            self._connection.execute("ROLLBACK")
+        except BaseException as error:
+            if self._connection.in_transaction:  # SQLite may have rolled back already (a full disk)
+                self._connection.execute("ROLLBACK")
+            if isinstance(error, sqlite3.Error):
+                raise ArchiveError(f"{self.path}: evaluation {with_sequence} could not be stored ({error}); the archive "
+                                   f"keeps the {with_sequence - 1} before it. Make room (a full disk?) and resume the "
+                                   "run: it goes on from there.") from error
             raise
         stored = self.get(key)
         assert stored is not None
