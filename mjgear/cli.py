@@ -193,8 +193,18 @@ def _cmd_deck(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.gear.design import GearDesign
 
     gear = _load_design(args.design)
-    deck = GearDeck.from_design(gear) if isinstance(gear, GearDesign) else gear
-    text = deck.to_toml(args.output, notes=f"gear deck of {gear.name} (mjgear {__version__}); SI: m, rad, Pa")
+    if isinstance(gear, GearDesign):  # a design's deck, made in code: written in mm and degrees
+        from mjgear import io
+        from mjgear.gear.deck import deck_in_units, dict_to_toml
+
+        data = deck_in_units(GearDeck.from_design(gear).to_dict())
+        text = dict_to_toml(data, notes=f"gear deck of {gear.name} (mjgear {__version__}); lengths in mm, angles "
+                                        "in degrees, each to 12 significant digits")
+        if args.output:
+            with io.atomic_open(args.output, "w", encoding="utf-8") as handle:
+                handle.write(text)
+    else:  # a deck as the user wrote it, with its own units
+        text = gear.to_toml(args.output, notes=f"gear deck of {gear.name} (mjgear {__version__})")
     if args.output:
         out.write(f"wrote {args.output}\n")
     else:

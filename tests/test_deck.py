@@ -192,6 +192,13 @@ def test_the_geometry_and_deck_commands(tmp_path):
     assert main(["deck", "-o", str(tmp_path / "reference.toml")]) == 0
     deck = load_gear(tmp_path / "reference.toml")
     assert_same_model(gear_model(deck).xml, gear_model(GearDesign.reference()).xml)
+    # written for people (issue #27): mm and degrees, knots as fractions of S, at most 12 digits
+    import re
+
+    text = (tmp_path / "reference.toml").read_text(encoding="utf-8")
+    assert 'unit = "mm"' in text and 'angle_unit = "deg"' in text and '"S/3", 74.8' in text
+    digits = [len(re.sub(r"[^0-9]", "", n).strip("0")) for n in re.findall(r"-?\d+\.\d+", text)]
+    assert max(digits) <= 12
 
 
 # ======================================================================= validation

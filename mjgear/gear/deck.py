@@ -30,6 +30,8 @@ file I/O, at its edge.
 
 from __future__ import annotations
 
+import copy
+
 import dataclasses
 import json
 import math
@@ -377,6 +379,76 @@ def _deck_data(deck: GearDeck) -> dict[str, Any]:
         data["materials"] = materials
     data.update(body)
     return data
+
+
+WRITTEN_DIGITS = 12
+"""Significant digits of the numbers :func:`deck_in_units` writes (a length to 1e-12 of itself)."""
+
+_MEMBER_LENGTHS = ("x", "inner_diameter")
+_SKID_LENGTHS = ("outer_diameter", "inner_diameter", "length", "x")
+
+
+def deck_in_units(data: Mapping[str, Any], *, unit: str = "mm", angle_unit: str = "deg") -> dict[str, Any]:
+    """A deck's plain data in SI (:func:`_deck_data`, a deck made in code) with its lengths in
+    ``unit`` and its angles in ``angle_unit``, each number to WRITTEN_DIGITS significant digits:
+    what ``mjgear deck`` writes for people to read (the SI data's 16-digit metres and radians
+    are the same gear to 1e-12)."""
+    length, angle = 1.0 / LENGTH_UNITS[unit], 1.0 / ANGLE_UNITS[angle_unit]
+
+    def rounded(value: Any, factor: float) -> Any:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return value  # "S", an expression, a name
+        return float(f"{value * factor:.{WRITTEN_DIGITS}g}")
+
+    out = copy.deepcopy(dict(data))
+    out["unit"], out["angle_unit"] = unit, angle_unit
+    for role in ("fwd", "rear"):
+        member = out.get(role)
+        if not isinstance(member, dict):
+            continue
+        for key in _MEMBER_LENGTHS:
+            member[key] = rounded(member.get(key), length)
+        member["inclination"] = rounded(member.get("inclination"), angle)
+        half = sum(p.get("straight", 0.0) + p.get("arc", 0.0) * abs(p.get("turn", 0.0)) for p in member["axis"]["pieces"])
+        member["outer_diameter"] = [[_fraction_of_s(s, half) or rounded(s, length), rounded(d, length)]
+                                    for s, d in member["outer_diameter"]]
+        for sleeve in member.get("sleeves", []):
+            for key in ("start", "end", "thickness"):
+                sleeve[key] = rounded(sleeve[key], length)
+        member["attachment"]["at"] = rounded(member["attachment"]["at"], length)
+        axis = member["axis"]
+        axis["centre_height"] = rounded(axis["centre_height"], length)
+        for piece in axis["pieces"]:
+            for key in ("straight", "arc"):
+                if key in piece:
+                    piece[key] = rounded(piece[key], length)
+            if "turn" in piece:
+                piece["turn"] = rounded(piece["turn"], angle)
+    for key in _SKID_LENGTHS:
+        out["skids"][key] = rounded(out["skids"][key], length)
+    if "dampers" in out:
+        for key in ("at", "length"):
+            out["dampers"][key] = rounded(out["dampers"][key], length)
+    fuselage = out["fuselage"]
+    for key in ("cg_x", "cg_height"):
+        fuselage[key] = rounded(fuselage[key], length)
+    for key in ("offset", "half_length", "half_width"):
+        fuselage["belly"][key] = rounded(fuselage["belly"][key], length)
+    return out
+
+
+def _fraction_of_s(s: Any, half: float) -> str | None:
+    """A knot's arc length [m] as an expression of the half member's length S ("S/3",
+    "2*S/3", "S") where it is a fraction with a denominator up to 6 (to 1e-12), else None."""
+    if isinstance(s, bool) or not isinstance(s, (int, float)) or not half > 0.0 or not s > 0.0:
+        return None
+    if math.isclose(s, half, rel_tol=1e-12):
+        return "S"
+    for denominator in range(2, 7):
+        numerator = round(s / half * denominator)
+        if 0 < numerator < denominator and math.isclose(s, numerator * half / denominator, rel_tol=1e-12):
+            return f"S/{denominator}" if numerator == 1 else f"{numerator}*S/{denominator}"
+    return None
 
 
 def _same_deck(a: GearDeck, b: GearDeck) -> bool:
