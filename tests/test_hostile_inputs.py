@@ -132,6 +132,12 @@ def test_plain_si_numbers_are_taken_in_a_design_file_as_in_a_deck(tmp_path):
         mjgear.GearDesign.from_toml(path)
 
 
+def _certify(*arguments):
+    from mjgear.certify.certification import certify
+
+    return certify(*arguments)
+
+
 API_CASES = [
     ("a design as text", lambda: mjgear.drop("prototype"), TypeError, r"must be a GearDesign or a GearDeck .*; got str"),
     ("no design", lambda: mjgear.drop(None), TypeError, "got NoneType"),
@@ -160,6 +166,9 @@ API_CASES = [
     ("a belly under the ground", lambda: gear_geometry(dataclasses.replace(mjgear.GearDesign(), belly_offset=1.0,
                                                                            height=0.25)),
      ValueError, "belly_offset = 1 m puts the fuselage's belly 0.712 m under the ground"),
+    ("certify a name", lambda: _certify("prototype"), TypeError, "design must be a GearDesign or a GearDeck; got str"),
+    ("certify settings as a dict", lambda: _certify(mjgear.GearDesign(), {"weights": (2025.0, 2700.0)}), TypeError,
+     "settings must be a CertificationSettings"),
     ("a 60,000-term expression", lambda: evaluate("+".join(["1"] * 60000), {}, where="x"), ValueError,
      "an expression of 119,999 characters; at most 2,000"),
     ("a deeply nested expression", lambda: evaluate("-" * 1500 + "1", {}, where="x"), ValueError, "nested too deeply"),

@@ -832,6 +832,13 @@ def certify(design: GearDesign, settings: CertificationSettings | None = None, *
     from mjgear.analyses.pushover import gear_failure_point
 
     start = time.perf_counter()
+    from mjgear.gear.deck import GearDeck
+
+    if not isinstance(design, (GearDesign, GearDeck)):
+        raise TypeError(f"design must be a GearDesign or a GearDeck; got {type(design).__name__} {design!r:.60}.")
+    if settings is not None and not isinstance(settings, CertificationSettings):
+        raise TypeError(f"settings must be a CertificationSettings (CertificationSettings.for_design(design, ...)); got "
+                        f"{type(settings).__name__} {settings!r:.60}.")
     settings = settings or CertificationSettings.for_design(design)
     total = planned_drops(settings)
     done = 0
