@@ -641,9 +641,10 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
             axis.axhline(failure * MICROSTRAIN_PER_STRAIN, color="k", ls="--", label="failure strain")
         axis.set_xlabel("arc length from the centre [mm]")
         axis.set_ylabel("max strain over the case [µε]")
-        axis.set_title(f"nearest the failure strain: {governing.spec.title}, {governing.spec.mass:.0f} kg "
-                       f"({m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε, {member_label(m.governing_member)})",
-                       fontsize=10)
+        reading = "reaches its failure strain, the strains up to that instant" if m.failed and "failure strain" in \
+            m.failure else f"{m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε"
+        axis.set_title(f"nearest the failure strain: {governing.spec.title}, {governing.spec.mass:.0f} kg\n"
+                       f"({member_label(m.governing_member)}: {reading})", fontsize=10)
         axis.grid(True, alpha=0.3)
         axis.legend(fontsize=8)
         figure.tight_layout()
