@@ -460,3 +460,41 @@ def test_kernel_tables_are_the_laws_own(law):
     np.testing.assert_array_equal(pairs, -1)
     assert table.flags.c_contiguous and inverse_step.shape == failure.shape == scale.shape == (law.n_hinges,)
     np.testing.assert_allclose(np.arcsinh(0.5 * mapping[0]) * mapping[1], gradient_coordinate(0.5))
+
+
+def test_the_moment_gradient_is_each_elements_relative_slope_clipped_and_zero_without_a_stencil():
+    """r = scale (|M_b| − |M_a|)/|M_i| from the hinges' moment vectors (two components), in
+    [−1, 1]; 0 without a pair (−1), at a hinge that carries no moment, and for a neighbour
+    that is not a number."""
+    from mjgear.structure.hinge import _SMALL_MOMENT, moment_gradient
+
+    moment = np.array([[3.0, 0.0, 4.0, 100.0, 5.0, 0.0],
+                       [4.0, 2.0, 3.0, 0.0, 0.0, 0.0]])  # |M| = 5, 2, 5, 100, 5, 0
+    pairs = np.array([[1, 2], [0, 2], [1, 3], [-1, -1], [0, 1], [0, 2]])
+    scale = np.array([0.5, 0.1, 0.5, 1.0, 2.0, 1.0])
+    r = moment_gradient(moment, pairs, scale)
+    expected = [0.5 * (5 - 2) / 5, 0.1 * (5 - 5) / 2, 1.0, 0.0, -1.0, 0.0]  # clipped: 0.5·98/5, 2·(2−5)/5
+    np.testing.assert_allclose(r, expected, rtol=1e-12, atol=0.0)
+    tiny = moment.copy()
+    tiny[:, 0] = [0.6 * _SMALL_MOMENT, 0.8 * _SMALL_MOMENT]  # |M| = _SMALL_MOMENT exactly: no moment
+    assert moment_gradient(tiny, pairs, scale)[0] == 0.0
+    broken = moment.copy()
+    broken[0, 2] = np.nan
+    assert moment_gradient(broken, pairs, scale)[0] == 0.0  # a neighbour that is not a number: no gradient
+
+
+def test_a_hinge_states_copy_is_independent_and_reset_clears_every_field():
+    from mjgear.structure.hinge import HingeState
+
+    state = HingeState(*(np.arange(1.0, 7.0).reshape(2, 3) * (k + 1) for k in range(3)), np.array([0.3, -0.2, 0.1]),
+                       np.array([1.5, 2.5, 3.5]))
+    twin = state.copy()
+    for name in ("plastic_rotation", "accumulated_plastic_rotation", "equivalent_rotation", "moment_gradient",
+                 "plastic_work"):
+        np.testing.assert_array_equal(getattr(twin, name), getattr(state, name))
+        assert getattr(twin, name) is not getattr(state, name)
+    state.reset()
+    for name in ("plastic_rotation", "accumulated_plastic_rotation", "equivalent_rotation", "moment_gradient",
+                 "plastic_work"):
+        assert not getattr(state, name).any(), name
+        assert getattr(twin, name).any(), name  # the copy kept its values

@@ -426,3 +426,25 @@ def test_the_library_reads_a_tabulated_curve_by_its_law(tmp_path):
     bad.write_text(path.read_text(encoding="utf-8") + "colour = 'red'\n", encoding="utf-8")
     with pytest.raises(ValueError, match=r"material 'coupon' has unknown keys \['colour'\]; valid keys: \[.*'law'.*\]"):
         load_material_library(bad)
+
+
+def test_a_tabulated_entry_reads_as_its_table_says_in_its_stress_unit():
+    """The law table's reader of a σ–ε table (decks and the library use it): the material is
+    Material.from_table of the same points, stresses scaled by the file's unit (MPa here);
+    the properties a table defines itself may not be given beside it."""
+    from mjgear.structure.materials import MaterialEntry, read_material
+
+    strain, stress = [0.0, 0.005, 0.02, 0.1], [0.0, 350.0, 480.0, 520.0]
+    data = {"table_strain": strain, "table_stress": stress, "poisson_ratio": 0.33, "density": 2800.0,
+            "basis": "S", "source": "a test"}
+    material = read_material(MaterialEntry("T", data, where="deck: materials.T", stress_factor=1e6))
+    expected = Material.from_table("T", strain, [1e6 * s for s in stress], poisson_ratio=0.33, density=2800.0,
+                                   basis="S", source="a test")
+    assert material == expected and material.law == "tabulated"
+    assert material.youngs_modulus == pytest.approx(350e6 / 0.005, rel=1e-12)
+    plain = read_material(MaterialEntry("T", {k: v for k, v in data.items() if k not in ("basis", "source")},
+                                        where="w", default_source="the deck", stress_factor=1e6))
+    assert plain.basis == "test data" and plain.source == "the deck"
+    for extra in ({"youngs_modulus": 70e3}, {"failure_strain": 0.1}, {"stress_beyond_ultimate": "cap"}):
+        with pytest.raises(ValueError, match=r"deck: materials.T: a tabulated curve defines .* itself; remove them"):
+            read_material(MaterialEntry("T", {**data, **extra}, where="deck: materials.T", stress_factor=1e6))

@@ -30,7 +30,10 @@ from mjgear.simulation.metrics import (
     cfc_filter,
     compute_metrics,
     edge_strains,
+    failure_strain_ratio,
     filtered_ground_force,
+    landing_failure,
+    member_title,
 )
 from mjgear.structure.section import TubeSection
 from mjgear.simulation.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
@@ -533,3 +536,105 @@ def test_cfc_filter_is_j211_with_60_samples_of_odd_padding(n, pad):
     # 1e-9 of the 1e4 N pulse (one sample more or less of padding moves the output by
     # 0.37 N or more, measured for these four records)
     np.testing.assert_allclose(cfc_filter(x, DT), _j211_reference(x, DT, pad), rtol=0.0, atol=1e-5)
+
+
+# --------------------------------------------------------------------------- a drop's own record
+@pytest.fixture(scope="module")
+def failed_drop_history():
+    """The prototype at 4 m/s without lift: an element edge of the rear tube reaches its
+    failure strain at 86 ms (a real record: hinges, edges and their own sections)."""
+    import mjgear
+    from mjgear.simulation.cases import DropCase
+
+    return mjgear.drop(mjgear.GearDesign(), DropCase(sink_speed=4.0, lift_ratio=0.0, unload=False)).history
+
+
+def _reader_of(h: DropHistory, yield_fraction: float = 0.5):
+    from mjgear.gear.edge_sections import EdgeBackbones
+    from mjgear.simulation.metrics import StrainReader
+
+    edges = EdgeBackbones(member=h.edge_member, arc_length=h.edge_arc_length, moment=h.edge_backbone_moment,
+                          strain=h.edge_backbone_strain)
+    failure = h.backbone_strain[:, -1]
+    return StrainReader(hinge_member=h.hinge_member, hinge_arc_length=h.hinge_arc_length, hinge_length=h.hinge_length,
+                        steps=zip(h.section_step_member, h.section_step_arc_length),
+                        loads=zip(h.load_point_member, h.load_point_arc_length), backbone_moment=h.backbone_moment,
+                        backbone_strain=h.backbone_strain, edges=edges, yield_strain=yield_fraction * failure,
+                        failure_strain=failure)
+
+
+def test_the_strain_reader_reads_a_state_as_the_drop_reads_its_record(failed_drop_history):
+    """Pushovers and member drops read their states with a StrainReader; a drop reads its record
+    with edge_strains. Given the drop's own hinges, edges and sections, both read the same
+    numbers (to the bit): the peak over the impact's first 300 samples, and one state's largest
+    strain with its ratios to the yield (here half the failure strain) and failure strains."""
+    h = failed_drop_history
+    reader = _reader_of(h)
+    rows = np.arange(h.time.size) < 300
+    mine, theirs = reader.edges(h.moment[rows]), edge_strains(h, rows)
+    for name in ("member", "arc_length", "hinges", "peak_moment", "side_strain", "strain"):
+        np.testing.assert_array_equal(getattr(mine, name), getattr(theirs, name), err_msg=name)
+    i = 250
+    largest, to_yield, to_failure = reader.read(h.moment[i], h.strain[i])
+    one = np.arange(h.time.size) == i
+    at_i = edge_strains(h, one)
+    assert largest == max(float(h.strain[i].max()), float(np.nanmax(at_i.side_strain)))
+    assert to_failure == pytest.approx(failure_strain_ratio(h, one), rel=1e-12)
+    assert to_yield == pytest.approx(2.0 * to_failure, rel=1e-12)
+    assert 0.1 < to_failure < 1.0  # a strained state, short of failure, at 50 ms
+
+
+def test_a_failure_at_an_element_edge_is_found_at_its_first_sample(failed_drop_history):
+    """The landing fails at the first sample whose edges reach the failure strain (bisection
+    over the record): the ratio is 1 up to that sample and below 1 before it; the message
+    names the member and the edge, where the ratio is largest then."""
+    h = failed_drop_history
+    why, when = landing_failure(h, belly_ground=False)
+    i = int(np.flatnonzero(h.time == when)[0])
+    upto, before = np.arange(h.time.size) <= i, np.arange(h.time.size) < i
+    assert failure_strain_ratio(h, upto) >= 1.0 - 1e-12 > failure_strain_ratio(h, before)
+    edges = edge_strains(h, upto)
+    failure = h.backbone_strain[:, -1]
+    ratio = np.fmax(edges.side_strain[:, 0] / np.where(edges.hinges[:, 0] >= 0, failure[edges.hinges[:, 0]], np.nan),
+                    edges.side_strain[:, 1] / np.where(edges.hinges[:, 1] >= 0, failure[edges.hinges[:, 1]], np.nan))
+    j = int(np.nanargmax(ratio))
+    assert why == (f"the {member_title(str(edges.member[j]))} passes its failure strain at the element edge at arc "
+                   f"length {edges.arc_length[j]:.3f} m at t = {when:.4f} s")
+    assert why.startswith("the left rear cross member") and 0.08 < when < 0.09
+
+
+def test_member_titles_and_the_failure_headline_in_words():
+    from mjgear.simulation.metrics import failure_headline
+
+    assert [member_title(m) for m in ("fwd_L", "fwd_R", "rear_L", "rear_R", "skid_L", "skid_R", "fwd", "nose_L", "x")] == [
+        "left forward cross member", "right forward cross member", "left rear cross member", "right rear cross member",
+        "left skid", "right skid", "forward cross member", "left nose", "x"]
+    metrics = compute_metrics(synthetic_history())
+    assert failure_headline(metrics) == ""
+    failed = dataclasses.replace(metrics, failure="the left skid passes its failure strain at t = 0.0123 s",
+                                 failure_time=0.0123)
+    assert failure_headline(failed) == ("LANDING FAILED at t = 12.3 ms: the left skid passes its failure strain; "
+                                        "values up to the failure")
+
+
+def test_registered_metrics_are_computed_and_a_failing_one_is_nan_with_a_warning():
+    """The registry's evaluation (tests/test_extension_points.py runs it through drops): each
+    registered metric's value in ``derived`` and by ``value``; one that raises is nan, its
+    error the warning's text; the built-ins by ``value`` too, an unknown name a KeyError."""
+    from mjgear.simulation.metrics import MetricDefinition, metrics_registered
+
+    def doubled(history, metrics):
+        return 2.0 * metrics.load_factor
+
+    def broken(history, metrics):
+        raise ZeroDivisionError("no")
+
+    plain = compute_metrics(synthetic_history())
+    assert plain.derived == {} and plain.value("load_factor") == plain.load_factor
+    with metrics_registered((MetricDefinition("doubled", doubled), MetricDefinition("broken", broken))):
+        with pytest.warns(RuntimeWarning, match=r"metric 'broken' could not be computed \(ZeroDivisionError: no\)"):
+            metrics = compute_metrics(synthetic_history())
+    assert metrics.derived["doubled"] == metrics.value("doubled") == 2.0 * metrics.load_factor
+    assert math.isnan(metrics.value("broken")) and list(metrics.derived) == ["doubled", "broken"]
+    with pytest.raises(KeyError, match="no metric 'tripled' in these metrics"):
+        metrics.value("tripled")
