@@ -148,7 +148,7 @@ API_CASES = [
     ("a negative failure deflection", lambda: mjgear.drop(mjgear.GearDesign(), failure_deflection=-1.0), ValueError,
      "failure_deflection must be a positive"),
     ("a microsecond impact", lambda: DropCase(duration=1e-6), ValueError, r"duration must be in \[0.001, 10\] s"),
-    ("a step of 0.1 µs", lambda: DropCase(timestep=1e-7), ValueError, r"timestep must be in \[1e-05, 0.001\] s"),
+    ("a step of 0.1 us", lambda: DropCase(timestep=1e-7), ValueError, r"timestep must be in \[1e-05, 0.001\] s"),
     ("unload as text", lambda: DropCase(unload="no"), TypeError, "unload must be true or false"),
     ("plastic as text", lambda: DropCase(plastic="yes"), TypeError, "plastic must be true or false"),
     ("a sink speed as a boolean", lambda: DropCase(sink_speed=True), TypeError, "sink_speed must be a number"),
