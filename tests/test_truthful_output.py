@@ -301,3 +301,14 @@ def test_the_rendered_views_fit_the_gear():
     visible = 2.0 * math.tan(math.radians(0.5 * FIELD_OF_VIEW)) * 1.6  # frame width per metre of distance
     for camera, across in ((front, design.tread), (side, design.skid_length)):
         assert FRAME_MARGIN * across <= visible * camera.distance <= 2.0 * across
+
+
+def test_an_optimizations_stages_are_coloured_by_their_kind():
+    """history.png gave each "tr 3", "restart 4" its own colour from a 10-colour cycle (two
+    stages shared one, and the legend ran to 17 entries); now one per kind of step."""
+    from mjgear.present.plots import stage_family
+
+    assert [stage_family(s) for s in ("start", "stencil", "tr 1", "tr 12", "restart 4", "verify", "screening 2", "sqp",
+                                      "doe", "my own")] == [
+        "start", "stencil", "trust-region steps", "trust-region steps", "restarts", "re-verification",
+        "surrogate screening", "SQP iterations", "space-filling start", "my own"]

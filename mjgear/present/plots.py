@@ -211,7 +211,7 @@ def _plot_deflection(t: np.ndarray, history, metrics, impact: np.ndarray, title:
     from mjgear.units import MM_PER_M
 
     h, m = history, metrics
-    figure, axis = plt.subplots(figsize=(8, 4.6))
+    figure, axis = plt.subplots(figsize=(10.5, 4.6))
     compression = corner_deflections(h)
     symmetric = np.allclose(compression[:, 0], compression[:, 1], rtol=0.0, atol=1e-5) and \
         np.allclose(compression[:, 2], compression[:, 3], rtol=0.0, atol=1e-5)
@@ -241,7 +241,8 @@ def _plot_deflection(t: np.ndarray, history, metrics, impact: np.ndarray, title:
     axis.set_title(f"{title}\nattachment height above the skid lost since touchdown, fuselage frame", fontsize=10)
     _mark_failure(axis, m)
     axis.grid(True, alpha=0.3)
-    axis.legend(fontsize=8)
+    axis.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)  # beside the data
+    figure.tight_layout()
     return _save(figure, directory / "deflection.png")
 
 
@@ -482,6 +483,18 @@ def plot_frame(frame_data: dict, path: str | os.PathLike[str], *, max_strain: fl
 
 
 # --------------------------------------------------------------------------- optimization
+STAGE_FAMILIES = {"tr": "trust-region steps", "restart": "restarts", "sqp": "SQP iterations",
+                  "screening": "surrogate screening", "doe": "space-filling start", "stencil": "stencil", "start": "start",
+                  "verify": "re-verification", "feasibility": "feasibility", "noise": "noise probe"}
+"""A run's stages by kind ("tr 3" → "trust-region steps"), one colour each in history.png."""
+
+
+def stage_family(stage: str) -> str:
+    """The kind of step of an optimization stage's name ("tr 3", "restart 4", "verify")."""
+    head = stage.split(" ", 1)[0].rstrip("0123456789")
+    return STAGE_FAMILIES.get(head, stage)
+
+
 def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> list[Path]:
     """Figures of an optimization run (PNG) in ``directory``.
 
@@ -506,21 +519,26 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
 
     factor, unit = display_unit(problem.objective)
     objective = objective * factor
-    figure, (top, bottom) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    for stage in dict.fromkeys(stages):
-        mask = np.array([s == stage for s in stages])
-        top.plot(index[mask & feasible], objective[mask & feasible], "o", ms=4, label=f"{stage} (feasible)")
-        top.plot(index[mask & ~feasible], objective[mask & ~feasible], "x", ms=4, color="0.6")
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(10.5, 6.5), sharex=True)
+    families = [stage_family(s) for s in stages]  # "tr 3" and "restart 4": one colour per kind of step
+    for k, family in enumerate(dict.fromkeys(families)):
+        mask = np.array([f == family for f in families])
+        if (mask & feasible).any():
+            top.plot(index[mask & feasible], objective[mask & feasible], "o", ms=4, color=f"C{k % 10}",
+                     label=f"{family} (feasible)")
+    if (~feasible).any():
+        top.plot(index[~feasible], objective[~feasible], "x", ms=4, color="0.6", label="infeasible")
     best_so_far = np.minimum.accumulate(np.where(feasible, objective, np.inf))
     top.step(index, np.where(np.isfinite(best_so_far), best_so_far, np.nan), "k", where="post", label="best feasible")
     top.set_ylabel(f"{problem.objective.replace('_', ' ')} [{unit}]")
     top.set_title(f"{problem.name}: every drop evaluation (x: infeasible)")
-    top.legend(fontsize=7, ncol=2)
+    top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)  # beside the data
     bottom.semilogy(index, np.where(violation > 0, violation, np.nan), ".", color="C3")
     bottom.set_ylabel("constraint violation Σ max(0, −margin) [-]")
     bottom.set_xlabel("evaluation")
     for axis in (top, bottom):
         axis.grid(True, alpha=0.3)
+    figure.tight_layout()
     paths.append(_save(figure, directory / "history.png"))
 
     pairs = [("initial", result.initial), ("best", result.best)]
