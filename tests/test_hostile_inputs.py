@@ -132,6 +132,17 @@ def test_plain_si_numbers_are_taken_in_a_design_file_as_in_a_deck(tmp_path):
         mjgear.GearDesign.from_toml(path)
 
 
+def _deck_with_rear_axis(points, radii):
+    import copy
+
+    from mjgear.gear.deck import gear_from_dict
+    from mjgear.io import read_toml
+
+    data = copy.deepcopy(read_toml(Path(resource_path("data", "decks", "straight-leg-2700kg.toml"))))
+    data["rear"]["axis"] = {"points": points, "bend_radii": radii}
+    return gear_from_dict(data, source="deck.toml")
+
+
 def _certify(*arguments):
     from mjgear.certify.certification import certify
 
@@ -169,6 +180,12 @@ API_CASES = [
     ("certify a name", lambda: _certify("prototype"), TypeError, "design must be a GearDesign or a GearDeck; got str"),
     ("certify settings as a dict", lambda: _certify(mjgear.GearDesign(), {"weights": (2025.0, 2700.0)}), TypeError,
      "settings must be a CertificationSettings"),
+    ("a deck axis that crosses itself", lambda: gear_geometry(_deck_with_rear_axis(
+        [[0, "height"], [900.0, "height"], [900.0, 150.0], [400.0, 150.0], [700.0, 350.0], ["tread/2", 0]], [20.0] * 4)),
+     ValueError, "the rear_L axis crosses itself at outboard 900.0 mm"),
+    ("a deck axis across the plane of symmetry", lambda: gear_geometry(_deck_with_rear_axis(
+        [[0, "height"], [300.0, "height"], [-200.0, 250.0], ["tread/2", 0]], [20.0] * 2)),
+     ValueError, "crosses the plane of symmetry"),
     ("a 60,000-term expression", lambda: evaluate("+".join(["1"] * 60000), {}, where="x"), ValueError,
      "an expression of 119,999 characters; at most 2,000"),
     ("a deeply nested expression", lambda: evaluate("-" * 1500 + "1", {}, where="x"), ValueError, "nested too deeply"),

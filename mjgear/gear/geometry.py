@@ -766,6 +766,30 @@ def _belly_points(deck: GearDeck, attachment_height: float) -> FloatArray:
     ])
 
 
+def _check_axis_simple(member: TubeMember) -> None:
+    """A half member's axis in its plane (outboard y, height z) must not cross itself nor the
+    plane of symmetry (the other half): its tube would run through itself."""
+    yz = member.points[:, 1:]
+    if yz[:, 0].min() < -1e-9:
+        raise ValueError(f"the {member.name} axis crosses the plane of symmetry (outboard {yz[:, 0].min() * 1e3:.1f} mm): "
+                         "the two halves would run through each other.")
+    a, b = yz[:-1], yz[1:]
+    for i in range(len(a)):
+        for j in range(i + 2, len(a)):  # non-adjacent segments
+            d1, d2 = b[i] - a[i], b[j] - a[j]
+            denominator = d1[0] * d2[1] - d1[1] * d2[0]
+            if abs(denominator) < 1e-15:
+                continue
+            w = a[j] - a[i]
+            t = (w[0] * d2[1] - w[1] * d2[0]) / denominator
+            u = (w[0] * d1[1] - w[1] * d1[0]) / denominator
+            if 0.0 < t < 1.0 and 0.0 < u < 1.0:
+                where = a[i] + t * d1
+                raise ValueError(f"the {member.name} axis crosses itself at outboard {where[0] * 1e3:.1f} mm, height "
+                                 f"{where[1] * 1e3:.1f} mm: its tube would run through itself (the axis' points, bends "
+                                 "and lengths).")
+
+
 def _check_members_apart(members: dict[str, TubeMember]) -> None:
     """The forward and the rear cross member (left halves) must stay a tube apart at every
     height, in the side view: (D_fwd + D_rear)/2 between their axes along x. Inclined legs
@@ -816,6 +840,8 @@ def gear_geometry(design: GearDesign | GearDeck) -> GearGeometry:
     saddles = _skid_saddles(deck, members, tail)
     tread = 2.0 * float(members["fwd_L"].points[-1, 1])
     members.update(_skids(deck, tread, tail, saddles, skid_radius))
+    for name in ("fwd_L", "rear_L"):
+        _check_axis_simple(members[name])
     _check_members_apart(members)
     belly = _belly_points(deck, z_att)
     if belly[:, 2].min() <= 0.0:
