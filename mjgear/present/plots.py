@@ -697,6 +697,16 @@ CONVERGENCE_UNITS = {"load_factor": (1.0, "g"), "max_strain": (MICROSTRAIN_PER_S
 """Display scale and unit of the mesh study's metrics (the rest are lengths, in mm)."""
 
 
+METRIC_WORDS = {
+    "load_factor": "load factor n", "ground_load_factor": "ground load factor", "deflection_fwd": "compression, forward",
+    "deflection_rear": "compression, rear", "delta_deflection": "compression difference Δδ", "clearance": "clearance",
+    "max_strain": "max strain", "strain_average": "strain average ε_AVE", "strain_variation": "strain variation f_Δε",
+    "residual_deflection_fwd": "residual set, forward", "residual_deflection_rear": "residual set, rear",
+    "efficiency": "efficiency η", "margin_of_safety": "margin of safety", "peak_ground_force": "peak ground reaction",
+}
+"""A metric's name in words, for figure titles (the files keep the names)."""
+
+
 def plot_convergence(result, path: str | os.PathLike[str], *, title: str = "") -> Path:
     """A mesh study (:class:`mjgear.simulation.convergence.ConvergenceResult`): each metric against the
     element length, with its extrapolated value and the coarse mesh's GCI band."""
@@ -719,7 +729,8 @@ def plot_convergence(result, path: str | os.PathLike[str], *, title: str = "") -
             ax.fill_between([0.0, 1.05 * h[0]], ext - band, ext + band, color="C1", alpha=0.12, lw=0,
                             label="GCI of the coarse mesh")
         order = f", p = {m.observed_order:.2f}" if np.isfinite(m.observed_order) else ""
-        ax.set_title(f"{name}\n{m.behaviour}{order}, GCI {100 * m.relative_gci:.2f} %", fontsize=9)
+        ax.set_title(f"{METRIC_WORDS.get(name, name.replace('_', ' '))}\n{m.behaviour}{order}, GCI "
+                     f"{100 * m.relative_gci:.2f} %", fontsize=9)
         ax.set_xlim(0.0, 1.05 * h[0])
         ax.set_xlabel("element length [mm]", fontsize=8)
         ax.set_ylabel(unit, fontsize=8)
