@@ -7,6 +7,7 @@ the axes, writes the figure atomically and returns the path.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -564,8 +565,13 @@ def plot_optimization(result, problem, directory: str | os.PathLike[str]) -> lis
                           np.array(m[f"strain_{member}"]) * MICROSTRAIN_PER_STRAIN, "o-", ms=3, label=label)
     for axis, title in zip(axes, ("forward cross member", "rear cross member")):
         axis.set_title(f"{title}: peak strain over the drop")
+    limits = [c.upper for c in problem.constraints if c.metric == "max_strain" and math.isfinite(c.upper)]
+    for axis in axes:  # the problem's own strain limit, not the paper's unless it is the problem's
+        for upper in limits:
+            axis.axhline(upper * MICROSTRAIN_PER_STRAIN, color="C3", ls="-.", lw=1.2,
+                         label=f"the problem's limit {upper * MICROSTRAIN_PER_STRAIN:,.0f} µε")
     paths.append(_finish_strain_figure(figure, axes, ("forward", "rear"), "peak outer-fibre strain [µε]",
-                                       directory / "strain.png"))
+                                       directory / "strain.png", paper_limit=False))
 
     figure, axis = plt.subplots(figsize=(9, 4.6))
     best_x, best_value, rows = None, np.inf, []
