@@ -312,3 +312,57 @@ def test_an_optimizations_stages_are_coloured_by_their_kind():
                                       "doe", "my own")] == [
         "start", "stencil", "trust-region steps", "trust-region steps", "restarts", "re-verification",
         "surrogate screening", "SQP iterations", "space-filling start", "my own"]
+
+
+def test_the_record_note_says_where_the_record_ends_and_where_the_set_comes_from(reference_drop, failed_drop):
+    """The still's title and load_factor.png: a record that stops after the rebound with the
+    lift still on, and a set from a static solve (the reference drop), or a failure."""
+    from mjgear.present.plots import record_note
+
+    note = record_note(reference_drop)
+    end = reference_drop.history.time[-1] * 1e3
+    assert note == (f"record to {end:.0f} ms (the rebound has passed, the lift still 0.67 W); the residual set from "
+                    "a static solve of the unloaded gear")
+    assert record_note(failed_drop) == "the landing FAILED at 86.0 ms; the record past it is not a result"
+
+
+def test_verdicts_colours_and_words_of_the_certification():
+    """A bar is red on the panel whose limit the case fails, orange where it fails another;
+    the one-skid shortfall reads as one; the energy terms and the verify units are words a
+    user knows."""
+    from mjgear.certify.certification import CaseOutcome, CaseSpec, Check
+    from mjgear.cli import DISPLAY_UNITS
+    from mjgear.present.certification_report import verdict
+    from mjgear.present.plots import _verdict_color
+    from mjgear.simulation.history import ENERGY_LABELS, ENERGY_TERMS
+
+    metrics = compute_metrics(synthetic_history())
+    spec = CaseSpec("501e", "one-skid landing (left)", "27.501(e)", 2700.0, 0.0, "maximum", DropCase(), "")
+    short = CaseOutcome(spec=spec, case=spec.case, metrics=metrics,
+                        checks=(Check("failure_strain_ratio", 0.5, "<", 1.0, "-", "x"),
+                                Check("reaction_ratio", 0.9, ">=", 0.98, "-", "27.501(e)(1)")))
+    assert verdict(short) == "FAIL: one-skid load not reached (the search fell short; not a structural failure)"
+    assert _verdict_color(short, ("failure_strain_ratio", "max_strain")) == "C1"  # the strain panel: not its limit
+    assert _verdict_color(short, ("reaction_ratio",)) == "C3"
+    held = dataclasses.replace(short, checks=short.checks[:1])
+    assert verdict(held) == "PASS" and _verdict_color(held, ("load_factor",)) == "C2"
+    assert set(ENERGY_LABELS) == set(ENERGY_TERMS) and all("_" not in ENERGY_LABELS[t] for t in ENERGY_TERMS)
+    assert DISPLAY_UNITS["m"] == (1e3, "mm") and DISPLAY_UNITS["N/m"] == (1e-3, "kN/m")
+
+
+def test_curve_says_what_each_quantity_is(capsys):
+    out = io.StringIO()
+    assert main(["curve", "--max-deflection", "0.05"], out=out) == 0
+    text = out.getvalue()
+    assert "pushover of the forward cross member (half, on its supports)" in text
+    assert "no tube at its failure strain by 50 mm" in text and "failure δ_U     not reached" in text
+    assert "0.2 % offset strain" in text
+
+
+def test_the_still_has_its_colour_bar_beside_the_views_only():
+    from mjgear.present.plots import _layout
+
+    figure, front, side, trace = _layout(0.02)
+    bar = figure.axes[-1]
+    assert bar.get_position().y0 >= trace.get_position().y1 - 1e-9  # not beside the trace
+    plt.close(figure)

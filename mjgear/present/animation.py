@@ -61,20 +61,6 @@ def _geom_colours(result: DropResult, strain_rows: np.ndarray) -> np.ndarray:
     return colours
 
 
-def record_note(result: DropResult) -> str:
-    """What the record covers, in words: where it ends and where the residual set comes from."""
-    h, m = result.history, result.metrics
-    if m.failed:
-        return f"the landing FAILED at {m.failure_time * 1e3:.1f} ms; the record past it is not a result"
-    impact_end = float(h.time[h.phase == 0][-1]) * 1e3
-    if (h.phase == 1).any():
-        return f"impact to {impact_end:.0f} ms, then the lift taken off until the gear settles (dynamic unloading)"
-    if np.isfinite(h.settled_corner_height).all():
-        return (f"record to {impact_end:.0f} ms (the rebound has passed, the lift still {h.lift_ratio:.2f} W); "
-                "the residual set from a static solve of the unloaded gear")
-    return f"record to {impact_end:.0f} ms (no unloading)"
-
-
 def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto",
                progress: Callable[[int, int], None] | None = None) -> tuple[list[dict], str]:
     """The data of each frame and the renderer used ("mujoco" or "matplotlib");
@@ -83,7 +69,7 @@ def frame_data(result: DropResult, indices: np.ndarray, *, renderer: str = "auto
         raise ValueError(f"renderer must be one of {', '.join(repr(r) for r in RENDERERS)}; got {renderer!r}.")
     h = result.history
     load_factor = filtered_ground_force(h) / h.weight + h.lift / h.weight
-    title = f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s: " + record_note(result)
+    title = f"{result.design.name}, {result.design.mass:.0f} kg, {result.case.sink_speed:.2f} m/s: " + plots.record_note(result)
     common = dict(time_ms=h.time * 1e3, load_factor=load_factor, max_strain=float(h.strain.max()),
                   hinge_member=h.hinge_member, title=title)
     images = None

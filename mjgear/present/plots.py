@@ -164,6 +164,20 @@ def _mark_failure(axis, metrics) -> None:
     axis.set_xlim(limits)
 
 
+def record_note(result) -> str:
+    """What the record covers, in words: where it ends and where the residual set comes from."""
+    h, m = result.history, result.metrics
+    if m.failed:
+        return f"the landing FAILED at {m.failure_time * 1e3:.1f} ms; the record past it is not a result"
+    impact_end = float(h.time[h.phase == 0][-1]) * 1e3
+    if (h.phase == 1).any():
+        return f"impact to {impact_end:.0f} ms, then the lift taken off until the gear settles (dynamic unloading)"
+    if np.isfinite(h.settled_corner_height).all():
+        return (f"record to {impact_end:.0f} ms (the rebound has passed, the lift still {h.lift_ratio:.2f} W); "
+                "the residual set from a static solve of the unloaded gear")
+    return f"record to {impact_end:.0f} ms (no unloading)"
+
+
 def _drop_title(result) -> str:
     """The report's figure title: design name, mass [kg], sink speed [m/s] and lift ratio [-];
     a failed landing's headline on a second line."""
@@ -180,7 +194,8 @@ def _wrap(text: str, width: int) -> str:
     return "\n".join(textwrap.wrap(text, width))
 
 
-def _plot_load_factor(t: np.ndarray, history, metrics, force: np.ndarray, title: str, directory: Path) -> Path:
+def _plot_load_factor(t: np.ndarray, history, metrics, force: np.ndarray, title: str, directory: Path,
+                      result=None) -> Path:
     """load_factor.png: the ground reaction [kN] (raw, CFC 60 ``force`` [N], left skid) and the
     load factor [-] against time ``t`` [ms]."""
     from mjgear.units import KN_PER_N
@@ -195,7 +210,7 @@ def _plot_load_factor(t: np.ndarray, history, metrics, force: np.ndarray, title:
     bottom.plot(t, force / h.weight + h.lift / h.weight, color="C0")
     bottom.axhline(m.load_factor, color="C3", ls=":", label=f"n_LG = {m.load_factor:.2f}")
     bottom.set_ylabel("load factor F_z/W + L [-]")
-    bottom.set_xlabel("time [ms]")
+    bottom.set_xlabel(f"time [ms] ({record_note(result)})" if result is not None else "time [ms]", fontsize=9)
     for axis in (top, bottom):
         _mark_failure(axis, m)
         axis.grid(True, alpha=0.3)
@@ -329,7 +344,7 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
     title = _drop_title(result)
     force = filtered_ground_force(h)
     paths = [
-        _plot_load_factor(t, h, m, force, title, directory),
+        _plot_load_factor(t, h, m, force, title, directory, result),
         _plot_deflection(t, h, m, impact, title, directory),
     ]
     if h.damper_force.shape[1] > 0:  # a gear deck may have no dampers
