@@ -17,7 +17,6 @@ from pathlib import Path
 
 import pytest
 
-import mjgear
 from mjgear.certify.certification import CertificationSettings
 from mjgear.gear.deck import gear_from_dict
 from mjgear.gear.design import PARAMETERS, GearDesign

@@ -285,8 +285,9 @@ def test_the_drawings_labels_neither_overlap_nor_leave_their_view(which):
 
 def test_the_rendered_views_fit_the_gear():
     """The cameras stand where the whole gear fills the frame: at the gear's centre plane the
-    view is FRAME_MARGIN to 2 times as wide as the gear across it (the nearest parts, half the
-    depth closer, fill it more); at the old fixed 4.2 m the front view was 2.5 times the tread."""
+    view is FRAME_MARGIN to 2.3 times as wide as the gear across it (the nearest parts, half
+    the depth closer, fill it: at 1.15 the skids' near ends ran off the front view's corners);
+    at the old fixed 4.2 m the front view was 2.5 times the tread."""
     import mujoco
 
     from mjgear.gear.deck import as_deck
@@ -300,7 +301,7 @@ def test_the_rendered_views_fit_the_gear():
     front, side = _gear_cameras(model, data, 1.6)
     visible = 2.0 * math.tan(math.radians(0.5 * FIELD_OF_VIEW)) * 1.6  # frame width per metre of distance
     for camera, across in ((front, design.tread), (side, design.skid_length)):
-        assert FRAME_MARGIN * across <= visible * camera.distance <= 2.0 * across
+        assert FRAME_MARGIN * across <= visible * camera.distance <= 2.3 * across
 
 
 def test_an_optimizations_stages_are_coloured_by_their_kind():

@@ -158,7 +158,7 @@ def render_offscreen(
 
 FIELD_OF_VIEW = 45.0
 """MuJoCo's default vertical field of view of a free camera [deg]."""
-FRAME_MARGIN = 1.15
+FRAME_MARGIN = 1.35
 """The views show the gear's extent times this [-]."""
 
 
