@@ -448,3 +448,84 @@ def test_a_tabulated_entry_reads_as_its_table_says_in_its_stress_unit():
     for extra in ({"youngs_modulus": 70e3}, {"failure_strain": 0.1}, {"stress_beyond_ultimate": "cap"}):
         with pytest.raises(ValueError, match=r"deck: materials.T: a tabulated curve defines .* itself; remove them"):
             read_material(MaterialEntry("T", {**data, **extra}, where="deck: materials.T", stress_factor=1e6))
+
+
+# --------------------------------------------------------------------------- the law table's words
+def test_a_material_law_is_checked_with_messages_that_name_the_law():
+    from mjgear.structure.materials import MaterialLaw
+
+    def f(material, x):
+        return x
+
+    def read(entry):
+        return None
+
+    for kwargs, message in (
+        (dict(name="my law"), "a material law's name is letters, digits, '-' and '_'; got 'my law'."),
+        (dict(name=""), "a material law's name is letters, digits, '-' and '_'; got ''."),
+        (dict(name=5), "a material law's name is letters, digits, '-' and '_'; got 5."),
+        (dict(name="toy", strain=3), "strain of material law 'toy' must be callable."),
+        (dict(name="toy", check=3), "check of material law 'toy' must be callable or None."),
+        (dict(name="toy", keys="youngs_modulus"), "keys of material law 'toy' must be a sequence of names; "
+                                                  "got 'youngs_modulus'."),
+        (dict(name="toy", parameters=("h", 2)), "parameters of material law 'toy' must be a sequence of names; "
+                                                "got ('h', 2)."),
+        (dict(name="toy", keys=("law",)), "keys of material law 'toy': 'law' names the law; leave it out."),
+    ):
+        arguments = {"name": "toy", "strain": f, "stress": f, "read": read, "keys": ("youngs_modulus",), **kwargs}
+        with pytest.raises(ValueError, match=exactly(message)):
+            MaterialLaw(**arguments)
+
+
+def test_law_parameters_errors_and_lookups_name_what_is_wrong():
+    from mjgear.structure.materials import _law_parameters
+
+    assert _law_parameters("toy", {"b": [1, 2], "a": 3}) == (("a", 3.0), ("b", (1.0, 2.0)))
+    assert _law_parameters("toy", [("a", 1)]) == (("a", 1.0),)
+    for bad in ([("a",)], [(1, 2.0)], ["ab"]):
+        with pytest.raises(TypeError, match=exactly(f"law_parameters of law 'toy' must map names to numbers; "
+                                                    f"got {bad!r}.")):
+            _law_parameters("toy", bad)
+    for value in ("x", ["x"], None):
+        with pytest.raises(TypeError, match=exactly(f"law_parameters['h'] of law 'toy' must be a number or a list of "
+                                                    f"numbers; got {value!r}.")):
+            _law_parameters("toy", {"h": value})
+    steel = get_material("Steel4130")
+    with pytest.raises(KeyError, match=re.escape("material 'Steel4130' (law 'ramberg_osgood') has no parameter 'h'; "
+                                                 "it has none.")):
+        steel.law_parameter("h")
+
+
+def test_an_entry_with_another_laws_keys_is_refused_naming_them_and_the_laws_own():
+    from mjgear.structure.materials import MaterialEntry, read_material
+
+    data = {"table_strain": [0.0, 0.005, 0.02, 0.1], "table_stress": [0.0, 350e6, 480e6, 520e6], "poisson_ratio": 0.33,
+            "density": 2800.0, "colour": "grey", "age": 3}
+    with pytest.raises(ValueError, match=exactly("w: the 'tabulated' law takes no age, colour; its keys are "
+                                                 "table_strain, table_stress, poisson_ratio, density, basis, source.")):
+        read_material(MaterialEntry("T", data, where="w"))
+    with pytest.raises(ValueError, match=exactly("w: missing density.")):
+        read_material(MaterialEntry("T", {k: v for k, v in data.items() if k != "density"}, where="w"))
+
+
+def test_a_ramberg_osgood_entry_reads_its_optional_words_with_their_defaults():
+    from mjgear.structure.materials import MaterialEntry, read_material
+
+    data = {"youngs_modulus": 71.0e3, "poisson_ratio": 0.33, "density": 2810.0, "yield_stress": 503.0,
+            "ultimate_stress": 572.0, "failure_strain": 0.11}
+    plain = read_material(MaterialEntry("R", data, where="w", default_source="the deck", stress_factor=1e6))
+    assert (plain.basis, plain.source, plain.stress_beyond_ultimate) == ("", "the deck", "cap")
+    assert plain.youngs_modulus == pytest.approx(71e9, rel=1e-12)
+    given = read_material(MaterialEntry("R", {**data, "basis": "A", "source": "MMPDS", "stress_beyond_ultimate":
+                                              "continue"}, where="w", stress_factor=1e6))
+    assert (given.basis, given.source, given.stress_beyond_ultimate) == ("A", "MMPDS", "continue")
+    assert given.to_dict()["stress_beyond_ultimate"] == "continue"
+    assert Material.from_dict(given.to_dict()) == given
+
+
+def test_a_built_in_laws_material_pickles_as_a_plain_dataclass():
+    import pickle
+
+    steel = get_material("Steel4130")
+    assert steel.__reduce_ex__(2)[0] is not None and pickle.loads(pickle.dumps(steel)) == steel
+    assert "_material_of_law" not in repr(steel.__reduce_ex__(2)[0])
