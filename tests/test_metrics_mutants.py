@@ -38,6 +38,8 @@ from mjgear.simulation.metrics import (
 from mjgear.structure.section import TubeSection
 from mjgear.simulation.history import DropHistory, ENERGY_TERMS, RESIDUAL_WINDOW, unloading_window_mean
 from histories import BARE, DT, EDGES, STEP, T_IMPACT_END, WEIGHT, _time, synthetic_history
+from histories import BELLY_HEIGHT as BELLY
+from histories import CORNER_HEIGHT as CORNER
 from histories import one_member_history as _member
 
 def _field(knots: dict[float, float]):
@@ -638,3 +640,63 @@ def test_registered_metrics_are_computed_and_a_failing_one_is_nan_with_a_warning
     assert math.isnan(metrics.value("broken")) and list(metrics.derived) == ["doubled", "broken"]
     with pytest.raises(KeyError, match="no metric 'tripled' in these metrics"):
         metrics.value("tripled")
+
+
+def test_a_failed_landings_maxima_include_the_failure_sample_and_nothing_after():
+    """A hinge at the end of its table (2 %, exactly) from sample 300 fails the landing there:
+    the compression and the clearance are those of samples 0–300 (the failure's own included,
+    none after), no residual set; a belly below the ground is no failure with belly_ground
+    False (a one-skid landing), and is one with it."""
+    base = synthetic_history()
+    n = base.time.size
+    ramp = np.minimum(np.arange(n), 400) * 1e-4  # the gear compresses 0.1 mm per sample up to sample 400
+    corner = np.tile(CORNER, (n, 1)) - ramp[:, None] * np.array([1.0, 1.1, 1.2, 1.3])
+    strain = np.zeros_like(base.strain)
+    strain[300:, 3] = 0.02
+    belly = np.tile(BELLY, (n, 1)) - ramp[:, None] * 2.0
+    m = compute_metrics(synthetic_history(corner_height=corner, strain=strain, belly_height=belly))
+    assert m.failed and m.failure_time == base.time[300]
+    assert m.deflection_rear_right == pytest.approx(300 * 1e-4 * 1.3, rel=1e-12)  # sample 300, not 299 or 400
+    assert m.deflection_fwd_left == pytest.approx(300 * 1e-4, rel=1e-12)
+    assert m.delta_deflection == pytest.approx(300 * 1e-4 * 0.2, rel=1e-9)  # fwd against rear on each side
+    assert m.clearance == pytest.approx(float(BELLY.min()) - 2.0 * 300 * 1e-4, rel=1e-12)
+    assert math.isnan(m.residual_deflection_fwd) and math.isnan(m.residual_deflection_rear)
+    held = compute_metrics(synthetic_history(corner_height=corner))
+    assert not held.failed and held.deflection_rear_right == pytest.approx(400 * 1e-4 * 1.3, rel=1e-12)
+    assert math.isfinite(held.residual_deflection_fwd)
+    under = np.tile(BELLY, (n, 1))
+    under[200:, 1] = -0.01
+    assert compute_metrics(synthetic_history(belly_height=under), belly_ground=False).failure == ""
+    assert compute_metrics(synthetic_history(belly_height=under)).failure.startswith("the fuselage reaches the ground")
+
+
+def test_each_hinge_fails_against_its_own_table_and_the_message_names_it():
+    """Two hinges past 1.5 %: the one whose table ends at 1.5 % fails, not the one at the larger
+    strain whose table runs to 3 %; the message names its member and place."""
+    base = synthetic_history()
+    strain = np.zeros_like(base.strain)
+    strain[250:, 1] = 0.016  # fwd_L, its table to 1.5 %
+    strain[250:, 5] = 0.025  # rear_R, its table to 3 %
+    backbone = base.backbone_strain.copy()
+    backbone[1] = np.linspace(0.0, 0.015, 5)
+    backbone[5] = np.linspace(0.0, 0.03, 5)
+    why, when = landing_failure(synthetic_history(strain=strain, backbone_strain=backbone))
+    assert when == base.time[250]
+    assert why.startswith(f"the {member_title(str(base.hinge_member[1]))} passes its failure strain 0.015 at arc "
+                          f"length {base.hinge_arc_length[1]:.3f} m (strain 0.016)")
+
+
+def test_the_governing_side_of_a_member_is_the_one_strained_more():
+    """strain_fwd and strain_rear are the distributions of the member's more strained side (the
+    right one here for the rear member, the left for the forward), and governing_member names
+    the member and side of the largest strain."""
+    base = synthetic_history()
+    strain = np.zeros_like(base.strain)
+    members = base.hinge_member
+    strain[100:, members == "fwd_L"] = 0.004
+    strain[100:, members == "fwd_R"] = 0.003
+    strain[100:, members == "rear_L"] = 0.005
+    strain[100:, members == "rear_R"] = 0.006
+    m = compute_metrics(synthetic_history(strain=strain))
+    assert max(m.strain_fwd) == pytest.approx(0.004) and max(m.strain_rear) == pytest.approx(0.006)
+    assert m.governing_member == "rear_R" and m.max_strain == pytest.approx(0.006)
