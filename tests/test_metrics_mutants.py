@@ -700,3 +700,39 @@ def test_the_governing_side_of_a_member_is_the_one_strained_more():
     m = compute_metrics(synthetic_history(strain=strain))
     assert max(m.strain_fwd) == pytest.approx(0.004) and max(m.strain_rear) == pytest.approx(0.006)
     assert m.governing_member == "rear_R" and m.max_strain == pytest.approx(0.006)
+
+
+def test_an_edge_is_read_on_its_own_section_and_a_half_model_mirrors_its_left_half(failed_drop_history):
+    """On a drop's record (half model, symmetric): every cross-member edge strain is the
+    interpolation of the edge's peak moment on its own section's backbone (its row of
+    edge_backbone_*, found by member and arc length), computed here independently; the right halves' distributions are
+    the left ones'; the largest strain and where it is are the largest of hinges and edges."""
+    h = failed_drop_history
+    rows = np.arange(h.time.size) < 300
+    edges = edge_strains(h, rows)
+    own = {(str(m), round(float(x), 9)): k for k, (m, x) in enumerate(zip(h.edge_member, h.edge_arc_length))}
+    checked = 0
+    for k in range(edges.member.size):
+        row = own.get((str(edges.member[k]), round(float(edges.arc_length[k]), 9)))
+        if str(edges.member[k]).startswith("skid"):
+            assert row is None  # the skids' edges read their hinges' backbones
+            continue
+        assert row is not None, (edges.member[k], edges.arc_length[k])
+        for side in (0, 1):
+            if edges.hinges[k, side] < 0:
+                continue
+            backbone = np.maximum.accumulate(np.nan_to_num(h.edge_backbone_moment[row, side], nan=0.0))
+            expected = np.interp(edges.peak_moment[k], backbone, h.edge_backbone_strain[row, side])
+            assert edges.side_strain[k, side] == pytest.approx(expected, rel=1e-12, abs=1e-15)
+            checked += 1
+    assert checked > 20
+    m = compute_metrics(dataclasses.replace(h, phase=np.where(rows, 0, 1).astype(np.int8)))
+    for member in ("fwd", "rear"):
+        for a, b in zip(m.strain_distributions[f"{member}_L"], m.strain_distributions[f"{member}_R"]):
+            np.testing.assert_array_equal(a, b)
+    hinge_peak = h.strain[rows].max(axis=0)
+    j, e = int(np.argmax(hinge_peak)), int(np.nanargmax(edges.strain))
+    expected = (hinge_peak[j], h.hinge_member[j], h.hinge_arc_length[j]) if hinge_peak[j] >= edges.strain[e] else \
+        (edges.strain[e], edges.member[e], edges.arc_length[e])
+    assert (m.max_strain, m.governing_member, m.max_strain_arc_length) == (float(expected[0]), str(expected[1]),
+                                                                           float(expected[2]))
