@@ -773,21 +773,20 @@ def _check_axis_simple(member: TubeMember) -> None:
     if yz[:, 0].min() < -1e-9:
         raise ValueError(f"the {member.name} axis crosses the plane of symmetry (outboard {yz[:, 0].min() * 1e3:.1f} mm): "
                          "the two halves would run through each other.")
-    a, b = yz[:-1], yz[1:]
-    for i in range(len(a)):
-        for j in range(i + 2, len(a)):  # non-adjacent segments
-            d1, d2 = b[i] - a[i], b[j] - a[j]
-            denominator = d1[0] * d2[1] - d1[1] * d2[0]
-            if abs(denominator) < 1e-15:
-                continue
-            w = a[j] - a[i]
-            t = (w[0] * d2[1] - w[1] * d2[0]) / denominator
-            u = (w[0] * d1[1] - w[1] * d1[0]) / denominator
-            if 0.0 < t < 1.0 and 0.0 < u < 1.0:
-                where = a[i] + t * d1
-                raise ValueError(f"the {member.name} axis crosses itself at outboard {where[0] * 1e3:.1f} mm, height "
-                                 f"{where[1] * 1e3:.1f} mm: its tube would run through itself (the axis' points, bends "
-                                 "and lengths).")
+    a, d = yz[:-1], yz[1:] - yz[:-1]  # segments a + t d, t in [0, 1]
+    cross = d[:, None, 0] * d[None, :, 1] - d[:, None, 1] * d[None, :, 0]
+    w = a[None, :, :] - a[:, None, :]  # from segment i's start to segment j's
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (w[..., 0] * d[None, :, 1] - w[..., 1] * d[None, :, 0]) / cross
+        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / cross
+    hits = (np.abs(cross) >= 1e-15) & (t > 0.0) & (t < 1.0) & (u > 0.0) & (u < 1.0)
+    hits &= np.triu(np.ones_like(hits), k=2).astype(bool)  # non-adjacent pairs, each once
+    if hits.any():
+        i, j = np.argwhere(hits)[0]
+        where = a[i] + t[i, j] * d[i]
+        raise ValueError(f"the {member.name} axis crosses itself at outboard {where[0] * 1e3:.1f} mm, height "
+                         f"{where[1] * 1e3:.1f} mm: its tube would run through itself (the axis' points, bends "
+                         "and lengths).")
 
 
 def _check_members_apart(members: dict[str, TubeMember]) -> None:
