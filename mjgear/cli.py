@@ -363,9 +363,7 @@ def _cmd_drop(args: argparse.Namespace, out: TextIO) -> int:
 
     design = _design_with_mass(args)
     case = _drop_case(args)
-    from mjgear.present.plots import paper_limits_apply
-
-    level = paper_limits_apply(case)
+    level = case.paper_limits_apply
     notes = _drop_notes(case, level)
     failure_deflection, margin_note = _drop_failure_deflection(args, design, case)
     result = drop(design, case, failure_deflection=failure_deflection)
@@ -451,8 +449,8 @@ def _drop_rows(design, result, level: bool, failure_deflection: float, margin_no
         ("clearance", mm(m.clearance), "mm", check("clearance", m.clearance)),
         ("residual deflection forward", mm(m.residual_deflection_fwd), "mm", corners("residual_deflection_fwd")),
         ("residual deflection rear", mm(m.residual_deflection_rear), "mm", corners("residual_deflection_rear")),
-        ("max strain", f"≥ {m.max_strain * 1e6:,.0f}" if _strain_failed(m) else f"{m.max_strain * 1e6:,.0f}", "µε",
-         "the failure strain: a failure, not a reading" if _strain_failed(m) else check("max_strain", m.max_strain)),
+        ("max strain", f"≥ {m.max_strain * 1e6:,.0f}" if m.failed_at_failure_strain else f"{m.max_strain * 1e6:,.0f}", "µε",
+         "the failure strain: a failure, not a reading" if m.failed_at_failure_strain else check("max_strain", m.max_strain)),
         ("  where", f"{member_title(m.governing_member)} ({m.governing_member})", "",
          f"arc length {m.max_strain_arc_length * MM_PER_M:.0f} mm"
          + (" from the centre" if m.governing_member.startswith(("fwd", "rear")) else "")),
@@ -467,11 +465,6 @@ def _drop_rows(design, result, level: bool, failure_deflection: float, margin_no
         ("energy error", f"{100 * m.energy_error:.2f}", "%", ""),
         ("wall time", f"{result.history.wall_time:.1f}", "s", f"{result.history.n_steps} steps"),
     ] + _registered_rows(m)
-
-
-def _strain_failed(m) -> bool:
-    """Whether the landing failed by a tube reaching its failure strain (the table's end)."""
-    return m.failed and "failure strain" in m.failure
 
 
 def _registered_rows(m) -> list[tuple[str, ...]]:

@@ -152,12 +152,10 @@ def test_a_drop_without_its_failure_deflection_says_how_to_get_the_margin():
 
 # --------------------------------------------------------------------------- strain plots
 def test_the_papers_line_is_drawn_only_where_its_limits_apply():
-    from mjgear.present.plots import paper_limits_apply
-
-    assert paper_limits_apply(DropCase())
+    assert DropCase().paper_limits_apply
     for case in (DropCase(roll=0.05), DropCase(pitch=0.05), DropCase(side_speed=1.0), DropCase(forward_speed=5.0),
                  DropCase(ground_under="left")):
-        assert not paper_limits_apply(case)
+        assert not case.paper_limits_apply
 
 
 def test_the_strain_legend_is_gathered_from_both_panels(tmp_path):

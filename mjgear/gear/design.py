@@ -181,8 +181,7 @@ class GearDesign:
             object.__setattr__(self, parameter.name, value)
         check_choice(ATTACHMENTS, attachment=self.attachment)
         check_design_name(self.name)
-        for key in ("material", "skid_material"):
-            _check_material(key, getattr(self, key))
+        _check_materials(material=self.material, skid_material=self.skid_material)
         self._check_inertia()
         self._check_sections()
 
@@ -408,14 +407,16 @@ def check_design_name(name: object) -> str:
     return name
 
 
-def _check_material(key: str, name: object) -> None:
+def _check_materials(**names: object) -> None:
+    """Each ``key=name`` a material of the library (one look at it for all)."""
     from mjgear.structure.library import material_names
 
-    if not isinstance(name, str):
-        raise TypeError(f"{key} must be a material's name (a string); got {name!r}.")
     known = material_names()
-    if name not in known:
-        raise ValueError(f"{key}: unknown material {name!r}; known materials: {', '.join(known)}.")
+    for key, name in names.items():
+        if not isinstance(name, str):
+            raise TypeError(f"{key} must be a material's name (a string); got {name!r}.")
+        if name not in known:
+            raise ValueError(f"{key}: unknown material {name!r}; known materials: {', '.join(known)}.")
 
 
 def _check_names(names: list[str] | tuple[str, ...]) -> None:

@@ -912,8 +912,7 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
             raise ValueError(f"--resume {run_dir}: {problem_path} is not the problem of that run ({stored_problem}); "
                              "give --resume alone, or the same problem file.")
         problem = load_problem(stored_problem, start=load_gear(stored_start))
-        stored_method = (run_dir / "method").read_text(encoding="utf-8").strip() if (run_dir / "method").is_file() \
-            else problem.optimizer.method
+        stored_method = _stored_method(run_dir, problem)
         if method is not None and method != stored_method:
             raise ValueError(f"--resume {run_dir}: the run uses --method {stored_method}; give --method {stored_method} "
                              f"or none, or start a new run with {method} in another directory.")
@@ -936,14 +935,19 @@ def prepare_run_dir(problem_path: str | Path | None, run_dir: str | Path, *, res
     return problem
 
 
+def _stored_method(run_dir: Path, problem: Problem) -> str:
+    """The method a run directory's run uses: ``DIR/method``, else its problem's."""
+    path = run_dir / "method"
+    return path.read_text(encoding="utf-8").strip() if path.is_file() else problem.optimizer.method
+
+
 def _same_run(problem: Problem, text: str, run_dir: Path, method: str | None) -> Problem:
     """A new run asked for in a directory that holds one: allowed only as the same run (the same
     problem, method and start design), and then nothing in it is rewritten."""
     stored_problem, stored_start = run_dir / "problem.toml", run_dir / "start_design.toml"
     if stored_problem.read_text(encoding="utf-8") != text:
         raise ValueError(f"{run_dir} holds a run of another problem; choose another -o or use --resume {run_dir}.")
-    stored_method = (run_dir / "method").read_text(encoding="utf-8").strip() if (run_dir / "method").is_file() \
-        else problem.optimizer.method
+    stored_method = _stored_method(run_dir, problem)
     chosen = method or problem.optimizer.method
     if chosen != stored_method:
         raise ValueError(f"{run_dir} holds a run with --method {stored_method}; continue it with --resume {run_dir}, or "

@@ -96,7 +96,7 @@ def table_rows(certification: Certification) -> list[tuple[str, ...]]:
         rows.append((
             o.spec.title, rule_label(o.spec.rule), f"{o.spec.mass:.0f} kg ({o.spec.weight})"
             + (f", cg {o.spec.cg_x * MM_PER_M:+.0f} mm" if o.spec.cg_x else ""),
-            f"{m.load_factor:.2f}", ("≥ " if m.failed and "failure strain" in m.failure else "")
+            f"{m.load_factor:.2f}", ("≥ " if m.failed_at_failure_strain else "")
             + _number(m.max_strain, MICROSTRAIN_PER_STRAIN, 0, thousands=True),
             f"{member_title(m.governing_member)}, {m.max_strain_arc_length * MM_PER_M:.0f} mm",
             _number(m.clearance, MM_PER_M, 0) if o.spec.case.ground_under == "both" else "n/a (one skid)",

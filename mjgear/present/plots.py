@@ -146,12 +146,6 @@ def _finish_strain_figure(figure, axes, names, ylabel: str, path, *, paper_limit
     return _save(figure, path)
 
 
-def paper_limits_apply(case) -> bool:
-    """Whether the paper's design limits (clearance, Δδ, strain) apply to a drop case: its
-    level, symmetric drop without forward speed (elsewhere they are shown for reference)."""
-    return case.pitch == 0.0 and case.roll == 0.0 and case.forward_speed == 0.0 and case.symmetric
-
-
 def _mark_failure(axis, metrics) -> None:
     """A failed landing on a time plot [ms]: a line at the failure and the record past it shaded."""
     if not metrics.failed:
@@ -351,7 +345,7 @@ def plot_drop_report(result, directory: str | os.PathLike[str]) -> list[Path]:
         figure = dampers_figure(h, result.design.damper_cutoff_force, title, metrics=m)
         paths.append(_save(figure, directory / "dampers.png"))
     paths.append(_plot_strain(t, h, m, impact, force, directory, title=title,
-                              paper_limit=paper_limits_apply(result.case)))
+                              paper_limit=result.case.paper_limits_apply))
     paths.append(_plot_energy(t, h, m, title, directory))
     return paths
 
@@ -680,8 +674,7 @@ def plot_certification(certification, directory: str | os.PathLike[str]) -> list
             axis.axhline(failure * MICROSTRAIN_PER_STRAIN, color="k", ls="--", label="failure strain")
         axis.set_xlabel("arc length from the centre [mm]")
         axis.set_ylabel("max strain over the case [µε]")
-        reading = "reaches its failure strain, the strains up to that instant" if m.failed and "failure strain" in \
-            m.failure else f"{m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε"
+        reading = "reaches its failure strain, the strains up to that instant" if m.failed_at_failure_strain else f"{m.max_strain * MICROSTRAIN_PER_STRAIN:,.0f} µε"
         axis.set_title(f"nearest the failure strain: {governing.spec.title}, {governing.spec.mass:.0f} kg\n"
                        f"({member_label(m.governing_member)}: {reading})", fontsize=10)
         axis.grid(True, alpha=0.3)

@@ -124,6 +124,12 @@ class DropCase:
         return self.roll == 0.0 and self.side_speed == 0.0 and self.ground_under == "both"
 
     @property
+    def paper_limits_apply(self) -> bool:
+        """Whether the paper's design limits (clearance, Δδ, strain) apply to this case: its
+        level, symmetric drop without forward speed (elsewhere they are shown for reference)."""
+        return self.pitch == 0.0 and self.roll == 0.0 and self.forward_speed == 0.0 and self.symmetric
+
+    @property
     def half_model(self) -> bool:
         """Whether this case runs on the half model (see ``symmetry``)."""
         return self.symmetry == "half" or (self.symmetry == "auto" and self.symmetric)

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from mjgear.gear.deck import as_deck
 from mjgear.gear.design import GearDesign
@@ -106,8 +109,6 @@ def drop(
 def impact_truncated(history: DropHistory, sink_speed: float) -> float:
     """The fuselage's sink speed at the end of the impact phase [m/s] if it is still sinking
     there (TRUNCATION_SPEED_FRACTION of ``sink_speed`` [m/s], at least 0.01 m/s), else 0."""
-    import numpy as np
-
     impact = np.flatnonzero(history.phase == 0)
     if impact.size == 0:
         return 0.0
@@ -116,8 +117,6 @@ def impact_truncated(history: DropHistory, sink_speed: float) -> float:
 
 
 def _warn_if_truncated(history: DropHistory, case: DropCase) -> None:
-    import warnings
-
     from mjgear.errors import TruncatedImpactWarning
 
     sinking = impact_truncated(history, case.sink_speed)

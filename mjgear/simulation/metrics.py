@@ -198,6 +198,12 @@ class DropMetrics:
         return data
 
     @property
+    def failed_at_failure_strain(self) -> bool:
+        """Whether the landing failed by a tube reaching its failure strain (the end of its
+        table: ``max_strain`` is then that strain, a failure, not a reading)."""
+        return self.failed and "failure strain" in self.failure
+
+    @property
     def failed(self) -> bool:
         """Whether the landing failed (``failure``)."""
         return bool(self.failure)

@@ -418,13 +418,14 @@ class DropRun:
     A step is ``mj_step1``, the controller's kernel (hinges, friction, dampers: what
     MuJoCo's control callback would run there, so no callback is installed), ``mj_step2``;
     then, every ``record_every`` steps, a sample of the state the step started from, and
-    the work of the step's forces booked by the ledger.
+    the work of the step's forces booked by the ledger. ``weight`` [N], the design's, is what
+    the energy check measures a mismatch against at the least (``history.energy_scale``).
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, generated: GeneratedModel,
-                 controller: DropController) -> None:
+                 controller: DropController, *, weight: float = 0.0) -> None:
         self.model, self.data, self.controller = model, data, controller
-        self.weight = 0.0  # the design's weight [N], set by the drop: the energy check's floor
+        self.weight = weight  # the design's weight [N]: the energy check's floor
         self.sensors = DropSensors(model, generated, controller)
         self.ledger = EnergyLedger(model, data, self.sensors, controller.friction)
         self.recorder = Recorder(self.sensors, controller, model)
@@ -632,9 +633,8 @@ def _run_drop_once(design, case: DropCase, generated: GeneratedModel, wall_start
     model = _compile(generated, case)
     data = mujoco.MjData(model)
     controller = start_drop(model, data, generated, design, case)
-    run = DropRun(model, data, generated, controller)
     weight = design.mass * STANDARD_GRAVITY
-    run.weight = weight
+    run = DropRun(model, data, generated, controller, weight=weight)
     touchdown = data.qpos[run.sensors.fuselage_qpos].copy()
     settled = np.full(4, np.nan)
     _impact(run, case, weight)
