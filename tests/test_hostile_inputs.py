@@ -4,6 +4,8 @@ ValueError or TypeError that names the parameter."""
 
 from __future__ import annotations
 
+import re
+
 import dataclasses
 import io
 import math
@@ -236,11 +238,15 @@ def test_an_archive_without_its_table_or_with_a_damaged_row_is_refused(tmp_path)
     connection.close()
     with Archive(path) as archive, pytest.raises(ArchiveError, match="evaluation 1 .* cannot be read"):
         archive.get("k1")
+    with Archive(path) as archive, pytest.raises(ArchiveError, match=f"^{re.escape(str(path))}: evaluation 1 "):
+        list(archive)  # replaying the archive names it too
     connection = sqlite3.connect(path)
     connection.execute("DROP TABLE evaluations")
     connection.commit()
     connection.close()
-    with pytest.raises(ArchiveError, match=r"no evaluations table\); nothing was written"):
+    with pytest.raises(ArchiveError, match=re.escape(
+            f"{path}: the archive cannot be read (it has no evaluations table); nothing was written. Restore it from a "
+            "copy, or move it away to start the run afresh (its drops would be run again).")):
         Archive(path)
 
 

@@ -529,3 +529,113 @@ def test_a_built_in_laws_material_pickles_as_a_plain_dataclass():
     steel = get_material("Steel4130")
     assert steel.__reduce_ex__(2)[0] is not None and pickle.loads(pickle.dumps(steel)) == steel
     assert "_material_of_law" not in repr(steel.__reduce_ex__(2)[0])
+
+
+# --------------------------------------------------------------------------- mutation testing's finds
+def test_a_list_parameter_of_a_law_is_a_list_in_plain_data_and_in_the_table():
+    """A law's parameter may be a list of numbers (a tuple inside the frozen material): its
+    plain data (to_dict, and the deck table material_table writes) give it back as a list,
+    which reads back to the same material; a missing parameter's error lists the others."""
+    from mjgear.structure.materials import (MaterialEntry, MaterialLaw, material_table, read_material,
+                                            register_material_law, unregister_material_law)
+
+    ro = material_law_of("ramberg_osgood")
+
+    def read(entry):
+        return Material(**{**BASE, "name": entry.name}, law="weighted",
+                        law_parameters={"weights": entry.values("weights"), "scale": entry.value("scale")})
+
+    register_material_law(MaterialLaw("weighted", ro.strain, ro.stress, read, keys=("weights", "scale"),
+                                      parameters=("weights", "scale")))
+    try:
+        m = Material(**BASE, law="weighted", law_parameters={"weights": [1.0, 2.0, 3.0], "scale": 2.0})
+        assert m.law_parameter("weights") == (1.0, 2.0, 3.0)
+        assert m.to_dict()["law_parameters"] == {"scale": 2.0, "weights": [1.0, 2.0, 3.0]}
+        assert type(m.to_dict()["law_parameters"]["weights"]) is list
+        table = material_table(m)
+        assert table == {"weights": [1.0, 2.0, 3.0], "scale": 2.0, "law": "weighted"}
+        assert type(table["weights"]) is list
+        assert read_material(MaterialEntry("m", table, where="materials.m")) == m
+        with pytest.raises(KeyError, match=re.escape("material 'm' (law 'weighted') has no parameter 'h'; it has "
+                                                     "scale, weights.")):
+            m.law_parameter("h")
+
+        def number(value, where):  # a reader's own conversion (a deck's evaluates expressions) names the place
+            if not isinstance(value, float):
+                raise ValueError(f"{where} must be a number; got {value!r}.")
+            return value
+
+        with pytest.raises(ValueError, match=exactly("material law 'weighted' takes the parameters (weights, scale); "
+                                                     "got (h).")):
+            Material(**BASE, law="weighted", law_parameters={"h": 1.0})
+        with pytest.raises(ValueError, match=exactly("materials.m.weights[1] must be a number; got 'x'.")):
+            read_material(MaterialEntry("m", {**table, "weights": [1.0, "x"]}, where="materials.m", number=number))
+    finally:
+        unregister_material_law("weighted")
+
+
+def material_law_of(name):
+    from mjgear.structure.materials import material_law
+
+    return material_law(name)
+
+
+def test_a_tabulated_curve_refuses_every_property_it_defines_itself_by_name():
+    """Each of E, Fty, Ftu, n, ε_f and the beyond-ultimate rule beside a table is refused, the
+    message listing all of those given, sorted; half a table is refused before any law reads it."""
+    from mjgear.structure.materials import MaterialEntry, read_material
+
+    data = {"table_strain": [0.0, 0.005, 0.02, 0.1], "table_stress": [0.0, 350e6, 480e6, 520e6], "poisson_ratio": 0.33,
+            "density": 2800.0}
+    for key in ("youngs_modulus", "yield_stress", "ultimate_stress", "ramberg_osgood_n", "failure_strain"):
+        with pytest.raises(ValueError, match=exactly(f"w: a tabulated curve defines {key} itself; remove them.")):
+            read_material(MaterialEntry("T", {**data, key: 1.0}, where="w"))
+    with pytest.raises(ValueError, match=exactly("w: a tabulated curve defines ramberg_osgood_n, yield_stress itself; "
+                                                 "remove them.")):
+        read_material(MaterialEntry("T", {**data, "yield_stress": 1.0, "ramberg_osgood_n": 9.0}, where="w"))
+    for half in ({"table_strain": (0.0, 0.004, 0.01)}, {"table_stress": (0.0, 280e6, 480e6)}):
+        with pytest.raises(ValueError, match=exactly("table_strain and table_stress must be given together.")):
+            Material(**BASE, law="tabulated", **half)
+
+
+def test_the_ramberg_osgood_factory_and_the_material_check_their_inputs_by_name():
+    """E exactly 1e8 Pa is allowed (the bound); a failure strain of 0 or above 1 is refused
+    before n is fitted through it; the words of the law's own checks and warnings."""
+    props = dict(poisson_ratio=0.3, density=2800.0, yield_stress=400e6, ultimate_stress=480e6)
+    soft = dict(props, yield_stress=1e6, ultimate_stress=1.2e6)
+    assert Material.ramberg_osgood("x", youngs_modulus=1e8, ramberg_osgood_n=10.0, failure_strain=0.5,
+                                   **soft).youngs_modulus == 1e8
+    assert Material(**{**BASE, "youngs_modulus": 1e8, "yield_stress": 1e6, "ultimate_stress": 1.2e6,
+                       "failure_strain": 0.5}).youngs_modulus == 1e8
+    for strain, words in ((0.0, "failure_strain must be in (0, 1]; got 0."),
+                          (1.5, "failure_strain must be in (0, 1]; got 1.5.")):
+        with pytest.raises(ValueError, match=exactly(words)):
+            Material.ramberg_osgood("x", youngs_modulus=70e9, failure_strain=strain, **props)
+    with pytest.warns(Warning, match=exactly(
+            "material 'x' is given by ramberg_osgood_n alone: its moment–curvature curve ends at ε_u = ")[:-1]) as record:
+        Material.ramberg_osgood("x", youngs_modulus=70e9, ramberg_osgood_n=15.0, **props)
+    assert str(record[0].message).endswith("Give failure_strain (the elongation) to continue the curve, held at Ftu "
+                                           "(stress_beyond_ultimate = 'cap') or along the law ('continue').")
+    with pytest.raises(TypeError, match=exactly("law must be the name of a material law; got 5.")):
+        Material(**BASE, law=5)
+    with pytest.raises(TypeError, match=exactly("law_parameters['h'] of law 'ramberg_osgood' must be a number or a list "
+                                                "of numbers; got 'x'.")):
+        Material(**BASE, law_parameters={"h": "x"})
+    with pytest.raises(ValueError, match=exactly("material law 'ramberg_osgood' takes the parameters (); got (a, h).")):
+        Material(**BASE, law_parameters={"h": 1.0, "a": 2.0})
+    with pytest.raises(ValueError, match=exactly("a Ramberg–Osgood material has no table_strain and table_stress: a "
+                                                 "table is the 'tabulated' law.")):
+        Material(**BASE, table_strain=(0.0, 0.004, 0.01), table_stress=(0.0, 280e6, 480e6), law="ramberg_osgood")
+
+
+def test_a_readers_number_conversion_is_told_where_the_value_is():
+    from mjgear.structure.materials import MaterialEntry
+
+    seen = []
+
+    def number(value, where):
+        seen.append(where)
+        return float(value)
+
+    entry = MaterialEntry("m", {"density": "2800"}, where="materials.m", number=number)
+    assert entry.value("density") == 2800.0 and seen == ["materials.m.density"]

@@ -369,3 +369,49 @@ def test_a_landing_fails_where_and_when_the_fuselage_reaches_the_ground_or_a_tub
     # the failure survives the round trip through plain data (archives, metrics.json)
     again = type(m).from_dict(m.to_dict())
     assert again.failure == m.failure and again.failure_time == m.failure_time
+
+
+def test_the_spread_within_an_element_is_that_of_the_quadratic_through_its_edges_with_its_mean():
+    """element_strain_variance against the variance of the quadratic computed here by 2001-point
+    quadrature: ends 2 and 6 (x = ∓1), mean 2 → ε(x) = 1 + 2x + 3x² (variance 2.1333…); a linear
+    field (mean at the middle, 0.004 → 0.010) has (Δε)²/12; an element with one end not recovered
+    (a free end) is uniform. Tolerance 1e-8: the trapezoid rule's error on 200,001 points (1e-10)."""
+    from mjgear.simulation.metrics import EdgeStrains, element_strain_variance
+
+    x = np.linspace(-1.0, 1.0, 200_001)
+
+    def variance(f):
+        return np.trapezoid((f - np.trapezoid(f, x) / 2.0) ** 2, x) / 2.0
+
+    # one member of three elements (hinges 0, 1, 2) and a fourth hinge on a free-ended skid
+    edges = EdgeStrains(member=np.array(["m"] * 4), arc_length=np.arange(4.0),
+                        hinges=np.array([[-1, 0], [0, 1], [1, 2], [2, -1]]), peak_moment=np.zeros(4),
+                        side_strain=np.array([[np.nan, 2.0], [6.0, 0.004], [0.010, 0.3], [0.3, np.nan]]),
+                        strain=np.zeros(4))
+    result = element_strain_variance(np.array([2.0, 0.007, 0.3, 0.5]), edges)
+    assert result[0] == pytest.approx(variance(1.0 + 2.0 * x + 3.0 * x**2), rel=1e-8)
+    assert result[1] == pytest.approx(0.006**2 / 12.0, rel=1e-12)
+    assert result[1] == pytest.approx(variance(0.007 + 0.003 * x), rel=1e-8)
+    assert result[2] == 0.0 and result[3] == 0.0  # uniform; and a hinge without edges
+
+
+def test_the_strain_variation_adds_each_elements_own_spread():
+    """compute_metrics' f_Δε is the spread between the elements plus the spread within each
+    (strain_statistics with the edge strains); ε_AVE is the elements' means alone. A
+    one-member history in the elastic range with a linear moment: within each element the
+    strain is linear, so f_Δε² − (midpoint rule)² is the length-weighted (Δε)²/12 of its elements."""
+    from histories import STEP, one_member_history
+    from mjgear.structure.library import get_material
+    from mjgear.simulation.metrics import edge_strains, strain_statistics
+
+    history, _, s = one_member_history(get_material("Al7075-T6"), lambda x: 1500.0 - 1000.0 * x,
+                                       amplitudes=(0.5, 1.0), steps=(STEP,))
+    peak = history.strain[history.phase == 0].max(axis=0)
+    edges = edge_strains(history)
+    average, spread = strain_statistics(history, peak, edges)
+    plain_average, plain = strain_statistics(history, peak)
+    assert average == plain_average
+    ends = np.array([[edges.side_strain[k + 1, 0] - edges.side_strain[k, 1]] for k in range(s.size)]).ravel()
+    expected = plain**2 + float((ends**2 / 12.0) @ history.hinge_length) / float(history.hinge_length.sum())
+    assert spread**2 == pytest.approx(expected, rel=1e-9)
+    assert spread > plain

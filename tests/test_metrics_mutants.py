@@ -736,3 +736,241 @@ def test_an_edge_is_read_on_its_own_section_and_a_half_model_mirrors_its_left_ha
         (edges.strain[e], edges.member[e], edges.arc_length[e])
     assert (m.max_strain, m.governing_member, m.max_strain_arc_length) == (float(expected[0]), str(expected[1]),
                                                                            float(expected[2]))
+
+
+# --------------------------------------------------------------------------- edges with their own sections
+# The synthetic gear's hinges, backbone 0–2 % up to 2 kN·m (tests/histories.py), with the cross
+# members' ends connected (load points) and every cross-member edge its own section's table:
+# the same backbone on each side that has a hinge (NaN beyond a member end, as EdgeBackbones).
+CROSS = ("fwd_L", "fwd_R", "rear_L", "rear_R")
+TABLE_END = 2.0e3  # [N·m], strain 0.02
+
+
+def _edged(**fields) -> DropHistory:
+    base = synthetic_history()
+    members, positions, ends = [], [], []
+    for name in CROSS:
+        j = base.hinge_member == name
+        s, length = base.hinge_arc_length[j], base.hinge_length[j]
+        edge = np.concatenate([s - 0.5 * length, [s[-1] + 0.5 * length[-1]]])
+        members += [name] * edge.size
+        positions += edge.tolist()
+        ends += [(name, edge[0]), (name, edge[-1])]
+    n_points = base.backbone_moment.shape[1]
+    moment = np.tile(base.backbone_moment[0], (len(members), 2, 1))
+    strain = np.tile(base.backbone_strain[0], (len(members), 2, 1))
+    starts = np.r_[True, np.array(members[1:]) != np.array(members[:-1])]
+    finishes = np.r_[np.array(members[1:]) != np.array(members[:-1]), True]
+    moment[starts, 0], strain[starts, 0] = np.nan, np.nan
+    moment[finishes, 1], strain[finishes, 1] = np.nan, np.nan
+    assert moment.shape == (len(members), 2, n_points)
+    edged = dataclasses.replace(
+        base, load_point_member=np.array([m for m, _ in ends]), load_point_arc_length=np.array([x for _, x in ends]),
+        edge_member=np.array(members), edge_arc_length=np.array(positions), edge_backbone_moment=moment,
+        edge_backbone_strain=strain)
+    return dataclasses.replace(edged, **fields)
+
+
+def _member_moment(history: DropHistory, member: str, field, from_sample: int = 0, to_sample: int | None = None):
+    """The history's moments with ``member``'s hinges at ``field(s)`` [N·m] over the samples given."""
+    moment = history.moment.copy()
+    j = history.hinge_member == member
+    moment[from_sample:to_sample, j] = field(history.hinge_arc_length[j])
+    return moment
+
+
+def test_an_edge_that_fails_at_the_first_sample_fails_the_landing_there():
+    """The bisection's first sample: a moment over the table's end from sample 0, at the edges only
+    (the hinges' own strains stay 0), fails the landing at t = 0; cut to that one sample, too."""
+    h = _edged()
+    h = dataclasses.replace(h, moment=_member_moment(h, "fwd_L", lambda s: np.full(s.size, 1.05 * TABLE_END)))
+    why, when = landing_failure(h)
+    assert when == 0.0 and "at the element edge at arc length 0.000 m" in why
+    one = _first_samples(h, 1)
+    assert landing_failure(one)[1] == 0.0
+
+
+def test_an_edge_is_read_beside_the_models_first_hinge_and_failure_counts_the_unloading():
+    """The moment falls along the left forward member from 2.1 kN·m at its root (s = 0, an edge
+    whose only hinge is the model's first, index 0) and is held from sample 600, in the
+    unloading: only that edge passes the table's end, so the landing fails there and then, and
+    its strain ratio is 1 over the whole record, below 1 over the impact."""
+    h = _edged()
+    h = dataclasses.replace(h, moment=_member_moment(h, "fwd_L", lambda s: 2.1e3 * (1.0 - s), from_sample=600))
+    assert h.hinge_member[0] == "fwd_L" and h.phase[600] == 1
+    why, when = landing_failure(h)
+    assert when == h.time[600]
+    assert why == (f"the left forward cross member passes its failure strain at the element edge at arc length 0.000 m "
+                   f"at t = {h.time[600]:.4f} s")
+    assert failure_strain_ratio(h, np.ones(h.time.size, dtype=bool)) == 1.0
+    assert failure_strain_ratio(h) == 0.0  # the impact: no moment yet
+
+
+def test_a_history_without_edge_tables_fails_at_an_edge_on_its_hinges_backbones():
+    """Without tables of their own the edges read their hinges' backbones (edge_strains): an edge
+    past the end of that table fails the landing as one with tables does."""
+    h = synthetic_history()
+    moment = h.moment.copy()
+    j = np.flatnonzero(h.hinge_member == "fwd_L")
+    moment[40:, j] = [2.1e3, 1.9e3]  # the interior edge at 0.1 m: 2.05 kN·m, past the table's end
+    why, when = landing_failure(dataclasses.replace(h, moment=moment))
+    assert when == h.time[40] and "at the element edge at arc length 0.100 m" in why
+
+
+def test_edges_failing_together_name_the_first_and_a_tie_of_hinge_and_edge_goes_to_the_hinge():
+    """Every edge of the left forward member at the table's end at once: the message names the
+    first (its root, 0.000 m). A hinge of the same member at the same strain as an edge of the
+    rear member (0.02 both, the table's end): the largest strain is the hinge's."""
+    h = _edged()
+    h = dataclasses.replace(h, moment=_member_moment(h, "fwd_L", lambda s: np.full(s.size, 1.1 * TABLE_END), 100))
+    assert "at arc length 0.000 m" in landing_failure(h)[0]
+    g = _edged()
+    strain = g.strain.copy()
+    strain[100:, 0] = 0.02  # fwd_L's first hinge at its table's end
+    g = dataclasses.replace(g, strain=strain, moment=_member_moment(g, "rear_L", lambda s: np.full(s.size, 1.1 * TABLE_END), 100))
+    m = compute_metrics(g)
+    assert m.max_strain == 0.02 and m.governing_member == "fwd_L"
+    assert m.max_strain_arc_length == g.hinge_arc_length[0]
+
+
+def test_a_failed_landings_edge_strains_stop_at_its_failure():
+    """A hinge fails the landing at sample 300; the left forward member's moments rise from 1 to
+    1.5 kN·m after it: its distribution reads 1 %, the strain before the failure, not 1.5 %."""
+    h = _edged()
+    strain = h.strain.copy()
+    strain[300:, 3] = 0.02
+    moment = _member_moment(h, "fwd_L", lambda s: np.full(s.size, 1.0e3), 0, 301)
+    moment[301:, h.hinge_member == "fwd_L"] = 1.5e3
+    m = compute_metrics(dataclasses.replace(h, strain=strain, moment=moment))
+    assert m.failure_time == h.time[300]
+    assert np.max(m.strain_distributions["fwd_L"][1]) == pytest.approx(0.01, rel=1e-12)
+
+
+def test_equal_peaks_of_the_two_sides_take_the_left():
+    """strain_fwd is the left side's distribution when both sides peak alike (the left is the
+    half model's)."""
+    base = synthetic_history()
+    strain = np.zeros_like(base.strain)
+    strain[10:, base.hinge_member == "fwd_L"] = [0.004, 0.001]
+    strain[10:, base.hinge_member == "fwd_R"] = [0.002, 0.004]
+    m = compute_metrics(synthetic_history(strain=strain))
+    np.testing.assert_array_equal(m.strain_fwd, m.strain_distributions["fwd_L"][1])
+    assert m.strain_fwd[0] == pytest.approx(0.004) and not np.array_equal(m.strain_fwd, m.strain_distributions["fwd_R"][1])
+
+
+def test_the_deflection_difference_compares_each_sides_own_corners():
+    """delta_deflection: the forward against the rear corner of the same side, the larger of the
+    two sides (here the left, 0.5 against the right's 0.1, per 0.1 mm)."""
+    base = synthetic_history()
+    n = base.time.size
+    ramp = np.minimum(np.arange(n), 400) * 1e-4
+    corner = np.tile(CORNER, (n, 1)) - ramp[:, None] * np.array([1.0, 1.1, 1.5, 1.2])
+    m = compute_metrics(synthetic_history(corner_height=corner))
+    assert m.delta_deflection == pytest.approx(400 * 1e-4 * 0.5, rel=1e-9)
+
+
+def test_the_larger_of_two_sets_is_nan_if_either_is():
+    from mjgear.simulation.metrics import _larger
+
+    assert _larger(1.0, 2.0) == 2.0 and _larger(3.0, 2.0) == 3.0
+    for a, b in ((math.nan, 1.0), (1.0, math.nan), (math.nan, math.nan)):
+        assert math.isnan(_larger(a, b))
+
+
+def test_the_failure_strain_ratio_is_each_hinges_against_its_own_table_over_the_impact():
+    """Hinge 1 at 1.2 % of a table to 1.5 % (0.8), hinge 5 at 2 % of one to 3 % (0.667): the ratio
+    is 0.8, not the largest strain over the smallest limit; a larger strain in the unloading
+    (phase 1) is not the impact's."""
+    base = synthetic_history()
+    strain = np.zeros_like(base.strain)
+    strain[100:501, 1] = 0.012
+    strain[100:501, 5] = 0.02
+    strain[600:, 1] = 0.014
+    backbone = base.backbone_strain.copy()
+    backbone[1] = np.linspace(0.0, 0.015, 5)
+    backbone[5] = np.linspace(0.0, 0.03, 5)
+    h = synthetic_history(strain=strain, backbone_strain=backbone)
+    assert failure_strain_ratio(h) == pytest.approx(0.8, rel=1e-12)
+    assert failure_strain_ratio(h, np.ones(h.time.size, dtype=bool)) == pytest.approx(0.014 / 0.015, rel=1e-12)
+
+
+def test_the_strain_reader_takes_the_hinges_ratios_where_they_govern():
+    """No moment (edges at 0), hinge strains 1.2 % (table to 1.5 %) and 2 % (to 3 %), the yield at
+    half the failure strain: largest 2 %, to failure 0.8, to yield 1.6."""
+    base = synthetic_history()
+    backbone = base.backbone_strain.copy()
+    backbone[1] = np.linspace(0.0, 0.015, 5)
+    backbone[5] = np.linspace(0.0, 0.03, 5)
+    h = _edged(backbone_strain=backbone)
+    reader = _reader_of(h)
+    strain = np.zeros(h.hinge_member.size)
+    strain[1], strain[5] = 0.012, 0.02
+    largest, to_yield, to_failure = reader.read(np.zeros(h.hinge_member.size), strain)
+    assert largest == 0.02
+    assert to_failure == pytest.approx(0.8, rel=1e-12) and to_yield == pytest.approx(1.6, rel=1e-12)
+
+
+def test_the_failure_headline_rounds_the_time_in_milliseconds():
+    metrics = compute_metrics(synthetic_history())
+    failed = dataclasses.replace(metrics, failure="the left skid passes its failure strain at t = 0.0863 s",
+                                 failure_time=0.0863)
+    assert failure_headline_of(failed).startswith("LANDING FAILED at t = 86.3 ms: ")
+
+
+def failure_headline_of(metrics):
+    from mjgear.simulation.metrics import failure_headline
+
+    return failure_headline(metrics)
+
+
+def test_plain_data_of_metrics_types_its_arrays_and_keeps_a_derived_nan():
+    """Integers in a record's distributions read as floats; a registered metric that is nan is
+    None in plain data and nan again when read."""
+    m = dataclasses.replace(_drop_metrics(), derived={"a": 1.5, "b": math.nan})
+    data = m.to_dict()
+    assert data["derived"] == {"a": 1.5, "b": None}
+    data["strain_distributions"]["fwd_L"] = {"arc_length": [0, 1], "strain": [0, 2]}
+    back = DropMetrics.from_dict(data)
+    s, e = back.strain_distributions["fwd_L"]
+    assert s.dtype == e.dtype == np.float64
+    assert back.derived["a"] == 1.5 and math.isnan(back.derived["b"])
+
+
+def test_errors_of_the_metric_registry_list_the_metrics():
+    from mjgear.simulation.metrics import MetricDefinition, metric_names
+
+    with pytest.raises(KeyError, match=re.escape(f"no metric 'x' in these metrics; valid metrics are "
+                                                 f"{', '.join(metric_names())}.")):
+        _drop_metrics().value("x")
+    with pytest.raises(ValueError, match=re.escape("compute of metric 'm' must be callable; got 3.")):
+        MetricDefinition("m", 3)
+
+
+def test_a_fuselage_on_the_ground_fails_a_landing_by_default():
+    """landing_failure's belly check is on unless asked off (a one-skid landing)."""
+    h = synthetic_history()
+    belly = np.tile(BELLY, (h.time.size, 1))
+    belly[200:, 1] = -0.01
+    under = dataclasses.replace(h, belly_height=belly)
+    why, when = landing_failure(under)
+    assert why.startswith("the fuselage reaches the ground (belly point 1)") and when == h.time[200]
+    assert landing_failure(under, belly_ground=False)[0] == ""
+
+
+def test_the_drops_strain_variation_includes_each_elements_own_spread():
+    """compute_metrics' f_Δε is strain_statistics with the edge strains (each element's own
+    spread): with the left forward member's moment falling along it, larger than the hinges'
+    spread alone."""
+    from mjgear.simulation.metrics import strain_statistics
+
+    h = _edged()
+    moment = _member_moment(h, "fwd_L", lambda s: 1.5e3 * (1.0 - s), 10)
+    backbone = np.maximum.accumulate(h.backbone_moment, axis=1)
+    strain = np.column_stack([np.interp(moment[:, j], backbone[j], h.backbone_strain[j]) for j in range(moment.shape[1])])
+    h = dataclasses.replace(h, moment=moment, strain=strain)
+    m = compute_metrics(h)
+    impact = h.phase == 0
+    peak = h.strain[impact].max(axis=0)
+    with_edges = strain_statistics(h, peak, edge_strains(h, impact))
+    assert (m.strain_average, m.strain_variation) == with_edges
+    assert m.strain_variation > strain_statistics(h, peak)[1]

@@ -168,3 +168,45 @@ def test_a_vibrating_gradient_does_not_ratchet_the_plastic_rotation(tube_curve):
         numpy_state.moment_gradient[:] = (0.02, 0.1)[k % 2]
         law.update_numpy(np.array([[theta], [0.0]]), numpy_state)
     assert float(numpy_state.accumulated_plastic_rotation[0]) == pytest.approx(alpha, rel=1e-12)
+
+
+def test_the_kernel_is_the_numpy_reference_at_the_tables_ends(tube_curve, al7075):
+    """Gradients at and next to the ends of the table (r = ±1, ±0.999: the first and last
+    intervals of its 41 nodes) and rotations past the failure rotation (the table's last
+    column, then the excess): the compiled update equals update_numpy step by step. The
+    element's ends are other sections (thinner and thicker), so the table varies along r."""
+    thin = moment_curvature(TubeSection(0.0762, 0.0660), al7075, "fiber")
+    thick = moment_curvature(TubeSection(0.0762, 0.0610), al7075, "fiber")
+    law = _law(tube_curve, thin, thick, n=4)
+    gradients = np.array([-1.0, -0.999, 0.999, 1.0])
+    compiled, reference = law.initial_state(), law.initial_state()
+    for theta in np.linspace(0.0, 1.3, 200)[:, None] * law.failure_rotation[None, :]:
+        compiled.moment_gradient[:] = gradients
+        reference.moment_gradient[:] = gradients
+        bending = np.ascontiguousarray(np.vstack([theta, 0.2 * theta]))
+        m1 = law.update(bending, compiled).copy()
+        m2 = law.update_numpy(bending, reference).copy()
+        np.testing.assert_allclose(m1, m2, rtol=1e-12, atol=1e-9)
+    for name in ("plastic_rotation", "accumulated_plastic_rotation", "equivalent_rotation", "plastic_work"):
+        np.testing.assert_allclose(getattr(compiled, name), getattr(reference, name), rtol=1e-12, atol=1e-15,
+                                   err_msg=name)
+    # the ends of the table differ: r = −1 and r = +1 load the thin and the thick end
+    alpha = compiled.accumulated_plastic_rotation
+    assert abs(alpha[0] - alpha[3]) > 1e-3 * alpha.max()
+
+
+def test_the_law_shapes_its_gradient_stencil_and_needs_it_with_end_sections(tube_curve):
+    """A midpoint law has one (−1, −1) pair per hinge and no gradient; a law with end sections
+    takes its stencil's scale as one value per hinge (a column too), and is refused without it."""
+    midpoint = HingeLaw.from_curves([tube_curve] * 3, [LENGTH] * 3)
+    assert midpoint.gradient_pairs.shape == (3, 2) and (midpoint.gradient_pairs == -1).all()
+    law = _law(tube_curve, tube_curve, tube_curve, pairs=np.array([[-1, -1], [0, 2], [1, 2]]),
+               scale=np.array([[0.0], [0.5], [0.25]]), n=3)
+    assert law.gradient_scale.shape == (3,) and law.gradient_scale.tolist() == [0.0, 0.5, 0.25]
+    ends = [((tube_curve.moment, tube_curve.curvature),) * 2] * 3
+    message = "end_curves needs one pair per curve (3) and the gradient stencil."
+    for pairs, scale, given in ((None, np.zeros(3), ends), (np.full((3, 2), -1), None, ends),
+                                (np.full((3, 2), -1), np.zeros(3), ends[:2])):
+        with pytest.raises(ValueError, match=f"^{message.replace('(', '[(]').replace(')', '[)]')}$"):
+            HingeLaw.from_curves([tube_curve] * 3, [LENGTH] * 3, end_curves=given, gradient_pairs=pairs,
+                                 gradient_scale=scale)

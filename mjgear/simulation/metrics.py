@@ -23,7 +23,7 @@ from mjgear.simulation.history import energy_error as history_energy_error
 
 FloatArray = npt.NDArray[np.float64]
 
-METRICS_VERSION = 11
+METRICS_VERSION = 12
 """Version of the metric definitions, part of an optimization archive's keys so that drops
 archived under another definition are not reused. It goes up whenever a metric's definition,
 or the drop that produces it, changes (CHANGELOG.md says what each version changed)."""
@@ -522,13 +522,47 @@ def edge_strains(history: DropHistory, rows: npt.NDArray[np.bool_] | None = None
     )
 
 
-def strain_statistics(history: DropHistory, peak_strain: FloatArray) -> tuple[float, float]:
-    """(ε_AVE, f_Δε) of docs/design.md §5 from each hinge's max-over-time strain [-]."""
+def element_strain_variance(peak_strain: FloatArray, edges: EdgeStrains) -> FloatArray:
+    """Each hinge's element: the variance along it [-²] of its max-over-time strain.
+
+    A hinge's strain is its element's mean (the mean curvature); the strain along the element
+    is taken as the quadratic in the arc length whose mean is the hinge's and whose ends are the
+    strains recovered at its two edges on the element's own section (:func:`edge_strains`). With
+    c₁ = (ε_b − ε_a)/2 and c₂ = 3/2 ((ε_a + ε_b)/2 − ε̄), the variance over x ∈ [−1, 1] is
+    c₁²/3 + 4 c₂²/45. An element with an edge not recovered (a skid's free end) is taken
+    uniform (0).
+
+    Parameters
+    ----------
+    peak_strain : ndarray, shape (n_hinges,)
+        Each hinge's max-over-time strain [-].
+    edges : EdgeStrains
+        The edges' strains over the same samples.
+    """
+    ends = np.full((peak_strain.size, 2), np.nan)
+    below, above = edges.hinges[:, 0], edges.hinges[:, 1]
+    ends[below[below >= 0], 1] = edges.side_strain[below >= 0, 0]  # the upper end of the element below
+    ends[above[above >= 0], 0] = edges.side_strain[above >= 0, 1]  # the lower end of the element above
+    slope = 0.5 * (ends[:, 1] - ends[:, 0])
+    curvature = 1.5 * (0.5 * (ends[:, 0] + ends[:, 1]) - peak_strain)
+    variance = slope**2 / 3.0 + 4.0 * curvature**2 / 45.0
+    return np.where(np.isfinite(variance), variance, 0.0)
+
+
+def strain_statistics(history: DropHistory, peak_strain: FloatArray,
+                      edges: EdgeStrains | None = None) -> tuple[float, float]:
+    """(ε_AVE, f_Δε) of docs/design.md §5 from each hinge's max-over-time strain [-].
+
+    ε_AVE is the length-weighted mean of the hinges' strains (each its element's mean). f_Δε
+    adds to the spread between elements the spread within each (:func:`element_strain_variance`)
+    where ``edges`` are given; without them each element is taken uniform (the midpoint rule,
+    which under-reads a steep strain field: −5 % on a thin tapered centre at 0.12 m elements)."""
     lengths = history.hinge_length
     members = [_member_mask(history, p) for p in ("fwd_", "rear_")]
     total = sum(float(lengths[m].sum()) for m in members)
     average = sum(float(peak_strain[m] @ lengths[m]) for m in members) / total
-    variance = sum(float(((peak_strain[m] - average) ** 2) @ lengths[m]) for m in members) / total
+    within = element_strain_variance(peak_strain, edges) if edges is not None else np.zeros_like(peak_strain)
+    variance = sum(float(((peak_strain[m] - average) ** 2 + within[m]) @ lengths[m]) for m in members) / total
     return average, math.sqrt(variance)
 
 
@@ -587,30 +621,38 @@ def landing_failure(history: DropHistory, *, belly_ground: bool = True) -> tuple
     return why, when
 
 
+def _edge_limit_ratios(edges: EdgeStrains, limit: FloatArray) -> FloatArray:
+    """Each edge's strain over the limit [-] of the hinge on its side (``limit`` per hinge),
+    the larger of its two sides (a side with no hinge beside it is not read)."""
+    ratio = np.full(edges.member.size, -np.inf)
+    for k in range(2):
+        side = edges.hinges[:, k]
+        known = (side >= 0) & np.isfinite(edges.side_strain[:, k])
+        ratio[known] = np.maximum(ratio[known], edges.side_strain[known, k] / limit[side[known]])
+    return ratio
+
+
 def _edge_ratio(history: DropHistory, failure_strain: FloatArray,
                 rows: npt.NDArray[np.bool_]) -> tuple[float, int, EdgeStrains]:
     """The largest edge strain over its side's failure strain on ``rows`` (−inf without
-    edges), its edge's index and the edge strains."""
+    edges), its edge's index (the first of equal ones) and the edge strains."""
     edges = edge_strains(history, rows)
-    best, where = -math.inf, -1
-    for k in range(2):
-        side = edges.hinges[:, k]
-        known = np.flatnonzero((side >= 0) & np.isfinite(edges.side_strain[:, k]))
-        if known.size:
-            ratios = edges.side_strain[known, k] / failure_strain[side[known]]
-            j = int(np.argmax(ratios))
-            if ratios[j] > best:
-                best, where = float(ratios[j]), int(known[j])
-    return best, where, edges
+    ratio = _edge_limit_ratios(edges, failure_strain)
+    if ratio.size == 0:
+        return -math.inf, -1, edges
+    j = int(np.argmax(ratio))
+    return float(ratio[j]), j, edges
 
 
 def _edge_failure(history: DropHistory, failure_strain: FloatArray) -> tuple[float, str] | None:
     """(time, why) of the first element edge whose moment reaches its section's table end (its
     failure strain; edge strains stop there), or None. With the plastic zone under the moment
     gradient an element's edge can fail while its hinge's mean strain is still below the
-    material's failure strain. The first sample is found by bisection."""
+    material's failure strain. Every sample counts (the unloading too, as for hinges); the
+    first is found by bisection. Of edges that fail at the same sample, the first in
+    :func:`edge_strains`' order (by member, then arc length) is named."""
     n = history.time.size
-    if n == 0 or history.edge_member.size == 0:
+    if n == 0:
         return None
     ratio, j, edges = _edge_ratio(history, failure_strain, np.ones(n, dtype=bool))
     if not ratio >= 1.0 - 1e-12:
@@ -662,7 +704,7 @@ def _strain_distribution(history: DropHistory, edges: EdgeStrains, peak_strain: 
 
 def _largest_strain(history: DropHistory, edges: EdgeStrains, peak_strain: FloatArray) -> tuple[float, str, float]:
     """The largest strain of every hinge and element edge [-], the half member that holds
-    it and where along it [m]."""
+    it and where along it [m] (a hinge and an edge of equal strain: the hinge)."""
     candidates = [(float(peak_strain[j]), str(history.hinge_member[j]), float(history.hinge_arc_length[j]))
                   for j in [int(np.argmax(peak_strain))]]
     if edges.strain.size:
@@ -700,14 +742,14 @@ def compute_metrics(history: DropHistory, *, failure_deflection: float = math.na
     deflection = corner_deflections(history)[impact]  # (n_impact, 4), CORNERS
     peak_deflection = deflection.max(axis=0)
     peak_strain = history.strain[impact].max(axis=0)
-    average, variation = strain_statistics(history, peak_strain)
     edges = edge_strains(history, impact)
+    average, variation = strain_statistics(history, peak_strain, edges)
     distributions = {member: _strain_distribution(history, edges, peak_strain, member)
                      for member in ("fwd_L", "fwd_R", "rear_L", "rear_R")}
     governing_side = {}
     for p in ("fwd", "rear"):
         left, right = distributions[f"{p}_L"], distributions[f"{p}_R"]
-        governing_side[p] = right if _peak(right[1]) > _peak(left[1]) else left
+        governing_side[p] = right if _peak(right[1]) > _peak(left[1]) else left  # equal: the left
     max_strain, governing_member, max_strain_arc_length = _largest_strain(history, edges, peak_strain)
     # the unloaded gear's corner heights against touchdown (NaN without unloading)
     residual = history.corner_height[0] - history.settled_corner_height + (math.nan if failure else 0.0)
@@ -801,8 +843,8 @@ class StrainReader:
     def __init__(self, *, hinge_member, hinge_arc_length, hinge_length, steps, loads, backbone_moment, backbone_strain,
                  edges, yield_strain, failure_strain) -> None:
         steps, loads = list(steps), list(loads)
-        self._snapshot = dict(
-            phase=np.zeros(1, dtype=np.int8), hinge_member=np.asarray(hinge_member, dtype=str),
+        self._snapshot = dict(  # the phase is each call's (edges)
+            hinge_member=np.asarray(hinge_member, dtype=str),
             hinge_arc_length=np.asarray(hinge_arc_length, dtype=float), hinge_length=np.asarray(hinge_length, dtype=float),
             section_step_member=np.array([m for m, _ in steps], dtype=str),
             section_step_arc_length=np.array([x for _, x in steps], dtype=float),
@@ -828,12 +870,8 @@ class StrainReader:
         to_yield = float((hinge_strain / self.yield_strain).max())
         to_failure = float((hinge_strain / self.failure_strain).max())
         edges = self.edges(moment)
-        for k in range(2):
-            side = edges.hinges[:, k]
-            known = (side >= 0) & np.isfinite(edges.side_strain[:, k])
-            if known.any():
-                strain = edges.side_strain[known, k]
-                largest = max(largest, float(strain.max()))
-                to_yield = max(to_yield, float((strain / self.yield_strain[side[known]]).max()))
-                to_failure = max(to_failure, float((strain / self.failure_strain[side[known]]).max()))
+        if edges.member.size:
+            largest = max(largest, float(np.nanmax(edges.side_strain)))
+            to_yield = max(to_yield, float(_edge_limit_ratios(edges, self.yield_strain).max()))
+            to_failure = max(to_failure, float(_edge_limit_ratios(edges, self.failure_strain).max()))
         return largest, to_yield, to_failure
