@@ -704,12 +704,18 @@ def _cmd_verify(args: argparse.Namespace, out: TextIO) -> int:
 
 def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
     from mjgear.present import plots
-    from mjgear.optimize.run import optimize, prepare_run_dir, save_result, writable
+    import warnings
+
+    from mjgear.errors import BudgetWarning
+    from mjgear.optimize.run import (archived_drops, optimize, prepare_run_dir, run_budget, save_result,
+                                     short_budget_plan, writable)
 
     if args.resume is None and args.problem is None:
         raise ValueError("give a problem file, or --resume DIR.")
     run_dir = Path(args.resume or args.output or Path("out") / "optimize" / Path(args.problem).stem)
     problem = prepare_run_dir(args.problem, run_dir, resume=args.resume is not None, method=args.method)
+    archived = archived_drops(run_dir)
+    budget, budget_note = run_budget(run_dir, args.budget, continuing=args.resume is not None or archived > 0)
     executor, client = None, None
     if args.scheduler:
         try:
@@ -724,10 +730,17 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
         f"{', '.join(_constraint_label(c) for c in problem.constraints)}\n"
         f"run directory {run_dir}" + (" (resumed)" if args.resume else "") + "\n"
     )
+    if budget_note:
+        out.write(budget_note + "\n")
+    plan = short_budget_plan(problem, budget) if budget is not None else ""
+    if plan:
+        out.write(f"warning: {plan}\n")
     out.flush()
     try:
-        result = optimize(problem, run_dir=run_dir, workers=args.workers, executor=executor, budget=args.budget,
-                          progress=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", BudgetWarning)  # written above
+            result = optimize(problem, run_dir=run_dir, workers=args.workers, executor=executor, budget=budget,
+                              progress=True)
     except KeyboardInterrupt:
         sys.stderr.write(f"\ninterrupted; every finished drop is in {run_dir / 'archive.sqlite'}: "
                          f"continue with  mjgear optimize --resume {run_dir}\n")
@@ -849,8 +862,9 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
 
         factor, unit = display_unit(problem.objective)
         rounding = "6 significant digits" if problem.on_deck else "lengths to 0.01 mm, angles to 0.001°"
-        out.write(f"\nbest design as written to best_design.toml ({rounding}), "
-                  f"re-verified by {v.replicates} drops (two jittered by 1e-9): {problem.objective} "
+        checked = (f"re-verified by {v.replicates} drops ({v.replicates - 1} jittered by 1e-9)" if v.replicates > 1 else
+                   "the start design, by its own drop (no re-verified design beat it)")
+        out.write(f"\nbest design as written to best_design.toml ({rounding}), {checked}: {problem.objective} "
                   f"{v.objective_mean * factor:.4f} {unit}, spread {v.objective_spread * factor:.2g} {unit}; "
                   f"{'every constraint met' if v.feasible else 'NOT feasible'}\n")
     if result.accuracy:
@@ -1004,7 +1018,9 @@ def _add_optimize_parser(commands: argparse._SubParsersAction) -> None:
     optimize.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
     optimize.add_argument("--budget", type=_at_least(1), default=None,
                           help="most new drops (≥ 1); the trust region plans them (its re-verification "
-                               "included), the other methods stop with the best so far")
+                               "included), the other methods stop with the best so far. A resumed run keeps the "
+                               "budget it was started with; with --resume, --budget N is the run's budget, the "
+                               "drops of its archive included")
     optimize.add_argument("--method", choices=METHODS, default=None,
                           help="the problem file's [optimizer] method for a new run (default trust-region)")
     optimize.add_argument("--check-mesh", action="store_true",

@@ -52,6 +52,11 @@ class TruncatedImpactWarning(UserWarning):
     compression: its load factor, deflections and strains under-read the landing."""
 
 
+class BudgetWarning(UserWarning):
+    """An optimization budget too small for its method to start (its start design and what
+    it samples before its first step): the message says what the run does instead."""
+
+
 class BudgetExhausted(RuntimeError):
     """The run's budget of new evaluations is spent."""
 

@@ -134,3 +134,29 @@ def test_scheduler_without_dask_says_how_to_install(tmp_path, capsys, monkeypatc
     assert main(["optimize", str(problem), "-o", str(tmp_path / "run"), "--scheduler", "tcp://127.0.0.1:1"],
                 out=io.StringIO()) == 2
     assert "pip install 'mjgear[dask]'" in capsys.readouterr().err
+
+
+def test_a_short_budget_is_warned_and_a_resume_keeps_the_runs_budget(tmp_path, capsys):
+    """`--budget 5` with the trust region on two variables (7 drops for a model step): the
+    warning and its plan are printed before the run, the progress bar counts to 5; `--resume`
+    without `--budget` keeps those 5 (replayed, nothing new) and says so; `--resume --budget 9`
+    makes it 9 drops in all, the archive's included."""
+    problem = _problem_file(tmp_path, PROBLEM.replace('method = "paper"', 'method = "trust-region"'))
+    run_dir = tmp_path / "run"
+    text = io.StringIO()
+    assert main(["optimize", str(problem), "-o", str(run_dir), "--workers", "1", "--budget", "5"], out=text) == 0
+    printed = text.getvalue()
+    assert "warning: A budget of 5 drops is below the 7 the trust region needs for one model step" in printed
+    assert printed.index("warning: A budget") < printed.index("drops spent")
+    assert "/5 drops" in capsys.readouterr().err
+    archived = len(_rows(run_dir))
+    text = io.StringIO()
+    assert main(["optimize", "--resume", str(run_dir), "--workers", "1"], out=text) == 0
+    assert (f"budget: the 5 drops the run was started with, {archived} of them in its archive (--budget N sets another, "
+            "in all)") in text.getvalue()
+    assert len(_rows(run_dir)) == archived  # replayed: no new drop
+    text = io.StringIO()
+    assert main(["optimize", "--resume", str(run_dir), "--workers", "1", "--budget", "9"], out=text) == 0
+    assert (f"budget: 9 drops in all, the {archived} in the run's archive included (it was started with a budget of 5)"
+            in text.getvalue())
+    assert archived < len(_rows(run_dir)) <= archived + 9

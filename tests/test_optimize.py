@@ -118,7 +118,11 @@ def test_identical_designs_are_never_simulated_twice(tmp_path, method):
 def test_resume_after_a_budget_stop_redoes_nothing(tmp_path, method):
     problem = analytic_problem(method=method)
     whole = optimize(problem, run_dir=tmp_path / "whole", workers=1)
-    stopped = optimize(problem, run_dir=tmp_path / "parts", workers=1, budget=7)
+    from mjgear.errors import BudgetWarning
+
+    with pytest.warns(BudgetWarning, match=f"A budget of 7 drops is below the .* method '{method}' needs for its first "
+                                           "SQP iteration"):
+        stopped = optimize(problem, run_dir=tmp_path / "parts", workers=1, budget=7)
     assert stopped.nfev == 7 and not stopped.success and "budget" in stopped.message
     resumed = optimize(problem, run_dir=tmp_path / "parts", workers=1)
     assert resumed.nfev == whole.nfev - 7

@@ -131,3 +131,114 @@ def test_rounding_of_the_recommended_design():
     assert problem.geometry_margins(fixed)[0] >= 0.0
     assert np.max(np.abs(fixed[:2] - on_bound[:2])) <= LENGTH_ROUNDING
     assert ROUNDING_ALLOWANCE > 2 * LENGTH_ROUNDING * (2.18 + 0.46) / 1.0  # the steps leave room for it
+
+
+# --------------------------------------------------------------------------- budgets (issue #28)
+def test_a_resumed_run_with_the_same_budget_replays_the_same_run(tmp_path):
+    """A budget counts the run's drops, those in its archive included: the same budget on the
+    same run directory replays the run from its archive (no new drop, the same design)."""
+    problem = analytic_problem(method="trust-region")
+    first = optimize(problem, run_dir=tmp_path, workers=1, budget=9)
+    again = optimize(problem, run_dir=tmp_path, workers=1, budget=9)
+    assert first.nfev <= 9 and again.nfev == 0 and again.nfev_cached >= 1
+    np.testing.assert_array_equal(again.x, first.x)
+    assert again.fun == first.fun
+    more = optimize(problem, run_dir=tmp_path, workers=1, budget=12)
+    # 12 in all: the start and its 2-point stencil come from the archive, at most 9 are new (a
+    # larger budget plans the rest anew: the first run's re-verification came earlier)
+    assert 1 <= more.nfev <= 9 and more.nfev_cached >= 3
+
+
+def test_a_budget_too_small_to_start_warns_with_its_plan_and_shows_against_itself(tmp_path):
+    """Two variables: the trust region needs 1 + 2 + 3 + 1 = 7 drops for one model step. With 5
+    it warns what it does instead (the start, one stencil point, three re-verification drops),
+    the progress bar counts to 5, and the result is not worse than the start."""
+    import io
+
+    from mjgear.errors import BudgetWarning
+    from mjgear.optimize.evaluation import Progress
+
+    stream = io.StringIO()
+    expected = ("A budget of 5 drops is below the 7 the trust region needs for one model step (the start design, its "
+                "2-point coordinate stencil, 3 re-verification drops and the step). With 5 it runs the start and 1 of "
+                "the 2 stencil points, then re-verifies the best of them (3 drops): the result moves from the start "
+                "along at most one of the 1 variable sampled, and is never worse than the start. Give --budget 7 or more.")
+    with pytest.warns(BudgetWarning) as record:
+        result = optimize(analytic_problem(method="trust-region"), run_dir=tmp_path, workers=1, budget=5,
+                          progress=Progress(5, "load_factor", stream=stream))
+    assert str(record[0].message) == expected
+    assert result.nfev <= 5 and result.fun <= result.initial.objective
+    assert "/5 drops" in stream.getvalue() and "/6 drops" not in stream.getvalue()
+    with pytest.warns(BudgetWarning, match="With 1 it runs the start and no re-verification: the result is the start"):
+        optimize(analytic_problem(method="trust-region"), run_dir=tmp_path / "one", workers=1, budget=1)
+    from mjgear.optimize.run import short_budget_plan
+
+    assert short_budget_plan(analytic_problem(method="trust-region"), 7) == ""
+    sqp = short_budget_plan(analytic_problem(method="sqp"), 4)
+    assert sqp.startswith("A budget of 4 drops is below the 9 method 'sqp' needs for its first SQP iteration (the start "
+                          "design, 4 noise probes and a 4-drop finite-difference gradient)")
+    assert short_budget_plan(analytic_problem(method="sqp"), 9) == ""
+
+
+def _evaluation(objective: float, margin: float = 1.0, x: float = 2.2) -> DesignEvaluation:
+    return DesignEvaluation(np.array([x, 0.45]), (), objective, np.array([margin]))
+
+
+def test_the_recommendation_is_never_worse_than_a_feasible_start():
+    """not_worse_than_start: the re-verified design where it is feasible and no worse than the
+    start's drop; else the start (its own drop its verification), and the run's message says
+    why; an infeasible start recommends nothing in its place."""
+    from types import SimpleNamespace
+
+    from mjgear.optimize.trust_region import Verification, not_worse_than_start
+
+    start, other = _evaluation(4.3795), _evaluation(4.3, x=2.3)
+
+    def run(*history):
+        return SimpleNamespace(evaluator=SimpleNamespace(history=list(history)), message="drops spent")
+
+    def verified(objective: float, feasible: bool = True) -> Verification:
+        return Verification(other.x, objective, 0.0, np.array([1.0]), feasible, REPLICATES)
+
+    better = (other, verified(4.3))
+    assert not_worse_than_start(run(start, other), better) is better
+    r = run(start, other)
+    chosen, v = not_worse_than_start(r, (other, verified(4.3815)))
+    assert chosen is start and v.objective_mean == 4.3795 and v.replicates == 1 and v.feasible
+    assert r.message == ("drops spent; the start design is recommended (the best re-verified design reads 4.3815, the "
+                         "start 4.3795)")
+    r = run(start, other)
+    assert not_worse_than_start(r, (other, verified(4.0, feasible=False)))[0] is start
+    assert r.message.endswith("(its re-verification is not feasible)")
+    r = run(start)
+    assert not_worse_than_start(r, None)[0] is start and r.message.endswith("(no design was re-verified)")
+    infeasible = _evaluation(3.0, margin=-0.5)
+    worse = (other, verified(5.0))
+    assert not_worse_than_start(run(infeasible, other), worse) is worse
+    assert not_worse_than_start(run(), None) is None
+
+
+def test_a_run_directory_keeps_its_budget_for_a_resume(tmp_path):
+    """run_budget (mjgear optimize): a new run keeps its --budget in DIR/budget; one that goes on
+    keeps it (the run's drops, its archive's included) unless --budget sets another; a run
+    started without one has none."""
+    from mjgear.optimize.run import BUDGET_FILE, archived_drops, run_budget
+
+    assert run_budget(tmp_path, 12, continuing=False) == (12, "")
+    assert (tmp_path / BUDGET_FILE).read_text() == "12\n"
+    optimize(analytic_problem(method="trust-region"), run_dir=tmp_path, workers=1, budget=7)
+    archived = archived_drops(tmp_path)
+    assert 3 <= archived <= 7
+    assert run_budget(tmp_path, None, continuing=True) == (
+        12, f"budget: the 12 drops the run was started with, {archived} of them in its archive (--budget N sets another, "
+            "in all)")
+    assert run_budget(tmp_path, 20, continuing=True) == (
+        20, f"budget: 20 drops in all, the {archived} in the run's archive included (it was started with a budget of 12)")
+    assert (tmp_path / BUDGET_FILE).read_text() == "20\n"
+    free = tmp_path / "free"
+    assert run_budget(free, None, continuing=False) == (None, "")
+    optimize(analytic_problem(method="trust-region", max_drops=6), run_dir=free, workers=1)
+    assert run_budget(free, None, continuing=True) == (
+        None, "budget: none, as the run was started (--budget N limits it to N drops in all)")
+    assert run_budget(free, 9, continuing=True)[1].endswith("(it was started with no budget)")
+    assert archived_drops(tmp_path / "nothing") == 0

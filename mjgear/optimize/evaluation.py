@@ -250,19 +250,25 @@ class Evaluator:
         Where evaluations run (a process pool, ``distributed.Client.get_executor()``);
         None runs them in this process.
     budget : int, optional
-        Most new (not archived) evaluations; then BudgetExhausted.
+        Most drops of the run: distinct evaluations, new or found in the archive (a resumed
+        run's replayed drops count, so that the same budget replays the same run); then
+        BudgetExhausted. A design evaluated twice in a run counts once.
     progress : Progress, optional
+    new_limit : int, optional
+        Most new evaluations (0: a read-only re-read of an archive); then BudgetExhausted.
     """
 
     def __init__(self, problem: Problem, archive: Archive, *, executor: concurrent.futures.Executor | None = None,
-                 budget: int | None = None, progress: Progress | None = None) -> None:
+                 budget: int | None = None, progress: Progress | None = None, new_limit: int | None = None) -> None:
         self.problem = problem
+        self.new_limit = new_limit
         self.archive = archive
         self.executor = executor
         self.budget = budget
         self.progress = progress
         self.new_evaluations = 0
         self.cached_evaluations = 0
+        self._spent: set[str] = set()  # the run's distinct evaluations (archive keys), new or archived
         self.history: list[DesignEvaluation] = []
         self.stage = ""
         self._settings = dataclasses.asdict(problem.settings)
@@ -276,6 +282,11 @@ class Evaluator:
             return min(feasible, key=lambda d: d.objective)
         ok = [d for d in self.history if d.ok]
         return min(ok, key=lambda d: (d.violation, d.objective)) if ok else None
+
+    @property
+    def spent(self) -> int:
+        """Drops of the run so far against its budget: distinct evaluations, new or archived."""
+        return len(self._spent)
 
     def best_feasible_objective(self) -> float:
         values = [d.objective for d in self.history if d.feasible]
@@ -304,10 +315,17 @@ class Evaluator:
             elif all(job[1] != m[1] for m in missing):
                 missing.append(job)
         self.cached_evaluations += len(jobs) - len(missing)
-        if self.budget is not None and self.new_evaluations + len(missing) > self.budget:
-            missing = missing[: max(0, self.budget - self.new_evaluations)]
+        archived = {key for key in found if key not in self._spent}
+        if self.budget is not None and len(self._spent | archived) + len(missing) > self.budget:
+            room = max(0, self.budget - len(self._spent))
+            self._spent.update(sorted(archived)[:room])
+            missing = missing[: max(0, self.budget - len(self._spent))]
             self._run(missing, found)
-            raise BudgetExhausted(f"the budget of {self.budget} new drops is spent")
+            raise BudgetExhausted(f"the budget of {self.budget} drops is spent")
+        self._spent |= archived
+        if self.new_limit is not None and self.new_evaluations + len(missing) > self.new_limit:
+            self._run(missing[: max(0, self.new_limit - self.new_evaluations)], found)
+            raise BudgetExhausted(f"no more than {self.new_limit} new drops may run")
         self._run(missing, found)
         results = []
         for i, x in enumerate(points):
@@ -338,6 +356,7 @@ class Evaluator:
                 wall_time=output["wall_time"], version=version,
             )
             self.new_evaluations += 1
+            self._spent.add(key)
             self._report()
 
     def _report(self) -> None:

@@ -76,12 +76,18 @@ class Method:
         How many drops the method plans for a problem (the progress bar's total).
     description : str
         What it is, in a line (``mjgear optimize --help``).
+    short_budget : callable (Problem, budget) -> str, optional
+        What the method does with a budget of new drops too small for it to start (its start
+        design and what it samples before its first step), in words, with the budget it
+        needs; "" when the budget is enough. ``optimize`` warns with it
+        (:class:`mjgear.errors.BudgetWarning`).
     """
 
     name: str
     solve: Callable[[MethodRun], None]
     planned_drops: Callable[[Any], int]  # (mjgear.optimize.problem.Problem) -> int: this floor's bottom
     description: str = ""
+    short_budget: Callable[[Any, int], str] | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not all(c.isalnum() or c in "-_" for c in self.name):
@@ -89,6 +95,8 @@ class Method:
         for what in ("solve", "planned_drops"):
             if not callable(getattr(self, what)):
                 raise ValueError(f"{what} of method {self.name!r} must be callable.")
+        if self.short_budget is not None and not callable(self.short_budget):
+            raise ValueError(f"short_budget of method {self.name!r} must be callable or None.")
 
 
 _TABLE: Registry[Method] = Registry("method", Method, builtin=BUILTIN_METHODS)

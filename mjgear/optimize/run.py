@@ -31,6 +31,7 @@ import dataclasses
 import math
 import multiprocessing
 import os
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,7 +51,7 @@ from mjgear.optimize.evaluation import BudgetExhausted, DesignEvaluation, Evalua
 from mjgear.simulation.metrics import DropMetrics
 from mjgear.optimize.problem import Problem
 from mjgear.optimize.surrogate import Accuracy, Surrogate
-from mjgear.errors import StopRequested
+from mjgear.errors import BudgetWarning, StopRequested
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -587,6 +588,62 @@ def planned_evaluations(problem: Problem) -> int:
     return method_named(problem.optimizer.method).planned_drops(problem)
 
 
+def short_budget_plan(problem: Problem, drops: int) -> str:
+    """What the problem's method does when the run has only ``drops`` drops (its archive's and
+    the budget's new ones), where that is too few for it to start ('' otherwise): the method's
+    ``short_budget``."""
+    method = method_named(problem.optimizer.method)
+    return method.short_budget(problem, drops) if method.short_budget is not None else ""
+
+
+BUDGET_FILE = "budget"
+"""A run directory's budget: the most drops the run may hold, its archive's included (a
+number, or ``none``), kept so that ``--resume`` goes on with the budget the run started with."""
+
+
+def run_budget(run_dir: str | Path, requested: int | None, *, continuing: bool) -> tuple[int | None, str]:
+    """The budget of one call of ``mjgear optimize`` in ``run_dir`` (the run's drops, its
+    archive's included: :func:`optimize`), and what to tell the user ('' when nothing).
+
+    A new run keeps ``requested`` in ``DIR/budget`` (None: no budget). A run that goes on
+    (``continuing``: ``--resume``, or the same problem into the same directory) keeps the
+    budget it was started with, unless ``requested`` is given: then that is the run's budget,
+    its archive's drops included."""
+    from mjgear.io import atomic_open
+
+    run_dir = Path(run_dir)
+    path = run_dir / BUDGET_FILE
+    archived = archived_drops(run_dir)
+    stored = path.read_text(encoding="utf-8").strip() if path.is_file() else "none"
+
+    def store(total: int | None) -> None:
+        if writable(run_dir):
+            with atomic_open(path, "w", encoding="utf-8") as handle:
+                handle.write(("none" if total is None else str(total)) + "\n")
+
+    if not continuing or (archived == 0 and not path.is_file()):
+        store(requested)
+        return requested, ""
+    if requested is not None:
+        store(requested)
+        started = "no budget" if stored == "none" else f"a budget of {stored}"
+        return requested, (f"budget: {requested} drops in all, the {archived} in the run's archive included (it was "
+                           f"started with {started})")
+    if stored == "none":
+        return None, "budget: none, as the run was started (--budget N limits it to N drops in all)"
+    return int(stored), (f"budget: the {stored} drops the run was started with, {archived} of them in its archive "
+                         "(--budget N sets another, in all)")
+
+
+def archived_drops(run_dir: str | Path) -> int:
+    """Drops in a run directory's archive (0 without one)."""
+    path = Path(run_dir) / "archive.sqlite"
+    if not path.is_file():
+        return 0
+    with Archive(path, read_only=True) as archive:
+        return len(archive)
+
+
 def _planned_sqp_drops(problem: Problem) -> int:
     """Drops the paper's pipeline or plain SQP plans: DOE, infill, noise probe, SQP."""
     s = problem.optimizer
@@ -624,7 +681,10 @@ def optimize(
         Called with an :class:`OptimizationState` after each stage and SQP iteration;
         returning True (or raising StopIteration) stops the run with the best design so far.
     budget : int, optional
-        Most new drops; the run stops with the best design so far when it is spent.
+        Most drops of the run, those found in ``run_dir``'s archive included (a resumed run
+        replays them: the same budget gives the same run); the run stops with the best
+        design so far when it is spent. Too few for the method to start is a
+        :class:`mjgear.errors.BudgetWarning` that says what the run does instead.
     progress : bool or Progress
         Show a progress bar on stderr.
     """
@@ -632,20 +692,24 @@ def optimize(
 
     start_time = time.perf_counter()
     run_dir, read_only = _open_run_dir(run_dir)
-    if read_only:
-        # a finished run in a read-only folder is re-read: every drop from the archive,
-        # none new (budget 0), nothing written
-        budget = 0
-    bar = progress if isinstance(progress, Progress) else (
-        Progress(planned_evaluations(problem), problem.objective) if progress else None)
+    # a finished run in a read-only folder is re-read: every drop from the archive, none new,
+    # nothing written
     lock, archive = _lock_and_open_archive(run_dir, read_only)
+    planned = planned_evaluations(problem)
+    if budget is not None and not read_only:
+        planned = min(planned, budget)
+        plan = short_budget_plan(problem, budget)
+        if plan:
+            warnings.warn(plan, BudgetWarning, stacklevel=2)
+    bar = progress if isinstance(progress, Progress) else (Progress(planned, problem.objective) if progress else None)
     own_pool = None
     if executor is None and not read_only:
         own_pool = _worker_pool(default_workers() if workers is None else workers)
         executor = own_pool
-    evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar)
+    evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar,
+                          new_limit=0 if read_only else None)
     run = OptimizationRun(problem, evaluator, callback)
-    run.planned_budget = not read_only  # a read-only re-read replays the run as it was planned
+    run.planned_budget = True  # a read-only re-read plans with the run's budget too: the same run, from its archive
     try:
         message, finished = _run_pipeline(run)
     finally:
@@ -814,12 +878,12 @@ def _solve_sqp(run: OptimizationRun) -> None:
     run.message = f"SQP: {result.message}"
     run.notify()
     # the best design as best_design.toml writes it (rounded), re-verified by real drops
-    from mjgear.optimize.trust_region import round_design, verify
+    from mjgear.optimize.trust_region import not_worse_than_start, round_design, verify
 
     best = run.evaluator.best
     if best is not None and best.ok:
         run.set_stage("verify")
-        run.recommended = (best, verify(run, round_design(problem, best.x))[0])
+        run.recommended = not_worse_than_start(run, (best, verify(run, round_design(problem, best.x))[0]))
         run.notify()
 
 
@@ -983,9 +1047,31 @@ def save_result(result: OptimizationResult, problem: Problem, run_dir: str | Pat
     return [best, out]
 
 
+def _trust_region_short_budget(problem: Problem, budget: int) -> str:
+    from mjgear.optimize.trust_region import short_budget
+
+    return short_budget(problem, budget)
+
+
+def _sqp_short_budget(problem: Problem, budget: int) -> str:
+    """What ``paper`` and ``sqp`` do with a budget too small for their first SQP iteration."""
+    first = _planned_sqp_drops(dataclasses.replace(problem, optimizer=dataclasses.replace(problem.optimizer,
+                                                                                          sqp_iterations=1)))
+    if budget >= first:
+        return ""
+    d = problem.dimension
+    return (f"A budget of {budget} drops is below the {first} method {problem.optimizer.method!r} needs for its first SQP "
+            f"iteration (the start design" + (", the design of experiments and its infill" if problem.optimizer.method ==
+                                               "paper" else "")
+            + f", {len(NOISE_OFFSETS)} noise probes and a {d + 2}-drop finite-difference gradient). With {budget} it stops "
+            f"before that iteration with the best design evaluated, never worse than the start. Give --budget {first} "
+            "or more.")
+
+
 register_method(Method("trust-region", _solve_trust_region, lambda problem: problem.optimizer.max_drops,
-                       "model-managed trust region on GP surrogates (the default)"))
+                       "model-managed trust region on GP surrogates (the default)", _trust_region_short_budget))
 register_method(Method("paper", _solve_sqp, _planned_sqp_drops,
-                       "the paper's pipeline: design of experiments, GP screening, SQP on real drops"))
-register_method(Method("sqp", _solve_sqp, _planned_sqp_drops, "finite-difference SLSQP on the real drops"))
+                       "the paper's pipeline: design of experiments, GP screening, SQP on real drops", _sqp_short_budget))
+register_method(Method("sqp", _solve_sqp, _planned_sqp_drops, "finite-difference SLSQP on the real drops",
+                       _sqp_short_budget))
 

@@ -286,11 +286,12 @@ def drops_used(run: OptimizationRun) -> int:
 
 
 def drops_allowed(run: OptimizationRun) -> int:
-    """The run's drops: ``max_drops``, or fewer when ``--budget`` leaves fewer new ones."""
+    """The run's drops: ``max_drops``, or fewer when ``--budget`` leaves fewer (a design
+    evaluated twice costs its budget once)."""
     allowed = run.settings.max_drops
     evaluator = run.evaluator
     if evaluator.budget is not None and run.planned_budget:
-        allowed = min(allowed, drops_used(run) + evaluator.budget - evaluator.new_evaluations)
+        allowed = min(allowed, drops_used(run) + evaluator.budget - evaluator.spent)
     return allowed
 
 
@@ -560,7 +561,8 @@ MAX_CANDIDATES = 3
 def recommend_and_verify(run: OptimizationRun) -> tuple[DesignEvaluation, Verification] | None:
     """The recommended design and its re-verification (:func:`candidates_by_posterior_mean`,
     rounded, :func:`verify`); the next candidate when the replicates' mean is infeasible,
-    while the budget lasts. None when nothing ran."""
+    while the budget lasts; never worse than the start (:func:`not_worse_than_start`). None
+    when nothing ran."""
     problem = run.problem
     history = [d for d in run.evaluator.history]
     chosen = None
@@ -571,4 +573,49 @@ def recommend_and_verify(run: OptimizationRun) -> tuple[DesignEvaluation, Verifi
         chosen = (candidate, verification)
         if verification.feasible:
             break
-    return chosen
+    return not_worse_than_start(run, chosen)
+
+
+def not_worse_than_start(run: OptimizationRun, chosen: tuple[DesignEvaluation, Verification] | None
+                         ) -> tuple[DesignEvaluation, Verification] | None:
+    """``chosen`` (a design and its re-verification), or the start design (the run's first
+    evaluation, its own drops its verification) where the start is feasible and ``chosen`` is
+    not re-verified feasible or its replicates' mean objective is worse than the start's; the
+    run's message then says so."""
+    history = run.evaluator.history
+    start = history[0] if history else None
+    if start is None or not start.feasible:
+        return chosen
+    if chosen is not None and chosen[1].feasible and chosen[1].objective_mean <= start.objective:
+        return chosen
+    why = ("its re-verification is not feasible" if chosen is not None and not chosen[1].feasible else
+           "no design was re-verified" if chosen is None else
+           f"the best re-verified design reads {chosen[1].objective_mean:.6g}, the start {start.objective:.6g}")
+    run.message = (run.message + "; " if run.message else "") + f"the start design is recommended ({why})"
+    return start, Verification(np.asarray(start.x, float), float(start.objective), 0.0, np.asarray(start.margins, float),
+                               True, 1)
+
+
+def short_budget(problem: Problem, budget: int) -> str:
+    """What the trust region does with ``budget`` new drops when that is too few for one model
+    step ('' when it is enough): it needs the start design, its coordinate stencil (one point
+    per variable) and REPLICATES re-verification drops, then a drop per step, each in every
+    case."""
+    cases, d = len(problem.cases), problem.dimension
+    need = (1 + d + REPLICATES + 1) * cases
+    if budget >= need:
+        return ""
+    per_case = budget // cases
+    plan = (f"A budget of {budget} drops is below the {need} the trust region needs for one model step (the start design, "
+            f"its {d}-point coordinate stencil, {REPLICATES} re-verification drops and the step"
+            + (f", each in {cases} cases" if cases > 1 else "") + "). ")
+    if per_case < 1:
+        return plan + f"With {budget} not even the start design can be dropped. Give --budget {need} or more."
+    stencil = min(d, max(0, per_case - 1 - REPLICATES))
+    if per_case - 1 - stencil >= REPLICATES:
+        what = (f"the start and {stencil} of the {d} stencil points, then re-verifies the best of them "
+                f"({REPLICATES} drops): the result moves from the start along at most one of the {stencil} "
+                f"variable{'s' if stencil != 1 else ''} sampled, and is never worse than the start")
+    else:
+        what = "the start and no re-verification: the result is the start design"
+    return plan + f"With {budget} it runs {what}. Give --budget {need} or more."
