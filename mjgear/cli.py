@@ -760,6 +760,32 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
+def _refined_summary(refined, problem, out: TextIO) -> None:
+    """The recommended design on a mesh twice as fine: met, or which constraints it breaks there
+    and by how much (values in display units)."""
+    from mjgear.optimize.evaluation import FEASIBILITY_TOLERANCE
+    from mjgear.units import display_unit
+
+    e = refined.evaluation
+    head = f"\non a mesh twice as fine (every element split in two; --check-mesh for a mesh study): "
+    if not e.ok:
+        out.write(head + f"the drop failed ({e.message})\n")
+        return
+    broken = []
+    for c, margin in zip(problem.metric_constraints + problem.geometry_constraints, e.margins):
+        if margin >= -FEASIBILITY_TOLERANCE:
+            continue
+        if c.metric:
+            value = e.metric(c.metric, "max" if math.isfinite(c.upper) else "min")
+            limit = c.lower if math.isfinite(c.lower) else c.upper
+            factor, unit = display_unit(c.metric)
+            broken.append(f"{c.metric} {value * factor:,.4g} {unit} against {limit * factor:,.4g} {unit}")
+        else:
+            broken.append(c.label)
+    out.write(head + ("every constraint met\n" if not broken else
+                      "NOT feasible: " + "; ".join(broken) + " (the default mesh under-reads this design)\n"))
+
+
 def _check_best_design_mesh(problem, run_dir: Path, out: TextIO) -> list[Path]:
     """``optimize --check-mesh``: the mesh study of ``best_design.toml`` in each of the
     problem's cases, and whether each metric constraint holds on all three meshes."""
@@ -867,6 +893,8 @@ def _optimization_summary(result, problem, out: TextIO) -> None:
         out.write(f"\nbest design as written to best_design.toml ({rounding}), {checked}: {problem.objective} "
                   f"{v.objective_mean * factor:.4f} {unit}, spread {v.objective_spread * factor:.2g} {unit}; "
                   f"{'every constraint met' if v.feasible else 'NOT feasible'}\n")
+    if result.refined is not None:
+        _refined_summary(result.refined, problem, out)
     if result.accuracy:
         out.write("\nsurrogate leave-one-out accuracy: " + ", ".join(
             f"{k} R² {a.r2:.3f} RMSE {a.rmse:.3g}" for k, a in result.accuracy.items()) + "\n")

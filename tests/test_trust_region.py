@@ -242,3 +242,48 @@ def test_a_run_directory_keeps_its_budget_for_a_resume(tmp_path):
         None, "budget: none, as the run was started (--budget N limits it to N drops in all)")
     assert run_budget(free, 9, continuing=True)[1].endswith("(it was started with no budget)")
     assert archived_drops(tmp_path / "nothing") == 0
+
+
+def _mesh_sensitive(design, case, settings):
+    """The analytic stand-in as a "drop" whose clearance reads 2 mm lower on a mesh twice as fine
+    (as the trust region's optima do, issue #25)."""
+    metrics = evaluation.analytic_metrics(design, case, settings)
+    metrics["clearance"] = design.height - 0.002 * (settings.subdivision - 1)
+    metrics["governing_member"] = "fwd_L"  # what a drop's record holds beyond the stand-in's
+    metrics["strain_distributions"] = {m: {"arc_length": [0.0, 1.0], "strain": [0.01, 0.015]}
+                                       for m in ("fwd_L", "fwd_R", "rear_L", "rear_R")}
+    return metrics
+
+
+def test_the_recommended_design_is_dropped_again_on_a_mesh_twice_as_fine(tmp_path, monkeypatch):
+    """Drop problems: the recommendation is dropped once more in every case with every element
+    split in two (beyond the budget), and the result says whether it still holds there. The
+    optimum sits on clearance = 0.37 m, which the finer mesh reads 2 mm lower: reported NOT
+    feasible, by name and value, in the result, result.json and the CLI's summary."""
+    import io
+
+    from mjgear.cli import _refined_summary
+    from mjgear.optimize.run import save_result
+
+    monkeypatch.setitem(evaluation.MODEL_FUNCTIONS, "drop", _mesh_sensitive)
+    problem = problem_from_dict({"name": "mesh", "model": "drop", "formulation": "n_min",
+                                 "variables": {"names": ["tread", "height"]},
+                                 "optimizer": {"method": "trust-region", "max_drops": 30}})
+    result = optimize(problem, run_dir=tmp_path, workers=1, budget=30)
+    assert result.success and result.verification.feasible
+    refined = result.refined
+    assert refined is not None and refined.subdivision == 2 and not refined.feasible
+    assert refined.evaluation.metric("clearance", "min") == pytest.approx(result.x[1] - 0.002, abs=1e-12)
+    assert result.nfev <= 31  # the budget's 30 and the check's one
+    text = io.StringIO()
+    _refined_summary(refined, problem, text)
+    assert "on a mesh twice as fine" in text.getvalue() and "NOT feasible: clearance 368" in text.getvalue()
+    assert "against 370 mm" in text.getvalue()
+    save_result(result, problem, tmp_path)
+    from mjgear.io import read_json
+
+    stored = read_json(tmp_path / "result.json")["result"]["refined"]
+    assert stored["subdivision"] == 2 and stored["feasible"] is False
+    assert stored["constraints"]["clearance ≥ 0.37"]["margin"] < 0
+    analytic = optimize(analytic_problem(method="trust-region", max_drops=8), run_dir=tmp_path / "a", workers=1)
+    assert analytic.refined is None  # a model without a mesh

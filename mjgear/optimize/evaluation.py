@@ -292,8 +292,11 @@ class Evaluator:
         values = [d.objective for d in self.history if d.feasible]
         return min(values) if values else math.nan
 
-    def evaluate(self, points: Sequence[np.ndarray], *, record: bool = True) -> list[DesignEvaluation]:
-        """Evaluate designs at variable values ``points`` [SI] in every case, in parallel."""
+    def evaluate(self, points: Sequence[np.ndarray], *, record: bool = True,
+                 settings: dict[str, Any] | None = None) -> list[DesignEvaluation]:
+        """Evaluate designs at variable values ``points`` [SI] in every case, in parallel;
+        ``settings`` (a ``ModelSettings`` as a dict) replaces the problem's model settings."""
+        settings = self._settings if settings is None else settings
         jobs: list[tuple[int, str, dict, dict]] = []  # (point index, key, design, case)
         invalid: dict[int, str] = {}
         for i, x in enumerate(points):
@@ -305,7 +308,7 @@ class Evaluator:
                 continue
             design_dict = design.to_dict()
             for case in self._cases:
-                jobs.append((i, archive_key(self.problem.model, design_dict, case, self._settings), design_dict, case))
+                jobs.append((i, archive_key(self.problem.model, design_dict, case, settings), design_dict, case))
         found: dict[str, Evaluation] = {}
         missing: list[tuple[int, str, dict, dict]] = []
         for job in jobs:
@@ -320,13 +323,13 @@ class Evaluator:
             room = max(0, self.budget - len(self._spent))
             self._spent.update(sorted(archived)[:room])
             missing = missing[: max(0, self.budget - len(self._spent))]
-            self._run(missing, found)
+            self._run(missing, found, settings)
             raise BudgetExhausted(f"the budget of {self.budget} drops is spent")
         self._spent |= archived
         if self.new_limit is not None and self.new_evaluations + len(missing) > self.new_limit:
-            self._run(missing[: max(0, self.new_limit - self.new_evaluations)], found)
+            self._run(missing[: max(0, self.new_limit - self.new_evaluations)], found, settings)
             raise BudgetExhausted(f"no more than {self.new_limit} new drops may run")
-        self._run(missing, found)
+        self._run(missing, found, settings)
         results = []
         for i, x in enumerate(points):
             if i in invalid:
@@ -338,12 +341,14 @@ class Evaluator:
         self._report()
         return results
 
-    def _run(self, missing: list[tuple[int, str, dict, dict]], found: dict[str, Evaluation]) -> None:
+    def _run(self, missing: list[tuple[int, str, dict, dict]], found: dict[str, Evaluation],
+             settings: dict[str, Any] | None = None) -> None:
         if not missing:
             return
+        settings = self._settings if settings is None else settings
         version = _version()
         derived = registered_metrics()
-        args = [(self.problem.model, design, case, self._settings, derived) for _, _, design, case in missing]
+        args = [(self.problem.model, design, case, settings, derived) for _, _, design, case in missing]
         if self.executor is None:
             outputs = (run_evaluation(*a) for a in args)
         else:
@@ -351,7 +356,7 @@ class Evaluator:
             outputs = (f.result() for f in futures)  # archived in submission order
         for (_, key, design, case), output in zip(missing, outputs):
             found[key] = self.archive.put(
-                key=key, model=self.problem.model, design=design, case=case, settings=self._settings,
+                key=key, model=self.problem.model, design=design, case=case, settings=settings,
                 status=output["status"], message=output["message"], metrics=output["metrics"],
                 wall_time=output["wall_time"], version=version,
             )

@@ -97,6 +97,40 @@ class StageRecord:
     feasible: bool
 
 
+REFINED_MODELS = ("drop",)
+"""Evaluation models with a mesh: their recommended design is dropped again on a mesh twice as fine."""
+
+
+@dataclass(frozen=True, eq=False)
+class RefinedCheck:
+    """The recommended design dropped once more, in every case, on a mesh twice as fine (every
+    element split in two: ``ModelSettings.subdivision``), beyond the budget: whether it still
+    meets every constraint there. Reported, not judged: the design sits where the optimizer's
+    mesh put it, and a miss says by how much the default mesh under-reads it (docs/optimization.md).
+
+    Attributes
+    ----------
+    subdivision : int
+        The finer mesh's ``ModelSettings.subdivision``.
+    evaluation : DesignEvaluation
+        The design on it.
+    """
+
+    subdivision: int
+    evaluation: DesignEvaluation
+
+    @property
+    def feasible(self) -> bool:
+        return self.evaluation.feasible
+
+    def to_dict(self, problem: Problem | None = None) -> dict[str, Any]:
+        e = self.evaluation
+        return {"subdivision": self.subdivision, "feasible": e.feasible, "message": e.message,
+                "objective": float(e.objective) if math.isfinite(e.objective) else None,
+                "constraints": (constraint_table(problem, e) if problem is not None
+                                else [float(m) if math.isfinite(m) else None for m in e.margins])}
+
+
 @dataclass(frozen=True, eq=False)
 class OptimizationResult:
     """The outcome of :func:`optimize` (scipy's field names plus the design and its metrics).
@@ -135,6 +169,8 @@ class OptimizationResult:
     verification : mjgear.optimize.trust_region.Verification or None
         The trust-region method's recommended design re-verified by real drops (x and fun
         are then its rounded variables and the replicates' mean objective).
+    refined : RefinedCheck or None
+        The recommended design on a mesh twice as fine (drop problems).
     """
 
     x: FloatArray
@@ -154,6 +190,7 @@ class OptimizationResult:
     variables: tuple[str, ...] = ()
     wall_time: float = 0.0
     verification: Any = None
+    refined: RefinedCheck | None = None
 
     def to_dict(self, problem: Problem | None = None) -> dict[str, Any]:
         """Plain data (SI) for result.json; with ``problem``, each constraint's margin by
@@ -179,6 +216,7 @@ class OptimizationResult:
             "verification": (None if self.verification is None else self.verification.to_dict(
                 self.variables, [c.label for c in problem.metric_constraints + problem.geometry_constraints]
                 if problem is not None else [])),
+            "refined": None if self.refined is None else self.refined.to_dict(problem),
             "metrics": None if self.metrics is None else self.metrics.to_dict(),
             "accuracy": {k: dataclasses.asdict(a) for k, a in self.accuracy.items()},
             "noise": {k: clean(v) for k, v in self.noise.items()},
@@ -701,6 +739,8 @@ def optimize(
         plan = short_budget_plan(problem, budget)
         if plan:
             warnings.warn(plan, BudgetWarning, stacklevel=2)
+    if problem.model in REFINED_MODELS:
+        planned += len(problem.cases)  # the recommended design on the finer mesh
     bar = progress if isinstance(progress, Progress) else (Progress(planned, problem.objective) if progress else None)
     own_pool = None
     if executor is None and not read_only:
@@ -712,6 +752,7 @@ def optimize(
     run.planned_budget = True  # a read-only re-read plans with the run's budget too: the same run, from its archive
     try:
         message, finished = _run_pipeline(run)
+        refined = _refined_check(run)
     finally:
         if own_pool is not None:
             own_pool.shutdown(wait=True, cancel_futures=True)
@@ -720,7 +761,31 @@ def optimize(
         archive.close()
         if lock is not None:
             lock.release()
-    return _assemble_result(run, message, finished, run_dir, read_only, start_time)
+    return dataclasses.replace(_assemble_result(run, message, finished, run_dir, read_only, start_time), refined=refined)
+
+
+def _refined_check(run: OptimizationRun) -> RefinedCheck | None:
+    """The recommended design (else the best evaluated) on a mesh twice as fine, in every
+    case, beyond the budget (:class:`RefinedCheck`); None for a model without a mesh, a mesh
+    that cannot be refined further, or a read-only re-read whose archive lacks it."""
+    problem, evaluator = run.problem, run.evaluator
+    best = evaluator.best
+    if problem.model not in REFINED_MODELS or (run.recommended is None and best is None):
+        return None
+    x = run.recommended[1].x if run.recommended is not None else best.x
+    try:
+        finer = dataclasses.replace(problem.settings, subdivision=2 * problem.settings.subdivision)
+    except ValueError:  # already at the finest subdivision, or the smallest element
+        return None
+    run.set_stage("h/2 check")
+    budget, evaluator.budget = evaluator.budget, None
+    try:
+        (evaluation,) = evaluator.evaluate([x], record=False, settings=dataclasses.asdict(finer))
+    except BudgetExhausted:  # a read-only re-read: no new drop
+        return None
+    finally:
+        evaluator.budget = budget
+    return RefinedCheck(finer.subdivision, evaluation)
 
 
 def _open_run_dir(run_dir: str | Path | None) -> tuple[Path, bool]:
