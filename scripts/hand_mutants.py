@@ -75,7 +75,7 @@ MUTANTS = (
     Mutant("touchdown on the ground (no half-step gap)", "mjgear/simulation/runner.py",
            "    gap = 0.5 * case.sink_speed * float(model.opt.timestep)",
            "    gap = 0.0",
-           ("tests/test_smoothness.py::test_a_1e6_change_of_any_paper_variable_moves_the_drop_by_less_than_the_bars",)),
+           ("tests/test_smoothness.py::test_a_1e9_change_of_the_tread_moves_the_drop_by_its_derivative_only",)),
     Mutant("static unloading ignores the plastic rotations", "mjgear/simulation/unloading.py",
            "            torque[dof_in] = law.bending_stiffness * state.plastic_rotation[0]",
            "            torque[dof_in] = 0.0 * state.plastic_rotation[0]",

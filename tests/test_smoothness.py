@@ -19,6 +19,7 @@ import pytest
 
 import mjgear
 from mjgear.gear.design import PARAMETER_TABLE, paper_design_variables
+from mjgear.simulation.cases import DropCase
 from mjgear.optimize.run import NOISE_OFFSETS, NOISE_SPACING
 from mjgear.optimize.problem import load_problem
 from mjgear.io import resource_path
@@ -40,6 +41,20 @@ def test_a_1e6_change_of_any_paper_variable_moves_the_drop_by_less_than_the_bars
         worst[name] = (abs(m.load_factor / base.load_factor - 1.0), abs(m.max_strain / base.max_strain - 1.0))
     assert max(w[0] for w in worst.values()) <= 1e-4, worst
     assert max(w[1] for w in worst.values()) <= 5e-4, worst
+
+
+@pytest.mark.slow
+def test_a_1e9_change_of_the_tread_moves_the_drop_by_its_derivative_only(reference_drop):
+    """A 1e-9 m wider tread moves the load factor and the max strain by ~1e-9 relative (measured
+    8.9e-10 and 7.6e-10): the skids' segments all touch in the first step, half a step of sink
+    travel deep (docs/model.md, *Touchdown half a step above the ground*). Started on the ground,
+    each segment's first contact falls on the first or second step by round-off: 1.3e-5 and
+    1.4e-4. Bound 1e-7: 100 times the derivative, 100 times below the round-off jump."""
+    base = mjgear.drop(reference_drop.design, DropCase(unload=False)).metrics
+    wider = mjgear.drop(dataclasses.replace(reference_drop.design, tread=reference_drop.design.tread + 1e-9),
+                        DropCase(unload=False)).metrics
+    assert abs(wider.load_factor / base.load_factor - 1.0) <= 1e-7
+    assert abs(wider.max_strain / base.max_strain - 1.0) <= 1e-7
 
 
 @pytest.mark.slow
