@@ -1045,10 +1045,9 @@ def _add_optimize_parser(commands: argparse._SubParsersAction) -> None:
     optimize.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
     optimize.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
     optimize.add_argument("--budget", type=_at_least(1), default=None,
-                          help="most new drops (≥ 1); the trust region plans them (its re-verification "
-                               "included), the other methods stop with the best so far. A resumed run keeps the "
-                               "budget it was started with; with --resume, --budget N is the run's budget, the "
-                               "drops of its archive included")
+                          help="most drops of the run (≥ 1), those in its archive included; the trust region "
+                               "plans them (its re-verification included), the other methods stop with the best so "
+                               "far. A resumed run keeps the budget it was started with")
     optimize.add_argument("--method", choices=METHODS, default=None,
                           help="the problem file's [optimizer] method for a new run (default trust-region)")
     optimize.add_argument("--check-mesh", action="store_true",

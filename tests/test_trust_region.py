@@ -162,21 +162,28 @@ def test_a_budget_too_small_to_start_warns_with_its_plan_and_shows_against_itsel
     expected = ("A budget of 5 drops is below the 7 the trust region needs for one model step (the start design, its "
                 "2-point coordinate stencil, 3 re-verification drops and the step). With 5 it runs the start and 1 of "
                 "the 2 stencil points, then re-verifies the best of them (3 drops): the result moves from the start "
-                "along at most one of the 1 variable sampled, and is never worse than the start. Give --budget 7 or more.")
+                "along at most one of the 1 variable sampled, and is never worse than a feasible start. Give --budget 7 or "
+                "more.")
     with pytest.warns(BudgetWarning) as record:
         result = optimize(analytic_problem(method="trust-region"), run_dir=tmp_path, workers=1, budget=5,
                           progress=Progress(5, "load_factor", stream=stream))
     assert str(record[0].message) == expected
-    assert result.nfev <= 5 and result.fun <= result.initial.objective
+    # not worse than the start: here the start itself, its re-verified mean within the analytic
+    # model's 1e-7 "noise" of its own drop
+    assert result.nfev <= 5 and result.fun <= result.initial.objective + 1e-7
     assert "/5 drops" in stream.getvalue() and "/6 drops" not in stream.getvalue()
     with pytest.warns(BudgetWarning, match="With 1 it runs the start and no re-verification: the result is the start"):
         optimize(analytic_problem(method="trust-region"), run_dir=tmp_path / "one", workers=1, budget=1)
+    with pytest.warns(BudgetWarning, match=r"With 4 it runs the start and re-verifies it \(3 drops\): the result is the "
+                                           "start design"):
+        optimize(analytic_problem(method="trust-region"), run_dir=tmp_path / "four", workers=1, budget=4)
     from mjgear.optimize.run import short_budget_plan
 
     assert short_budget_plan(analytic_problem(method="trust-region"), 7) == ""
     sqp = short_budget_plan(analytic_problem(method="sqp"), 4)
-    assert sqp.startswith("A budget of 4 drops is below the 9 method 'sqp' needs for its first SQP iteration (the start "
-                          "design, 4 noise probes and a 4-drop finite-difference gradient)")
+    assert sqp == ("A budget of 4 drops is below the 9 method 'sqp' needs for its first SQP iteration (the start "
+                   "design, 4 noise probes and a 4-drop finite-difference gradient). With 4 it stops before that iteration "
+                   "with the best design evaluated (the start included). Give --budget 9 or more.")
     assert short_budget_plan(analytic_problem(method="sqp"), 9) == ""
 
 
@@ -212,6 +219,8 @@ def test_the_recommendation_is_never_worse_than_a_feasible_start():
     assert r.message.endswith("(its re-verification is not feasible)")
     r = run(start)
     assert not_worse_than_start(r, None)[0] is start and r.message.endswith("(no design was re-verified)")
+    own = (start, Verification(start.x, 4.38, 0.0, np.array([-0.1]), False, REPLICATES))
+    assert not_worse_than_start(run(start, other), own) is own  # the start's own re-verification stands
     infeasible = _evaluation(3.0, margin=-0.5)
     worse = (other, verified(5.0))
     assert not_worse_than_start(run(infeasible, other), worse) is worse
@@ -219,29 +228,33 @@ def test_the_recommendation_is_never_worse_than_a_feasible_start():
 
 
 def test_a_run_directory_keeps_its_budget_for_a_resume(tmp_path):
-    """run_budget (mjgear optimize): a new run keeps its --budget in DIR/budget; one that goes on
-    keeps it (the run's drops, its archive's included) unless --budget sets another; a run
-    started without one has none."""
+    """optimize keeps the run's budget in DIR/budget (under the run's lock); run_budget (mjgear
+    optimize) reads it: a new run takes --budget, one that goes on keeps the stored budget (the
+    run's drops, its archive's included) unless --budget sets another; a run started without one
+    has none; a damaged file is an error that says what to do."""
     from mjgear.optimize.run import BUDGET_FILE, archived_drops, run_budget
 
     assert run_budget(tmp_path, 12, continuing=False) == (12, "")
+    assert not (tmp_path / BUDGET_FILE).exists()  # nothing written before the run holds its lock
+    optimize(analytic_problem(method="trust-region"), run_dir=tmp_path, workers=1, budget=12)
     assert (tmp_path / BUDGET_FILE).read_text() == "12\n"
-    optimize(analytic_problem(method="trust-region"), run_dir=tmp_path, workers=1, budget=7)
     archived = archived_drops(tmp_path)
-    assert 3 <= archived <= 7
+    assert 3 <= archived <= 12
     assert run_budget(tmp_path, None, continuing=True) == (
         12, f"budget: the 12 drops the run was started with, {archived} of them in its archive (--budget N sets another, "
             "in all)")
     assert run_budget(tmp_path, 20, continuing=True) == (
         20, f"budget: 20 drops in all, the {archived} in the run's archive included (it was started with a budget of 12)")
-    assert (tmp_path / BUDGET_FILE).read_text() == "20\n"
     free = tmp_path / "free"
-    assert run_budget(free, None, continuing=False) == (None, "")
     optimize(analytic_problem(method="trust-region", max_drops=6), run_dir=free, workers=1)
+    assert (free / BUDGET_FILE).read_text() == "none\n"
     assert run_budget(free, None, continuing=True) == (
         None, "budget: none, as the run was started (--budget N limits it to N drops in all)")
     assert run_budget(free, 9, continuing=True)[1].endswith("(it was started with no budget)")
     assert archived_drops(tmp_path / "nothing") == 0
+    (free / BUDGET_FILE).write_text("many\n")
+    with pytest.raises(ValueError, match="budget holds 'many', not a number of drops: give --budget N"):
+        run_budget(free, None, continuing=True)
 
 
 def _mesh_sensitive(design, case, settings):

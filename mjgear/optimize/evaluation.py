@@ -319,17 +319,19 @@ class Evaluator:
                 missing.append(job)
         self.cached_evaluations += len(jobs) - len(missing)
         archived = {key for key in found if key not in self._spent}
+        stop = ""
         if self.budget is not None and len(self._spent | archived) + len(missing) > self.budget:
             room = max(0, self.budget - len(self._spent))
-            self._spent.update(sorted(archived)[:room])
-            missing = missing[: max(0, self.budget - len(self._spent))]
-            self._run(missing, found, settings)
-            raise BudgetExhausted(f"the budget of {self.budget} drops is spent")
+            archived = set(sorted(archived)[:room])
+            missing = missing[: max(0, room - len(archived))]
+            stop = f"the budget of {self.budget} drops is spent"
         self._spent |= archived
         if self.new_limit is not None and self.new_evaluations + len(missing) > self.new_limit:
-            self._run(missing[: max(0, self.new_limit - self.new_evaluations)], found, settings)
-            raise BudgetExhausted(f"no more than {self.new_limit} new drops may run")
+            missing = missing[: max(0, self.new_limit - self.new_evaluations)]
+            stop = stop or f"no more than {self.new_limit} new drops may run"
         self._run(missing, found, settings)
+        if stop:
+            raise BudgetExhausted(stop)
         results = []
         for i, x in enumerate(points):
             if i in invalid:

@@ -277,6 +277,7 @@ class OptimizationRun:
         self.stage = ""
         self.message = ""
         self.recommended: Any = None  # (DesignEvaluation, Verification): the re-verified recommendation
+        self.stop_requested = False  # the callback asked the run to stop
         self.planned_budget = True  # the trust region plans --budget (False: only a hard stop)
 
     # ----------------------------------------------------------- evaluation
@@ -641,29 +642,22 @@ number, or ``none``), kept so that ``--resume`` goes on with the budget the run 
 
 def run_budget(run_dir: str | Path, requested: int | None, *, continuing: bool) -> tuple[int | None, str]:
     """The budget of one call of ``mjgear optimize`` in ``run_dir`` (the run's drops, its
-    archive's included: :func:`optimize`), and what to tell the user ('' when nothing).
+    archive's included: :func:`optimize`, which keeps it in ``DIR/budget``), and what to tell
+    the user ('' when nothing).
 
-    A new run keeps ``requested`` in ``DIR/budget`` (None: no budget). A run that goes on
-    (``continuing``: ``--resume``, or the same problem into the same directory) keeps the
-    budget it was started with, unless ``requested`` is given: then that is the run's budget,
-    its archive's drops included."""
-    from mjgear.io import atomic_open
-
+    A new run takes ``requested`` (None: no budget). A run that goes on (``continuing``:
+    ``--resume``, or the same problem into the same directory) keeps the budget it was started
+    with, unless ``requested`` is given: then that is the run's budget, its archive's drops
+    included."""
     run_dir = Path(run_dir)
     path = run_dir / BUDGET_FILE
     archived = archived_drops(run_dir)
     stored = path.read_text(encoding="utf-8").strip() if path.is_file() else "none"
-
-    def store(total: int | None) -> None:
-        if writable(run_dir):
-            with atomic_open(path, "w", encoding="utf-8") as handle:
-                handle.write(("none" if total is None else str(total)) + "\n")
-
+    if stored != "none" and not stored.isdigit():
+        raise ValueError(f"{path} holds {stored!r}, not a number of drops: give --budget N (or delete the file).")
     if not continuing or (archived == 0 and not path.is_file()):
-        store(requested)
         return requested, ""
     if requested is not None:
-        store(requested)
         started = "no budget" if stored == "none" else f"a budget of {stored}"
         return requested, (f"budget: {requested} drops in all, the {archived} in the run's archive included (it was "
                            f"started with {started})")
@@ -671,6 +665,14 @@ def run_budget(run_dir: str | Path, requested: int | None, *, continuing: bool) 
         return None, "budget: none, as the run was started (--budget N limits it to N drops in all)"
     return int(stored), (f"budget: the {stored} drops the run was started with, {archived} of them in its archive "
                          "(--budget N sets another, in all)")
+
+
+def _store_budget(run_dir: Path, budget: int | None) -> None:
+    """``DIR/budget`` (under the run's lock), for a resume to go on with."""
+    from mjgear.io import atomic_open
+
+    with atomic_open(run_dir / BUDGET_FILE, "w", encoding="utf-8") as handle:
+        handle.write(("none" if budget is None else str(budget)) + "\n")
 
 
 def archived_drops(run_dir: str | Path) -> int:
@@ -733,6 +735,8 @@ def optimize(
     # a finished run in a read-only folder is re-read: every drop from the archive, none new,
     # nothing written
     lock, archive = _lock_and_open_archive(run_dir, read_only)
+    if not read_only:
+        _store_budget(run_dir, budget)
     planned = planned_evaluations(problem)
     if budget is not None and not read_only:
         planned = min(planned, budget)
@@ -752,7 +756,7 @@ def optimize(
     run.planned_budget = True  # a read-only re-read plans with the run's budget too: the same run, from its archive
     try:
         message, finished = _run_pipeline(run)
-        refined = _refined_check(run)
+        refined = None if run.stop_requested else _refined_check(run)  # not after the callback asked to stop
     finally:
         if own_pool is not None:
             own_pool.shutdown(wait=True, cancel_futures=True)
@@ -778,13 +782,20 @@ def _refined_check(run: OptimizationRun) -> RefinedCheck | None:
     except ValueError:  # already at the finest subdivision, or the smallest element
         return None
     run.set_stage("h/2 check")
+    # beyond the budget, and not counted among the method's drops
     budget, evaluator.budget = evaluator.budget, None
+    counted = (evaluator.new_evaluations, evaluator.cached_evaluations, set(evaluator._spent))
     try:
         (evaluation,) = evaluator.evaluate([x], record=False, settings=dataclasses.asdict(finer))
     except BudgetExhausted:  # a read-only re-read: no new drop
         return None
+    except Exception as error:  # the run's result stands without it (its drops are archived)
+        warnings.warn(f"the recommended design could not be checked on a mesh twice as fine "
+                      f"({type(error).__name__}: {error}).", RuntimeWarning, stacklevel=3)
+        return None
     finally:
         evaluator.budget = budget
+        evaluator.new_evaluations, evaluator.cached_evaluations, evaluator._spent = counted
     return RefinedCheck(finer.subdivision, evaluation)
 
 
@@ -833,6 +844,7 @@ def _run_pipeline(run: OptimizationRun) -> tuple[str, bool]:
     except BudgetExhausted as stop:
         return f"stopped: {stop}", False
     except StopRequested as stop:
+        run.stop_requested = True
         return f"stopped: {stop}", False
     return run.message, True
 
@@ -1125,12 +1137,15 @@ def _sqp_short_budget(problem: Problem, budget: int) -> str:
     if budget >= first:
         return ""
     d = problem.dimension
-    return (f"A budget of {budget} drops is below the {first} method {problem.optimizer.method!r} needs for its first SQP "
+    probes = 0 if problem.optimizer.fd_step is not None else len(NOISE_OFFSETS)
+    plan = (f"A budget of {budget} drops is below the {first} method {problem.optimizer.method!r} needs for its first SQP "
             f"iteration (the start design" + (", the design of experiments and its infill" if problem.optimizer.method ==
                                                "paper" else "")
-            + f", {len(NOISE_OFFSETS)} noise probes and a {d + 2}-drop finite-difference gradient). With {budget} it stops "
-            f"before that iteration with the best design evaluated, never worse than the start. Give --budget {first} "
-            "or more.")
+            + (f", {probes} noise probes" if probes else "") + f" and a {d + 2}-drop finite-difference gradient). ")
+    if budget < len(problem.cases):
+        return plan + f"With {budget} not even the start design can be dropped. Give --budget {first} or more."
+    return plan + (f"With {budget} it stops before that iteration with the best design evaluated (the start "
+                   f"included). Give --budget {first} or more.")
 
 
 register_method(Method("trust-region", _solve_trust_region, lambda problem: problem.optimizer.max_drops,

@@ -584,8 +584,8 @@ def not_worse_than_start(run: OptimizationRun, chosen: tuple[DesignEvaluation, V
     run's message then says so."""
     history = run.evaluator.history
     start = history[0] if history else None
-    if start is None or not start.feasible:
-        return chosen
+    if start is None or not start.feasible or (chosen is not None and np.array_equal(chosen[0].x, start.x)):
+        return chosen  # (the start's own re-verification stands as it is)
     if chosen is not None and chosen[1].feasible and chosen[1].objective_mean <= start.objective:
         return chosen
     why = ("its re-verification is not feasible" if chosen is not None and not chosen[1].feasible else
@@ -612,10 +612,12 @@ def short_budget(problem: Problem, budget: int) -> str:
     if per_case < 1:
         return plan + f"With {budget} not even the start design can be dropped. Give --budget {need} or more."
     stencil = min(d, max(0, per_case - 1 - REPLICATES))
-    if per_case - 1 - stencil >= REPLICATES:
+    if per_case - 1 - stencil >= REPLICATES and stencil > 0:
         what = (f"the start and {stencil} of the {d} stencil points, then re-verifies the best of them "
                 f"({REPLICATES} drops): the result moves from the start along at most one of the {stencil} "
-                f"variable{'s' if stencil != 1 else ''} sampled, and is never worse than the start")
+                f"variable{'s' if stencil != 1 else ''} sampled, and is never worse than a feasible start")
+    elif per_case - 1 >= REPLICATES:
+        what = f"the start and re-verifies it ({REPLICATES} drops): the result is the start design"
     else:
         what = "the start and no re-verification: the result is the start design"
     return plan + f"With {budget} it runs {what}. Give --budget {need} or more."
