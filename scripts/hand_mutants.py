@@ -145,7 +145,7 @@ MUTANTS = (
            "",
            ("tests/test_optimize.py", "-m", "not slow")),
     Mutant("energy error relative to the input at each instant", "mjgear/simulation/history.py",
-           '    return float(np.max(np.abs(e["input"] - out)) / max(float(np.max(e["input"])), 1e-12))',
+           '    return float(np.max(np.abs(e["input"] - out)) / energy_scale(float(np.max(e["input"])), history.weight))',
            '    return float(np.max(np.abs(e["input"] - out) / np.maximum(e["input"], 1e-12)))',
            ("tests/test_metrics_known.py",)),
     Mutant("dynamic unloading: a fixed hold, settled or not", "mjgear/simulation/runner.py",
