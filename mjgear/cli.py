@@ -767,7 +767,7 @@ def _refined_summary(refined, problem, out: TextIO) -> None:
     from mjgear.units import display_unit
 
     e = refined.evaluation
-    head = f"\non a mesh twice as fine (every element split in two; --check-mesh for a mesh study): "
+    head = "\non a mesh twice as fine (every element split in two; --check-mesh for a mesh study): "
     if not e.ok:
         out.write(head + f"the drop failed ({e.message})\n")
         return
