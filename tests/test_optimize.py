@@ -461,6 +461,27 @@ def test_dask_cluster_writes_the_same_archive_as_the_local_path(tmp_path, method
 
 
 # --------------------------------------------------------------------------- surrogates
+def test_the_surrogates_fast_posterior_is_scikit_learns():
+    """Surrogate.predict writes the Matérn 5/2 cross-covariance out and skips the input checks:
+    its mean and σ equal GaussianProcessRegressor.predict's (destandardized) to 1e-10 on 18
+    variables, fitted and with the kernel held; another kernel takes the general path."""
+    from sklearn.gaussian_process.kernels import RBF
+
+    rng = np.random.default_rng(5)
+    u = rng.random((60, 18))
+    y = np.sin(3.0 * u[:, 0]) + u[:, 1] ** 2 + 0.01 * rng.standard_normal(60)
+    query = rng.random((19, 18))
+    fitted = Surrogate(18, seed=0, restarts=0).fit(u, y)
+    held = Surrogate(18, kernel=fitted.gp.kernel_).fit(u[:40], y[:40])
+    other = Surrogate(18, kernel=RBF(np.full(18, 0.7))).fit(u, y)
+    assert fitted._matern is not None and held._matern is not None and other._matern is None
+    for model in (fitted, held, other):
+        mean, std = model.predict(query)
+        reference_mean, reference_std = model.gp.predict(query, return_std=True)
+        np.testing.assert_allclose(mean, model.output_mean + model.output_scale * reference_mean, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(std, model.output_scale * reference_std, rtol=0, atol=1e-10)
+
+
 def test_exact_leave_one_out_matches_refitting_without_each_point():
     rng = np.random.default_rng(3)
     u = rng.random((15, 2))
@@ -632,3 +653,22 @@ def test_optimize_cli_end_to_end_with_real_drops(tmp_path):
     assert main(["optimize", "--resume", str(tmp_path), "--workers", "1"], out=out) == 0
     assert "0 drops run" in out.getvalue()
     assert archive_rows(tmp_path / "archive.sqlite") == rows
+
+
+def test_the_optimizer_runs_its_surrogates_on_one_blas_thread(tmp_path):
+    """The subproblems' small GP solves run on BLAS_THREADS (1) threads: with the library's
+    default threads waiting for cores the drop workers hold they were 10 times slower
+    (README, the paper's four tasks). Seen from the callback, inside the run; restored after."""
+    from threadpoolctl import threadpool_info
+
+    from mjgear.optimize.run import BLAS_THREADS
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    seen = []
+    before = blas_threads()
+    optimize(analytic_problem(method="trust-region", max_drops=8), run_dir=tmp_path, workers=1,
+             callback=lambda state: seen.append(blas_threads()))
+    assert seen and all(s == {BLAS_THREADS} for s in seen)  # numpy always links a BLAS
+    assert blas_threads() == before

@@ -41,6 +41,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import minimize
 from scipy.stats import qmc
+from threadpoolctl import threadpool_limits
 
 from mjgear.optimize.archive import Archive
 from mjgear.gear.deck import load_gear
@@ -96,6 +97,12 @@ class StageRecord:
     violation: float
     feasible: bool
 
+
+BLAS_THREADS = 1
+"""BLAS threads of the optimization's own process. Its GP solves are small: on the two cores,
+100 trust-region steps on the analytic stand-in took 30 s with the BLAS's default threads beside
+other work and 10 s with one (the triangular solves 11 times faster); the drops run in worker
+processes (docs/performance.md)."""
 
 REFINED_MODELS = ("drop",)
 """Evaluation models with a mesh: their recommended design is dropped again on a mesh twice as fine."""
@@ -755,7 +762,10 @@ def optimize(
     run = OptimizationRun(problem, evaluator, callback)
     run.planned_budget = True  # a read-only re-read plans with the run's budget too: the same run, from its archive
     try:
-        message, finished = _run_pipeline(run)
+        # one BLAS thread: the surrogates' solves are small (a few hundred points), and threads
+        # that wait for cores the drops hold made them 10 times slower (BLAS_THREADS)
+        with threadpool_limits(limits=BLAS_THREADS, user_api="blas"):
+            message, finished = _run_pipeline(run)
         refined = None if run.stop_requested else _refined_check(run)  # not after the callback asked to stop
     finally:
         if own_pool is not None:

@@ -18,7 +18,8 @@ import numpy.typing as npt
 from scipy.linalg import solve_triangular
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
-from sklearn.gaussian_process.kernels import ConstantKernel, Kernel, Matern, WhiteKernel
+from scipy.spatial.distance import cdist
+from sklearn.gaussian_process.kernels import ConstantKernel, Kernel, Matern, Product, Sum, WhiteKernel
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -40,6 +41,23 @@ class Accuracy:
     r2: float
     rmse: float
     n: int
+
+
+SQRT5 = float(np.sqrt(5.0))
+
+
+def _matern_terms(kernel: Kernel, train: FloatArray) -> tuple[float, FloatArray, FloatArray, float] | None:
+    """(c, length scales, training inputs over them, prior variance c + noise) of a fitted
+    c × Matérn 5/2 (anisotropic) + white-noise kernel, the one :class:`Surrogate` builds; None
+    for any other. Its cross-covariance is c (1 + r + r²/3) e^(−r), r = √5 |(x − x')/ℓ| (the
+    white noise adds nothing between distinct points), as scikit-learn's ``Matern(nu=2.5)``."""
+    if not (isinstance(kernel, Sum) and isinstance(kernel.k1, Product) and isinstance(kernel.k2, WhiteKernel)
+            and isinstance(kernel.k1.k1, ConstantKernel) and isinstance(kernel.k1.k2, Matern)
+            and kernel.k1.k2.nu == 2.5):
+        return None
+    constant = float(kernel.k1.k1.constant_value)
+    length_scale = np.broadcast_to(np.asarray(kernel.k1.k2.length_scale, float), (train.shape[1],)).copy()
+    return constant, length_scale, train / length_scale, constant + float(kernel.k2.noise_level)
 
 
 class Surrogate:
@@ -73,6 +91,7 @@ class Surrogate:
         """Mean of the training outputs (the standardization's shift), in the output's unit."""
         self.output_scale = 1.0
         """Standard deviation of the training outputs (1 where they are all equal), in the output's unit."""
+        self._matern: tuple[float, FloatArray, FloatArray, float] | None = None
 
     def fit(self, u: FloatArray, y: FloatArray) -> Surrogate:
         u = np.atleast_2d(np.asarray(u, float))
@@ -87,6 +106,7 @@ class Surrogate:
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.gp.fit(u[keep], (y[keep] - self.output_mean) / self.output_scale)
         self._u, self._y = u[keep], y[keep]
+        self._matern = _matern_terms(self.gp.kernel_, self.gp.X_train_)
         return self
 
     def predict(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -94,14 +114,22 @@ class Surrogate:
 
         The posterior of scikit-learn's ``GaussianProcessRegressor.predict`` from its
         fitted factors (``L_``, ``alpha_``) and this surrogate's standardization, without its
-        input checks: an optimizer's subproblem calls this ten thousand times (tested equal to
-        ``predict`` to 1e-10)."""
+        input checks and, for this module's kernel, with the cross-covariance written out
+        (:func:`_matern_terms`): an optimizer's subproblem calls this ten thousand times
+        (tests/test_optimize.py: equal to ``GaussianProcessRegressor.predict`` to 1e-10)."""
         gp = self.gp
         u = np.atleast_2d(np.asarray(u, float))
-        k_trans = gp.kernel_(u, gp.X_train_)
+        if self._matern is not None:
+            constant, length_scale, scaled_train, prior_variance = self._matern
+            r = SQRT5 * cdist(u / length_scale, scaled_train)
+            k_trans = constant * (1.0 + r + r * r / 3.0) * np.exp(-r)
+            prior = np.full(u.shape[0], prior_variance)
+        else:
+            k_trans = gp.kernel_(u, gp.X_train_)
+            prior = gp.kernel_.diag(u)
         mean = k_trans @ gp.alpha_
         v = solve_triangular(gp.L_, k_trans.T, lower=True, check_finite=False)
-        variance = np.maximum(gp.kernel_.diag(u) - np.sum(v * v, axis=0), 0.0)
+        variance = np.maximum(prior - np.sum(v * v, axis=0), 0.0)
         return self.output_mean + self.output_scale * mean, np.sqrt(variance) * self.output_scale
 
     def loo(self) -> Accuracy:
