@@ -84,20 +84,19 @@ def _diverging_before_the_optimum(design, case, settings):
 
 def test_failed_drops_are_a_hidden_constraint(tmp_path, monkeypatch):
     """The viability model keeps the steps on the side of the designs that ran: in 40 drops
-    the run ends on the wall of failures with 14 distinct failed designs (measured 2026-12-24;
-    more with the viability model switched off, which the bound of 14 catches: the hand
-    mutant "the viability model ignored")."""
+    the run ends on the wall of failures. Measured 2026-12-24 (one BLAS thread): 3.010045 with
+    15 distinct failed designs; the hand mutants end at 3.011935 with 19 (the viability model
+    ignored) and at 3.010708 with 8 (every step accepted). The path moves with round-off (with
+    the BLAS's default threads: 3.010020, 14 failed), so the bounds sit between."""
     monkeypatch.setitem(evaluation.MODEL_FUNCTIONS, "analytic", _diverging_before_the_optimum)
     problem = analytic_problem(method="trust-region", initial_radius=0.3, max_drops=40)
     result = optimize(problem, run_dir=tmp_path, workers=1)
     failed = {tuple(d.x) for d in result.history if not math.isfinite(d.objective)}  # distinct designs
     assert result.success, result.message
     assert 2.44 <= result.x[0] <= 2.45 and result.x[1] == pytest.approx(0.40, abs=0.01)
-    # the best design that runs: n = 3 + 4 (2.45 − 2.5)² = 3.01 on the wall; within 5e-5
-    # (measured 3.010020; accepting every step, without the ratio test, ends at 3.010108: the
-    # hand mutant "every step accepted", which the earlier bound of 2e-4 no longer caught)
-    assert result.fun <= 3.01 + 5e-5
-    assert 1 <= len(failed) <= 14, len(failed)
+    # the best design that runs: n = 3 + 4 (2.45 − 2.5)² = 3.01 on the wall; within 2e-4
+    assert result.fun <= 3.01 + 2e-4
+    assert 1 <= len(failed) <= 18, len(failed)
 
 
 def test_the_recommendation_is_by_posterior_mean_not_the_luckiest_drop():
