@@ -707,15 +707,14 @@ def _cmd_optimize(args: argparse.Namespace, out: TextIO) -> int:
     import warnings
 
     from mjgear.errors import BudgetWarning
-    from mjgear.optimize.run import (archived_drops, optimize, prepare_run_dir, run_budget, save_result,
-                                     short_budget_plan, writable)
+    from mjgear.optimize.run import optimize, prepare_run_dir, run_budget, save_result, short_budget_plan, writable
 
     if args.resume is None and args.problem is None:
         raise ValueError("give a problem file, or --resume DIR.")
     run_dir = Path(args.resume or args.output or Path("out") / "optimize" / Path(args.problem).stem)
     problem = prepare_run_dir(args.problem, run_dir, resume=args.resume is not None, method=args.method)
-    archived = archived_drops(run_dir)
-    budget, budget_note = run_budget(run_dir, args.budget, continuing=args.resume is not None or archived > 0)
+    budget, budget_note = run_budget(run_dir, args.budget,
+                                     continuing=args.resume is not None or (run_dir / "archive.sqlite").is_file())
     executor, client = None, None
     if args.scheduler:
         try:

@@ -288,7 +288,7 @@ def test_the_recommended_design_is_dropped_again_on_a_mesh_twice_as_fine(tmp_pat
     refined = result.refined
     assert refined is not None and refined.subdivision == 2 and not refined.feasible
     assert refined.evaluation.metric("clearance", "min") == pytest.approx(result.x[1] - 0.002, abs=1e-12)
-    assert result.nfev <= 31  # the budget's 30 and the check's one
+    assert result.nfev <= 30  # the check on the finer mesh is not among the method's drops
     text = io.StringIO()
     _refined_summary(refined, problem, text)
     assert "on a mesh twice as fine" in text.getvalue() and "NOT feasible: clearance 368" in text.getvalue()

@@ -293,9 +293,11 @@ class Evaluator:
         return min(values) if values else math.nan
 
     def evaluate(self, points: Sequence[np.ndarray], *, record: bool = True,
-                 settings: dict[str, Any] | None = None) -> list[DesignEvaluation]:
+                 settings: dict[str, Any] | None = None, counted: bool = True) -> list[DesignEvaluation]:
         """Evaluate designs at variable values ``points`` [SI] in every case, in parallel;
-        ``settings`` (a ``ModelSettings`` as a dict) replaces the problem's model settings."""
+        ``settings`` (a ``ModelSettings`` as a dict) replaces the problem's model settings.
+        ``counted`` False runs them beyond the budget and leaves them out of the run's counts
+        (a check of the result, not a drop of the method); ``new_limit`` still holds."""
         settings = self._settings if settings is None else settings
         jobs: list[tuple[int, str, dict, dict]] = []  # (point index, key, design, case)
         invalid: dict[int, str] = {}
@@ -317,10 +319,11 @@ class Evaluator:
                 found[job[1]] = stored
             elif all(job[1] != m[1] for m in missing):
                 missing.append(job)
-        self.cached_evaluations += len(jobs) - len(missing)
-        archived = {key for key in found if key not in self._spent}
+        if counted:
+            self.cached_evaluations += len(jobs) - len(missing)
+        archived = {key for key in found if key not in self._spent} if counted else set()
         stop = ""
-        if self.budget is not None and len(self._spent | archived) + len(missing) > self.budget:
+        if counted and self.budget is not None and len(self._spent | archived) + len(missing) > self.budget:
             room = max(0, self.budget - len(self._spent))
             archived = set(sorted(archived)[:room])
             missing = missing[: max(0, room - len(archived))]
@@ -329,7 +332,7 @@ class Evaluator:
         if self.new_limit is not None and self.new_evaluations + len(missing) > self.new_limit:
             missing = missing[: max(0, self.new_limit - self.new_evaluations)]
             stop = stop or f"no more than {self.new_limit} new drops may run"
-        self._run(missing, found, settings)
+        self._run(missing, found, settings, counted)
         if stop:
             raise BudgetExhausted(stop)
         results = []
@@ -344,7 +347,7 @@ class Evaluator:
         return results
 
     def _run(self, missing: list[tuple[int, str, dict, dict]], found: dict[str, Evaluation],
-             settings: dict[str, Any] | None = None) -> None:
+             settings: dict[str, Any] | None = None, counted: bool = True) -> None:
         if not missing:
             return
         settings = self._settings if settings is None else settings
@@ -362,8 +365,9 @@ class Evaluator:
                 status=output["status"], message=output["message"], metrics=output["metrics"],
                 wall_time=output["wall_time"], version=version,
             )
-            self.new_evaluations += 1
-            self._spent.add(key)
+            if counted:
+                self.new_evaluations += 1
+                self._spent.add(key)
             self._report()
 
     def _report(self) -> None:

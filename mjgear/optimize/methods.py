@@ -41,7 +41,6 @@ class MethodRun(Protocol):
     nit: int
     recommended: Any
     accuracy: dict
-    planned_budget: bool
 
     def evaluate(self, units: list) -> list: ...  # unit-box points -> DesignEvaluation list
 

@@ -285,7 +285,6 @@ class OptimizationRun:
         self.message = ""
         self.recommended: Any = None  # (DesignEvaluation, Verification): the re-verified recommendation
         self.stop_requested = False  # the callback asked the run to stop
-        self.planned_budget = True  # the trust region plans --budget (False: only a hard stop)
 
     # ----------------------------------------------------------- evaluation
     def evaluate(self, units: list[FloatArray]) -> list[DesignEvaluation]:
@@ -760,7 +759,6 @@ def optimize(
     evaluator = Evaluator(problem, archive, executor=executor, budget=budget, progress=bar,
                           new_limit=0 if read_only else None)
     run = OptimizationRun(problem, evaluator, callback)
-    run.planned_budget = True  # a read-only re-read plans with the run's budget too: the same run, from its archive
     try:
         # one BLAS thread: the surrogates' solves are small (a few hundred points), and threads
         # that wait for cores the drops hold made them 10 times slower (BLAS_THREADS)
@@ -792,20 +790,14 @@ def _refined_check(run: OptimizationRun) -> RefinedCheck | None:
     except ValueError:  # already at the finest subdivision, or the smallest element
         return None
     run.set_stage("h/2 check")
-    # beyond the budget, and not counted among the method's drops
-    budget, evaluator.budget = evaluator.budget, None
-    counted = (evaluator.new_evaluations, evaluator.cached_evaluations, set(evaluator._spent))
-    try:
-        (evaluation,) = evaluator.evaluate([x], record=False, settings=dataclasses.asdict(finer))
+    try:  # beyond the budget, and not counted among the method's drops
+        (evaluation,) = evaluator.evaluate([x], record=False, settings=dataclasses.asdict(finer), counted=False)
     except BudgetExhausted:  # a read-only re-read: no new drop
         return None
     except Exception as error:  # the run's result stands without it (its drops are archived)
         warnings.warn(f"the recommended design could not be checked on a mesh twice as fine "
                       f"({type(error).__name__}: {error}).", RuntimeWarning, stacklevel=3)
         return None
-    finally:
-        evaluator.budget = budget
-        evaluator.new_evaluations, evaluator.cached_evaluations, evaluator._spent = counted
     return RefinedCheck(finer.subdivision, evaluation)
 
 

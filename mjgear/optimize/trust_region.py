@@ -290,7 +290,7 @@ def drops_allowed(run: OptimizationRun) -> int:
     evaluated twice costs its budget once)."""
     allowed = run.settings.max_drops
     evaluator = run.evaluator
-    if evaluator.budget is not None and run.planned_budget:
+    if evaluator.budget is not None:
         allowed = min(allowed, drops_used(run) + evaluator.budget - evaluator.spent)
     return allowed
 
